@@ -1,0 +1,70 @@
+"""The ``smors`` command line: thin wrappers over library functions."""
+
+import argparse
+import shutil
+import sys
+
+from smors_drake.params import ParameterError
+from smors_drake.runs import RunDirectoryError
+
+EXIT_BAD_INPUT = 2
+EXIT_DIVERGED = 3
+
+
+def _simulate(args) -> int:
+    from smors_drake.analysis.figures import passive_run_figure
+    from smors_drake.analysis.metrics import passive_metrics
+    from smors_drake.analysis.report import write_run_report
+    from smors_drake.runs import close_run_log, open_run_log, prepare_run_dir, write_metrics, write_state_log
+    from smors_drake.scenario import load_scenario
+    from smors_drake.simulate import run
+
+    loaded = load_scenario(args.scenario, duration_s=args.duration, time_step_s=args.time_step)
+    out = prepare_run_dir(args.out, args.overwrite)
+    log = open_run_log(out)
+    try:
+        shutil.copyfile(args.scenario, out / "scenario.yaml")
+        s = loaded.scenario
+        log.info("scenario %s (%s): %s arms, %.3f s at h = %.4g s", s.name, args.scenario, s.arm_model,
+                 s.duration_s, loaded.time_step_s)
+        result = run(loaded)
+        if result.status != "ok":
+            log.error("run diverged: %s", result.error)
+        write_state_log(out, result)
+        metrics = passive_metrics(result)
+        write_metrics(out, metrics)
+        passive_run_figure(result, out / "response.png")
+        write_run_report(out)
+        log.info("simulated %.3f s in %.2f s wall (real-time factor %.2f); PCC residual max %.3g m",
+                 metrics["sim_time_s"], metrics["wall_time_s"], metrics["realtime_factor"],
+                 metrics["pcc_residual_max_m"])
+        log.info("results in %s (metrics.json, log.npz, response.png, report.html)", out)
+        return 0 if result.status == "ok" else EXIT_DIVERGED
+    finally:
+        close_run_log(log)
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="smors", description="SMORS soft hexarotor toolbox (Drake)")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser("simulate", help="simulate a scenario file and write a run directory")
+    sim.add_argument("scenario", help="scenario YAML file, e.g. diagrams/drop.yaml")
+    sim.add_argument("--out", required=True, help="run directory to create")
+    sim.add_argument("--overwrite", action="store_true", help="replace an existing non-empty run directory")
+    sim.add_argument("--duration", type=float, default=None, help="override duration_s [s]")
+    sim.add_argument("--time-step", type=float, default=None, help="override time_step_s [s]")
+    sim.set_defaults(func=_simulate)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = make_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ParameterError, RunDirectoryError) as e:
+        print(f"smors: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,74 @@
+# SMORS default vehicle. The paper (Ryll & Katzschmann, ICRA 2022) gives no
+# masses, lengths or constants; each value below is a physically plausible
+# choice for a 0.5 m class tilted hexarotor, with its unit and reason.
+# Units are SI and are also carried by every key name.
+# Sign convention: a segment curvature q > 0 curls the soft arm downwards.
+
+hub:
+  # Carbon frame, 4S 3 Ah battery (~0.35 kg), flight controller, ESCs, tendon
+  # winches and the three rigid arm tubes; motors and arms are counted apart.
+  mass_kg: 1.2
+  # Principal inertia about O_B [Ixx, Iyy, Izz], kg m^2: a 1.2 kg flat body with
+  # its mass spread to ~0.15 m (radius of gyration 0.10 m in-plane, 0.135 m yaw).
+  inertia_kgm2: [0.012, 0.012, 0.022]
+  radius_m: 0.06    # m, central plate radius (collision cylinder)
+  height_m: 0.05    # m, battery stack height (collision cylinder, centred on O_B)
+
+rotor:
+  rigid_arm_length_m: 0.25  # m, l: 0.5 m motor-to-motor diameter class
+  # rad, alpha = 20 deg: fixed-tilt fully actuated hexarotors use 15-30 deg
+  # (Rajappa et al. 2015); 20 deg gives ~34% lateral force authority for ~6% thrust loss.
+  tilt_rad: 0.349
+  # N/(rad/s)^2, c_f of a 9x4.5 in propeller: 3.3 N hover thrust at ~470 rad/s (4500 rpm).
+  thrust_coefficient_N_s2: 1.5e-5
+  # m, c_f^tau = drag torque / thrust, 0.01-0.02 m for 9-10 in propellers.
+  drag_torque_ratio_m: 0.016
+  thrust_min_N: 0.3   # N, idle thrust: ESCs keep the motors spinning
+  thrust_max_N: 9.0   # N, ~0.9 kgf per motor: thrust-to-weight ~2.9 for the vehicle
+  mass_kg: 0.065      # kg, motor (50 g) + propeller (10 g) + mount (5 g)
+  propeller_radius_m: 0.114  # m, 9 in propeller; discs 0.25 m apart do not overlap
+
+soft_arm:
+  # m, arms start at the hub rim.
+  root_offset_m: 0.05
+  segment1:  # root to propeller mount
+    length_m: 0.20    # m, L_1: propeller at 0.25 m from O_B when straight, like l
+    mass_kg: 0.06     # kg, TPU beam with constraint layer and brackets (~0.3 kg/m)
+    # N m/rad, k_1 = EI/L_1 with EI = 1.2 N m^2 (a ~15 mm TPU beam with a stiff
+    # constraint layer): hover thrust bends it by ~0.1 rad, landing by ~0.25 rad.
+    bending_stiffness_Nm_per_rad: 6.0
+    # N m s/rad, ~10% of critical damping of the first bending mode (~5 Hz).
+    bending_damping_Nms_per_rad: 0.04
+    # rad, pre-curved downwards like a landing leg, so the tips are the lowest
+    # points of the vehicle at rest and the tendon can straighten or curl it.
+    rest_curvature_rad: 0.5
+  segment2:  # propeller mount to tip (end effector)
+    length_m: 0.10    # m, L_2
+    mass_kg: 0.03     # kg, same beam, half the length
+    bending_stiffness_Nm_per_rad: 12.0   # N m/rad, k_2 = EI/L_2, same EI as segment 1
+    bending_damping_Nms_per_rad: 0.01    # N m s/rad, ~10% of critical (~40 Hz mode)
+    rest_curvature_rad: 0.5
+  tip_mass_kg: 0.01         # kg, rubber contact pad
+  tip_radius_m: 0.015       # m, contact pad sphere
+  tendon_torque_max_Nm: 3.0 # N m, winch limit: curls segment 1 by 0.5 rad against k_1
+
+contact:
+  # Pa, soft rubber pad (Shore ~40A, E ~ 1-2 MPa) softened by its foam core.
+  tip_hydroelastic_modulus_Pa: 5.0e5
+  # Pa, hub shell and propeller guards (stiff plastic seen through a thin skin).
+  body_hydroelastic_modulus_Pa: 1.0e7
+  # s/m, Hunt-Crossley: rubber on concrete has a restitution of ~0.5 at 1 m/s.
+  hunt_crossley_dissipation_s_per_m: 2.0
+  static_friction: 0.8   # rubber on concrete
+  dynamic_friction: 0.8  # equal to static: keeps the SAP friction model regular
+
+plant:
+  time_step_s: 0.002   # s, the paper's Simscape step
+  # N/m and N s/m: implicit PD actuator that holds the chord d = L sin(q/2)/q on
+  # one prismatic per segment. At 1e8 N/m the chord mode (~60 kHz) is far above
+  # the fastest bending mode (~110 Hz) and SAP treats it as near-rigid; the
+  # 1e6 N/m of DRAKE-NOTES left the plant 1.2% off the exactly constrained
+  # dynamics at any step. Damping ~ critical for the ~30 g chord mass.
+  chord_stiffness_N_per_m: 1.0e8
+  chord_damping_Ns_per_m: 3000.0
+  gravity_mps2: 9.81   # m/s^2, standard gravity

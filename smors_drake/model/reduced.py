@@ -1,0 +1,249 @@
+"""Reduced PCC dynamics of SMORS by dynamically consistent projection.
+
+The 12 reduced coordinates follow the paper, q = [p_B, eta, q_{1,1}, q_{2,1},
+q_{1,3}, q_{2,3}, q_{1,5}, q_{2,5}] (arm-major, segment-minor). The generalized
+velocity is the quasi-velocity
+
+    nu = [v_B (world, m/s), w_B (body angular velocity, rad/s), qdot_arms (rad/s)],
+
+which has no singularity anywhere on SO(3): the orientation is carried by a unit
+quaternion (or R_B) and integrated with R_B' = R_B [w_B]x. A minimal chart
+(roll-pitch-yaw, singular at pitch = +-90 deg) is used only where a 12-state
+linear model is asked for (hover linearisation), never in the controller.
+
+With the augmented plant velocities v = J(q) nu (J is 30 x 12: the quaternion
+joint's world angular velocity R_B w_B, the hub velocity, and J_m(q) qdot per
+segment), the Euler-Lagrange terms are
+
+    B_q = J^T M J,   C_q nu = J^T (M Jdot nu + c(x)),   g_q = -J^T tau_g,
+
+plus the bending elasticity K (q - q0) and damping D qdot, and the input map
+G(q) for u = [f_1..f_6, tau_1, tau_2, tau_3]:
+
+    G[:, i]     = J_Pi^T [(-1)^(i-1) c_f^tau z_Pi ; z_Pi]   (eqs. propell_force/_drag)
+    G[:, 6 + k] = 1 on both segment coordinates of soft arm k (tendon torque).
+
+All of it is computed from an unconstrained continuous copy of the same plant
+(``add_smors`` with the same parameters), so one parameter set gives both views.
+"""
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from smors_drake import pcc
+from smors_drake.model.plant import SOFT_ARMS, SmorsPlantHandles, add_smors, finalize
+from smors_drake.params import VehicleParams
+
+N_BODY = 6
+N_ARM = 6
+N_REDUCED = N_BODY + N_ARM
+N_INPUTS = 9  # six thrusts, three tendon torques
+ARM_COORDINATE_NAMES = tuple(f"q_{j}_{i}" for i in SOFT_ARMS for j in (1, 2))
+
+
+def skew(w):
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def quaternion_to_rotation(quat_wxyz) -> np.ndarray:
+    """R_WB of a (not necessarily normalised) quaternion [w, x, y, z]."""
+    w, x, y, z = np.asarray(quat_wxyz, dtype=float) / np.linalg.norm(quat_wxyz)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def quaternion_rate(quat_wxyz, w_B) -> np.ndarray:
+    """d/dt quat = 1/2 quat (x) [0, w_B] for a body-frame angular velocity."""
+    w, x, y, z = quat_wxyz
+    p, q, r = w_B
+    return 0.5 * np.array(
+        [-x * p - y * q - z * r, w * p + y * r - z * q, w * q + z * p - x * r, w * r + x * q - y * p]
+    )
+
+
+class ReducedState:
+    """A reduced state: p_WB [m], quat_WB [w x y z], q_arms [rad], nu (12)."""
+
+    __slots__ = ("p_WB", "quat_WB", "q_arms", "nu")
+
+    def __init__(self, p_WB, quat_WB, q_arms, nu=None):
+        self.p_WB = np.asarray(p_WB, dtype=float)
+        self.quat_WB = np.asarray(quat_WB, dtype=float)
+        self.q_arms = np.asarray(q_arms, dtype=float)
+        self.nu = np.zeros(N_REDUCED) if nu is None else np.asarray(nu, dtype=float)
+
+    @property
+    def R_WB(self) -> np.ndarray:
+        return quaternion_to_rotation(self.quat_WB)
+
+
+def augmented_positions(handles: SmorsPlantHandles, state: ReducedState) -> np.ndarray:
+    """Plant positions xi = m(q) for a reduced configuration (any SMORS PCC plant)."""
+    plant = handles.plant
+    q = np.zeros(plant.num_positions())
+    fq = handles.floating_joint.position_start()
+    q[fq : fq + 4] = state.quat_WB / np.linalg.norm(state.quat_WB)
+    q[fq + 4 : fq + 7] = state.p_WB
+    q[handles.segment_q_indices] = pcc.augmentation(state.q_arms, handles.segment_lengths)
+    return q
+
+
+def velocity_map(handles: SmorsPlantHandles, state: ReducedState):
+    """(J, Jdot_nu): plant velocities v = J nu and the bias Jdot nu (30 and 30 x 12)."""
+    plant = handles.plant
+    nv = plant.num_velocities()
+    J = np.zeros((nv, N_REDUCED))
+    Jdot_nu = np.zeros(nv)
+    fv = handles.floating_joint.velocity_start()
+    J[fv : fv + 3, 3:6] = state.R_WB  # w_WB_W = R_WB w_B (and d/dt adds R [w]x w = 0)
+    J[fv + 3 : fv + 6, 0:3] = np.eye(3)
+    qdot = state.nu[N_BODY:]
+    rows, lengths = handles.segment_v_indices, handles.segment_lengths
+    cols = N_BODY + np.arange(N_ARM)[:, None]
+    J[rows, cols] = pcc.augmentation_jacobian(state.q_arms, lengths)
+    Jdot_nu[rows] = pcc.augmentation_jacobian_dot(state.q_arms, qdot, lengths) * qdot[:, None]
+    return J, Jdot_nu
+
+
+class ReducedPccModel:
+    """Reduced SMORS dynamics B_q nu' + C_q nu + g_q + K (q-q0) + D qdot = G u + J_e^T f_e.
+
+    Construct once per parameter set; ``set_state`` then evaluates the plant
+    once and each accessor returns the terms at that state. One full set of
+    terms costs ~0.1-0.2 ms (Drake's O(n) multibody algorithms plus 30 x 12
+    numpy products).
+    """
+
+    def __init__(self, params: VehicleParams):
+        self.params = params
+        plant = MultibodyPlant(0.0)
+        plant.mutable_gravity_field().set_gravity_vector([0, 0, -params.plant.gravity_mps2])
+        self.handles = finalize(add_smors(plant, params, "pcc"))
+        self.plant = plant
+        self.context = plant.CreateDefaultContext()
+        segs = params.segments
+        self.stiffness = np.array([segs[j].bending_stiffness_Nm_per_rad for _ in SOFT_ARMS for j in (0, 1)])
+        self.damping = np.array([segs[j].bending_damping_Nms_per_rad for _ in SOFT_ARMS for j in (0, 1)])
+        self.rest_curvature = np.array([segs[j].rest_curvature_rad for _ in SOFT_ARMS for j in (0, 1)])
+        r = params.rotor
+        self.spin = np.array([pcc.propeller_spin_sign(i) for i in range(1, 7)])
+        self.drag_ratio = r.drag_torque_ratio_m
+        self.state = None
+        self._J = None
+        self._Jdot_nu = None
+        self._mass = None
+
+    # ------------------------------------------------------------------ state
+    def set_state(self, state: ReducedState) -> None:
+        self.state = state
+        self._J, self._Jdot_nu = velocity_map(self.handles, state)
+        self.plant.SetPositions(self.context, augmented_positions(self.handles, state))
+        self.plant.SetVelocities(self.context, self._J @ state.nu)
+        self._mass = None
+
+    @property
+    def J(self) -> np.ndarray:
+        """v_plant = J nu, 30 x 12."""
+        return self._J
+
+    # ------------------------------------------------------------------ terms
+    def plant_mass_matrix(self) -> np.ndarray:
+        if self._mass is None:
+            self._mass = self.plant.CalcMassMatrix(self.context)
+        return self._mass
+
+    def mass_matrix(self) -> np.ndarray:
+        """B_q = J^T M J (12 x 12, symmetric positive definite)."""
+        J = self._J
+        return J.T @ self.plant_mass_matrix() @ J
+
+    def coriolis(self) -> np.ndarray:
+        """C_q(q, nu) nu = J^T (M Jdot nu + c) [N, N m]."""
+        c = self.plant.CalcBiasTerm(self.context)
+        return self._J.T @ (self.plant_mass_matrix() @ self._Jdot_nu + c)
+
+    def gravity(self) -> np.ndarray:
+        """g_q = -J^T tau_g (left-hand side convention)."""
+        return -self._J.T @ self.plant.CalcGravityGeneralizedForces(self.context)
+
+    def elastic(self) -> np.ndarray:
+        """K (q - q0) on the arm coordinates, zero on the body (12)."""
+        out = np.zeros(N_REDUCED)
+        out[N_BODY:] = self.stiffness * (self.state.q_arms - self.rest_curvature)
+        return out
+
+    def dissipation(self) -> np.ndarray:
+        """D qdot on the arm coordinates (12)."""
+        out = np.zeros(N_REDUCED)
+        out[N_BODY:] = self.damping * self.state.nu[N_BODY:]
+        return out
+
+    def elastic_energy(self) -> float:
+        return 0.5 * float(np.sum(self.stiffness * (self.state.q_arms - self.rest_curvature) ** 2))
+
+    def kinetic_energy(self) -> float:
+        nu = self.state.nu
+        return 0.5 * float(nu @ self.mass_matrix() @ nu)
+
+    def propeller_jacobian(self, i: int) -> np.ndarray:
+        """6 x 12 spatial-velocity Jacobian [w; v] (world) of propeller frame P_i w.r.t. nu."""
+        frame = self.handles.propeller_frames[i]
+        w = self.plant.world_frame()
+        Jv = self.plant.CalcJacobianSpatialVelocity(self.context, JacobianWrtVariable.kV, frame, np.zeros(3), w, w)
+        return Jv @ self._J
+
+    def propeller_axes(self) -> np.ndarray:
+        """z_Pi (thrust axes) in world, 3 x 6."""
+        frames = self.handles.propeller_frames
+        return np.column_stack(
+            [frames[i].CalcPoseInWorld(self.context).rotation().matrix()[:, 2] for i in range(1, 7)]
+        )
+
+    def input_matrix(self) -> np.ndarray:
+        """G(q), 12 x 9: generalized force of u = [f_1..f_6 (N), tau_1..tau_3 (N m)]."""
+        G = np.zeros((N_REDUCED, N_INPUTS))
+        axes = self.propeller_axes()
+        for i in range(1, 7):
+            z = axes[:, i - 1]
+            wrench = np.concatenate([self.spin[i - 1] * self.drag_ratio * z, z])
+            G[:, i - 1] = self.propeller_jacobian(i).T @ wrench
+        for k in range(3):
+            G[N_BODY + 2 * k : N_BODY + 2 * k + 2, 6 + k] = 1.0
+        return G
+
+    def end_effector_jacobian(self) -> np.ndarray:
+        """J_e, 9 x 12: stacked translational Jacobians (world) of the three tips."""
+        w = self.plant.world_frame()
+        rows = []
+        for i in SOFT_ARMS:
+            Jt = self.plant.CalcJacobianTranslationalVelocity(
+                self.context, JacobianWrtVariable.kV, self.handles.tip_frames[i], np.zeros(3), w, w
+            )
+            rows.append(Jt @ self._J)
+        return np.vstack(rows)
+
+    def forward_dynamics(self, u=None, f_tips=None) -> np.ndarray:
+        """nu' for inputs u (9) and world tip forces f_tips (9), at the set state."""
+        rhs = -self.coriolis() - self.gravity() - self.elastic() - self.dissipation()
+        if u is not None:
+            rhs = rhs + self.input_matrix() @ u
+        if f_tips is not None:
+            rhs = rhs + self.end_effector_jacobian().T @ f_tips
+        return np.linalg.solve(self.mass_matrix(), rhs)
+
+    def spatial_momentum_W(self):
+        """Total spatial momentum about the world origin (SpatialMomentum)."""
+        return self.plant.CalcSpatialMomentumInWorldAboutPoint(self.context, np.zeros(3))
+
+
+def configuration_rate(state: ReducedState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(p_WB', quat_WB', q_arms') from nu."""
+    nu = state.nu
+    return nu[0:3], quaternion_rate(state.quat_WB, nu[3:6]), nu[N_BODY:]
+

@@ -1,0 +1,68 @@
+"""Run directories: one folder per user command, never silently overwritten."""
+
+import json
+import logging
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+
+class RunDirectoryError(RuntimeError):
+    pass
+
+
+def prepare_run_dir(out, overwrite: bool) -> Path:
+    """Create ``out``; an existing non-empty folder is refused unless ``overwrite``."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise RunDirectoryError(f"{out} exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()):
+        if not overwrite:
+            raise RunDirectoryError(
+                f"{out} already holds results; choose another --out or pass --overwrite to replace them"
+            )
+        shutil.rmtree(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def open_run_log(out: Path) -> logging.Logger:
+    """A logger writing to ``out/run.log`` and the console."""
+    logger = logging.getLogger(f"smors.run.{out.resolve()}")
+    logger.setLevel(logging.INFO)
+    logger.propagate = False
+    fmt = logging.Formatter("%(asctime)s %(levelname)s %(message)s")
+    for handler in (logging.FileHandler(out / "run.log"), logging.StreamHandler()):
+        handler.setFormatter(fmt)
+        logger.addHandler(handler)
+    return logger
+
+
+def close_run_log(logger: logging.Logger) -> None:
+    for handler in list(logger.handlers):
+        handler.close()
+        logger.removeHandler(handler)
+
+
+def write_metrics(out: Path, metrics: dict) -> None:
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
+
+
+def write_state_log(out: Path, result) -> None:
+    """``log.npz``: times [s], plant states, and the state names (Drake's, with units in ``units``)."""
+    plant = result.built.handles.plant
+    names = np.array(plant.GetStateNames(False))
+    units = np.array([_unit(n) for n in names])
+    np.savez_compressed(out / "log.npz", time_s=result.times, state=result.states, state_names=names,
+                        state_units=units)
+
+
+_UNITS = {"qw": "1", "qx": "1", "qy": "1", "qz": "1", "x": "m", "y": "m", "z": "m", "q": "rad",
+          "wx": "rad/s", "wy": "rad/s", "wz": "rad/s", "vx": "m/s", "vy": "m/s", "vz": "m/s",
+          "w": "rad/s", "v": "m/s"}
+
+
+def _unit(name: str) -> str:
+    """Unit of a Drake state name such as ``hub_floating_vx`` or ``arm1_seg1_revolute1_q``."""
+    return _UNITS.get(name.rsplit("_", 1)[-1], "")

@@ -1,0 +1,1 @@
+"""Drake systems of SMORS: rotors, arm forces, controller, references."""

@@ -1,0 +1,113 @@
+"""Parameter and scenario files: strict loading and clear errors before any Drake object."""
+
+import dataclasses
+import math
+
+import pytest
+
+from smors_drake.params import (
+    DEFAULT_VEHICLE_FILE,
+    ParameterError,
+    VehicleParams,
+    load_vehicle,
+    validate_vehicle,
+)
+from smors_drake.scenario import load_scenario
+
+
+def _write(tmp_path, text, name="vehicle.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_default_vehicle_is_complete_and_valid():
+    p = load_vehicle()
+    validate_vehicle(p)
+    # Every number comes from the file: no field is left at the NaN schema default.
+    def walk(obj):
+        for f in dataclasses.fields(obj):
+            v = getattr(obj, f.name)
+            if dataclasses.is_dataclass(v):
+                walk(v)
+            elif isinstance(v, float):
+                assert math.isfinite(v), f.name
+    walk(p)
+
+
+def test_schema_defaults_alone_are_rejected():
+    with pytest.raises(ParameterError, match="hub.mass_kg"):
+        validate_vehicle(VehicleParams())
+
+
+def test_partial_file_keeps_packaged_defaults(tmp_path):
+    p = load_vehicle(_write(tmp_path, "hub: {mass_kg: 1.5}\n"))
+    assert p.hub.mass_kg == 1.5
+    assert p.rotor.tilt_rad == load_vehicle().rotor.tilt_rad
+
+
+def test_unknown_key_names_file_and_full_key(tmp_path):
+    path = _write(tmp_path, "soft_arm:\n  segment1:\n    lenght_m: 0.2\n")
+    with pytest.raises(ParameterError) as e:
+        load_vehicle(path)
+    msg = str(e.value)
+    assert str(path) in msg and "soft_arm.segment1.lenght_m" in msg and "length_m" in msg
+
+
+def test_negative_mass_names_key_value_and_range(tmp_path):
+    path = _write(tmp_path, "hub: {mass_kg: -1.0}\n")
+    with pytest.raises(ParameterError) as e:
+        load_vehicle(path)
+    msg = str(e.value)
+    assert str(path) in msg and "'hub.mass_kg' = -1.0" in msg and "> 0" in msg
+    assert len(msg.splitlines()) == 1  # one failure, one error line
+
+
+def test_tilt_out_of_range(tmp_path):
+    path = _write(tmp_path, "rotor: {tilt_rad: 1.7}\n")
+    with pytest.raises(ParameterError, match=r"'rotor.tilt_rad' = 1.7 .*0 < alpha < pi/2"):
+        load_vehicle(path)
+
+
+def test_inertia_triangle_and_limit_order(tmp_path):
+    path = _write(tmp_path, "hub: {inertia_kgm2: [0.01, 0.01, 0.05]}\nrotor: {thrust_min_N: 10.0}\n")
+    with pytest.raises(ParameterError) as e:
+        load_vehicle(path)
+    msg = str(e.value)
+    assert "triangle inequality" in msg and "rotor.thrust_max_N" in msg
+    assert len(msg.splitlines()) == 2
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ParameterError, match="file not found"):
+        load_vehicle(tmp_path / "nope.yaml")
+
+
+def test_malformed_yaml(tmp_path):
+    path = _write(tmp_path, "hub: {mass_kg: [1.0, 2.0}\n")
+    with pytest.raises(ParameterError, match="malformed YAML"):
+        load_vehicle(path)
+
+
+def test_wrong_type(tmp_path):
+    path = _write(tmp_path, "hub: {mass_kg: heavy}\n")
+    with pytest.raises(ParameterError, match=str(path)):
+        load_vehicle(path)
+
+
+def test_scenario_errors_name_file_and_key(tmp_path):
+    path = _write(tmp_path, "name: x\nduration_s: -2.0\ninitial: {hub_position_m: [0, 0]}\n", "s.yaml")
+    with pytest.raises(ParameterError) as e:
+        load_scenario(path)
+    msg = str(e.value)
+    assert "duration_s" in msg and "initial.hub_position_m" in msg and str(path) in msg
+
+
+def test_scenario_vehicle_file_is_resolved_relative_to_scenario(tmp_path):
+    _write(tmp_path, "hub: {mass_kg: 1.4}\n")
+    path = _write(tmp_path, "name: x\nvehicle_file: vehicle.yaml\n", "s.yaml")
+    assert load_scenario(path).params.hub.mass_kg == 1.4
+
+
+def test_packaged_default_file_exists():
+    assert DEFAULT_VEHICLE_FILE.is_file()
