@@ -116,3 +116,22 @@ def test_end_effector_matches_two_arcs():
             psi = (i - 1) * math.pi / 3
             expected = np.array([(r0 + u) * math.cos(psi), (r0 + u) * math.sin(psi), -w])
             np.testing.assert_allclose(pcc.end_effector_position(i, q1, q2, L1, L2, r0), expected, atol=1e-14)
+
+
+def test_poses_are_generic_over_autodiff():
+    """soft_arm_poses with AutoDiffXd curvatures: same values, derivatives equal to FD."""
+    from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+
+    q = np.array([0.4, 1e-7])
+    q_ad = InitializeAutoDiff(q).ravel()
+    poses = pcc.soft_arm_poses(3, q_ad[0], q_ad[1], 0.2, 0.1, 0.05, 0.35)
+    values = pcc.soft_arm_poses(3, q[0], q[1], 0.2, 0.1, 0.05, 0.35)
+    for pa, pv in zip(poses, values, strict=True):
+        np.testing.assert_allclose(ExtractValue(pa).reshape(pv.shape), pv, atol=1e-15)
+    p_tip = poses[3]
+    eps = 1e-6
+    for k in range(2):
+        dq = np.eye(2)[k] * eps
+        fd = (pcc.soft_arm_poses(3, *(q + dq), 0.2, 0.1, 0.05, 0.35)[3]
+              - pcc.soft_arm_poses(3, *(q - dq), 0.2, 0.1, 0.05, 0.35)[3]) / (2 * eps)
+        np.testing.assert_allclose(ExtractGradient(p_tip)[:, k], fd, atol=1e-9)

@@ -178,3 +178,28 @@ def test_passive_free_flight_conserves_energy_and_momentum(params):
         assert abs(E - E0) <= 1e-6 * E0
         np.testing.assert_allclose(Lm, L0, atol=1e-6 * np.linalg.norm(L0))
         np.testing.assert_allclose(H, H0, atol=1e-6 * np.linalg.norm(H0))
+
+
+def test_autodiff_model_matches_finite_differences(params, model):
+    """The AutoDiffXd model (for linearisation) gives values and derivatives of nu'."""
+    from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+
+    ad_model = ReducedPccModel(params, scalar="autodiff")
+    st = _states(1, seed=21)[0]
+    u = np.array([3.0, 3.1, 2.9, 3.2, 3.0, 2.8, 0.4, -0.2, 0.1])
+    x = np.concatenate([st.q_arms, st.nu, u])
+    x_ad = InitializeAutoDiff(x).ravel()
+    st_ad = ReducedState(st.p_WB, st.quat_WB, x_ad[:6], x_ad[6:18])
+    ad_model.set_state(st_ad)
+    f_ad = ad_model.forward_dynamics(x_ad[18:])
+    value, grad = ExtractValue(f_ad).ravel(), ExtractGradient(f_ad)
+
+    def f(xv):
+        model.set_state(ReducedState(st.p_WB, st.quat_WB, xv[:6], xv[6:18]))
+        return model.forward_dynamics(xv[18:])
+
+    np.testing.assert_allclose(value, f(x), rtol=1e-12, atol=1e-9)
+    eps = 1e-6
+    fd = np.column_stack([(f(x + eps * e) - f(x - eps * e)) / (2 * eps) for e in np.eye(len(x))])
+    # central differences: truncation ~eps^2 * |f'''| and rounding ~1e-16 |f| / eps ~ 1e-6 relative
+    np.testing.assert_allclose(grad, fd, atol=1e-5 * np.abs(fd).max())

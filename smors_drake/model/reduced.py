@@ -42,13 +42,59 @@ N_INPUTS = 9  # six thrusts, three tendon torques
 ARM_COORDINATE_NAMES = tuple(f"q_{j}_{i}" for i in SOFT_ARMS for j in (1, 2))
 
 
+def _dtype(*arrays):
+    return object if any(np.asarray(a).dtype == object for a in arrays) else float
+
+
+def generic_solve(A, b):
+    """Solve A x = b for float or AutoDiffXd arrays.
+
+    For AutoDiffXd the solve runs on the values and the derivatives are carried
+    by hand, dx = A^-1 (db - dA x) (np.linalg.solve rejects object arrays).
+    """
+    A, b = np.asarray(A), np.asarray(b)
+    if A.dtype != object and b.dtype != object:
+        return np.linalg.solve(A, b)
+    from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
+
+    A = np.vectorize(lambda e: e if isinstance(e, AutoDiffXd) else AutoDiffXd(float(e)), otypes=[object])(A)
+    b = np.vectorize(lambda e: e if isinstance(e, AutoDiffXd) else AutoDiffXd(float(e)), otypes=[object])(b)
+    vector = b.ndim == 1
+    B = b.reshape(len(b), -1)
+    Av, Bv = ExtractValue(A), ExtractValue(B)
+    X = np.linalg.solve(Av, Bv)
+    nd = max([len(e.derivatives()) for e in A.flat] + [len(e.derivatives()) for e in B.flat])
+    if nd == 0:
+        return X.ravel() if vector else X
+    dA = _padded_gradient(A, nd, ExtractGradient)  # (n*n, nd), column-major
+    dB = _padded_gradient(B, nd, ExtractGradient)
+    n, m = B.shape
+    dX = np.zeros((n * m, nd))
+    for k in range(nd):
+        dAk = dA[:, k].reshape(n, n, order="F")
+        dBk = dB[:, k].reshape(n, m, order="F")
+        dX[:, k] = np.linalg.solve(Av, dBk - dAk @ X).ravel(order="F")
+    out = InitializeAutoDiff(X, dX)
+    return out.ravel() if vector else out
+
+
+def _padded_gradient(M, nd, extract):
+    from pydrake.autodiffutils import AutoDiffXd
+
+    padded = np.vectorize(
+        lambda e: e if len(e.derivatives()) == nd else AutoDiffXd(e.value(), np.zeros(nd)), otypes=[object]
+    )(M)
+    return extract(padded)
+
+
 def skew(w):
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
 def quaternion_to_rotation(quat_wxyz) -> np.ndarray:
     """R_WB of a (not necessarily normalised) quaternion [w, x, y, z]."""
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float) / np.linalg.norm(quat_wxyz)
+    quat = np.asarray(quat_wxyz)
+    w, x, y, z = quat / np.sqrt(quat @ quat)
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
@@ -73,10 +119,11 @@ class ReducedState:
     __slots__ = ("p_WB", "quat_WB", "q_arms", "nu")
 
     def __init__(self, p_WB, quat_WB, q_arms, nu=None):
-        self.p_WB = np.asarray(p_WB, dtype=float)
-        self.quat_WB = np.asarray(quat_WB, dtype=float)
-        self.q_arms = np.asarray(q_arms, dtype=float)
-        self.nu = np.zeros(N_REDUCED) if nu is None else np.asarray(nu, dtype=float)
+        dt = _dtype(p_WB, quat_WB, q_arms, np.zeros(0) if nu is None else nu)
+        self.p_WB = np.asarray(p_WB, dtype=dt)
+        self.quat_WB = np.asarray(quat_WB, dtype=dt)
+        self.q_arms = np.asarray(q_arms, dtype=dt)
+        self.nu = np.zeros(N_REDUCED) if nu is None else np.asarray(nu, dtype=dt)
 
     @property
     def R_WB(self) -> np.ndarray:
@@ -86,9 +133,9 @@ class ReducedState:
 def augmented_positions(handles: SmorsPlantHandles, state: ReducedState) -> np.ndarray:
     """Plant positions xi = m(q) for a reduced configuration (any SMORS PCC plant)."""
     plant = handles.plant
-    q = np.zeros(plant.num_positions())
+    q = np.zeros(plant.num_positions(), dtype=_dtype(state.quat_WB, state.q_arms, state.p_WB))
     fq = handles.floating_joint.position_start()
-    q[fq : fq + 4] = state.quat_WB / np.linalg.norm(state.quat_WB)
+    q[fq : fq + 4] = state.quat_WB / np.sqrt(state.quat_WB @ state.quat_WB)
     q[fq + 4 : fq + 7] = state.p_WB
     q[handles.segment_q_indices] = pcc.augmentation(state.q_arms, handles.segment_lengths)
     return q
@@ -98,8 +145,9 @@ def velocity_map(handles: SmorsPlantHandles, state: ReducedState):
     """(J, Jdot_nu): plant velocities v = J nu and the bias Jdot nu (30 and 30 x 12)."""
     plant = handles.plant
     nv = plant.num_velocities()
-    J = np.zeros((nv, N_REDUCED))
-    Jdot_nu = np.zeros(nv)
+    dt = _dtype(state.quat_WB, state.q_arms, state.nu)
+    J = np.zeros((nv, N_REDUCED), dtype=dt)
+    Jdot_nu = np.zeros(nv, dtype=dt)
     fv = handles.floating_joint.velocity_start()
     J[fv : fv + 3, 3:6] = state.R_WB  # w_WB_W = R_WB w_B (and d/dt adds R [w]x w = 0)
     J[fv + 3 : fv + 6, 0:3] = np.eye(3)
@@ -120,13 +168,23 @@ class ReducedPccModel:
     numpy products).
     """
 
-    def __init__(self, params: VehicleParams):
+    def __init__(self, params: VehicleParams, scalar=float):
+        """``scalar``: float, or "autodiff" for AutoDiffXd derivatives (e.g. linearisation)."""
+        if scalar not in (float, "autodiff"):
+            raise ValueError(f"scalar must be float or 'autodiff', got {scalar!r}")
         self.params = params
         plant = MultibodyPlant(0.0)
         plant.mutable_gravity_field().set_gravity_vector([0, 0, -params.plant.gravity_mps2])
         self.handles = finalize(add_smors(plant, params, "pcc"))
+        if scalar is not float:
+            plant = plant.ToAutoDiffXd()
+        self.scalar = scalar
         self.plant = plant
         self.context = plant.CreateDefaultContext()
+        h = self.handles
+        self._propeller_frames = [plant.get_frame(h.propeller_frames[i].index()) for i in range(1, 7)]
+        self._tip_frames = [plant.get_frame(h.tip_frames[i].index()) for i in SOFT_ARMS]
+        self._hub_frame = plant.get_frame(h.hub.body_frame().index())
         segs = params.segments
         self.stiffness = np.array([segs[j].bending_stiffness_Nm_per_rad for _ in SOFT_ARMS for j in (0, 1)])
         self.damping = np.array([segs[j].bending_damping_Nms_per_rad for _ in SOFT_ARMS for j in (0, 1)])
@@ -174,13 +232,13 @@ class ReducedPccModel:
 
     def elastic(self) -> np.ndarray:
         """K (q - q0) on the arm coordinates, zero on the body (12)."""
-        out = np.zeros(N_REDUCED)
+        out = np.zeros(N_REDUCED, dtype=self.state.q_arms.dtype)
         out[N_BODY:] = self.stiffness * (self.state.q_arms - self.rest_curvature)
         return out
 
     def dissipation(self) -> np.ndarray:
         """D qdot on the arm coordinates (12)."""
-        out = np.zeros(N_REDUCED)
+        out = np.zeros(N_REDUCED, dtype=self.state.nu.dtype)
         out[N_BODY:] = self.damping * self.state.nu[N_BODY:]
         return out
 
@@ -193,22 +251,21 @@ class ReducedPccModel:
 
     def propeller_jacobian(self, i: int) -> np.ndarray:
         """6 x 12 spatial-velocity Jacobian [w; v] (world) of propeller frame P_i w.r.t. nu."""
-        frame = self.handles.propeller_frames[i]
+        frame = self._propeller_frames[i - 1]
         w = self.plant.world_frame()
         Jv = self.plant.CalcJacobianSpatialVelocity(self.context, JacobianWrtVariable.kV, frame, np.zeros(3), w, w)
         return Jv @ self._J
 
     def propeller_axes(self) -> np.ndarray:
         """z_Pi (thrust axes) in world, 3 x 6."""
-        frames = self.handles.propeller_frames
         return np.column_stack(
-            [frames[i].CalcPoseInWorld(self.context).rotation().matrix()[:, 2] for i in range(1, 7)]
+            [f.CalcPoseInWorld(self.context).rotation().matrix()[:, 2] for f in self._propeller_frames]
         )
 
     def input_matrix(self) -> np.ndarray:
         """G(q), 12 x 9: generalized force of u = [f_1..f_6 (N), tau_1..tau_3 (N m)]."""
-        G = np.zeros((N_REDUCED, N_INPUTS))
         axes = self.propeller_axes()
+        G = np.zeros((N_REDUCED, N_INPUTS), dtype=axes.dtype)
         for i in range(1, 7):
             z = axes[:, i - 1]
             wrench = np.concatenate([self.spin[i - 1] * self.drag_ratio * z, z])
@@ -221,9 +278,9 @@ class ReducedPccModel:
         """J_e, 9 x 12: stacked translational Jacobians (world) of the three tips."""
         w = self.plant.world_frame()
         rows = []
-        for i in SOFT_ARMS:
+        for frame in self._tip_frames:
             Jt = self.plant.CalcJacobianTranslationalVelocity(
-                self.context, JacobianWrtVariable.kV, self.handles.tip_frames[i], np.zeros(3), w, w
+                self.context, JacobianWrtVariable.kV, frame, np.zeros(3), w, w
             )
             rows.append(Jt @ self._J)
         return np.vstack(rows)
@@ -235,7 +292,7 @@ class ReducedPccModel:
             rhs = rhs + self.input_matrix() @ u
         if f_tips is not None:
             rhs = rhs + self.end_effector_jacobian().T @ f_tips
-        return np.linalg.solve(self.mass_matrix(), rhs)
+        return generic_solve(self.mass_matrix(), rhs)
 
     def spatial_momentum_W(self):
         """Total spatial momentum about the world origin (SpatialMomentum)."""
