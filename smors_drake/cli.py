@@ -12,8 +12,8 @@ EXIT_DIVERGED = 3
 
 
 def _simulate(args) -> int:
-    from smors_drake.analysis.figures import passive_run_figure
-    from smors_drake.analysis.metrics import passive_metrics
+    from smors_drake.analysis.figures import closed_loop_figure, passive_run_figure
+    from smors_drake.analysis.metrics import closed_loop_metrics, passive_metrics
     from smors_drake.analysis.report import write_run_report
     from smors_drake.runs import close_run_log, open_run_log, prepare_run_dir, write_metrics, write_state_log
     from smors_drake.scenario import load_scenario
@@ -31,9 +31,16 @@ def _simulate(args) -> int:
         if result.status != "ok":
             log.error("run diverged: %s", result.error)
         write_state_log(out, result)
-        metrics = passive_metrics(result)
+        controlled = s.controller.enabled
+        metrics = closed_loop_metrics(result) if controlled else passive_metrics(result)
         write_metrics(out, metrics)
-        passive_run_figure(result, out / "response.png")
+        for warning in metrics.get("warnings", []):
+            log.warning(warning)
+        if controlled:
+            closed_loop_figure(result, out / "response.png")
+            passive_run_figure(result, out / "arms.png")
+        else:
+            passive_run_figure(result, out / "response.png")
         write_run_report(out)
         log.info("simulated %.3f s in %.2f s wall (real-time factor %.2f); PCC residual max %.3g m",
                  metrics["sim_time_s"], metrics["wall_time_s"], metrics["realtime_factor"],

@@ -1,8 +1,20 @@
 """Scenario -> Drake Diagram.
 
-The passive vehicle diagram: MultibodyPlant + SceneGraph (hydroelastic ground
-contact), the PCC chord reference that holds the soft arms on the manifold,
-and a logger of the plant state at every plant step.
+Passive vehicle: MultibodyPlant + SceneGraph (hydroelastic ground contact), the
+PCC chord reference and reaction that hold the soft arms on the manifold, and
+a logger of the plant state at every plant step.
+
+Closed loop (``controller.enabled``), all ports connected by name:
+
+    plant state -> reduced_state -> controller -> [ZOH] -> rotors -> propellers -> plant
+                                               \\-> tendons -> plant (generalized forces)
+    setpoint_reference -> controller.reference
+
+Sampling: the discrete plant evaluates its inputs once per step and holds them
+over the step, so a control period equal to the plant step is a zero-order hold
+with no added delay, and the controller is connected directly. A longer period
+inserts a ZeroOrderHold of that period (which, like any sampled controller,
+then acts one plant step after it samples).
 """
 
 import dataclasses
@@ -10,16 +22,16 @@ import dataclasses
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, ZeroOrderHold
 
-from smors_drake.model.plant import (
-    SmorsPlantHandles,
-    add_chord_reference,
-    build_plant,
-    connect_generalized_forces,
-)
+from smors_drake.model.plant import SmorsPlantHandles, add_chord_reference, build_plant, connect_generalized_forces
 from smors_drake.model.reduced import ReducedState, augmented_positions, velocity_map
+from smors_drake.model.trim import Trim, solve_hover_trim, tip_depths
 from smors_drake.scenario import LoadedScenario
+from smors_drake.systems.actuation import add_propellers, tendon_force_matrix
+from smors_drake.systems.controller import SmorsController
+from smors_drake.systems.references import Reference, add_setpoint_source, setpoint
+from smors_drake.systems.rotors import RotorSystem
 
 
 @dataclasses.dataclass
@@ -28,31 +40,110 @@ class BuiltDiagram:
     handles: SmorsPlantHandles
     state_logger: object
     time_step_s: float
+    loggers: dict = dataclasses.field(default_factory=dict)  # name -> VectorLogSink
+    systems: dict = dataclasses.field(default_factory=dict)  # name -> System
+    reference: Reference | None = None
+    trim: Trim | None = None
 
 
-def initial_reduced_state(loaded: LoadedScenario) -> ReducedState:
+def _rotation(rpy_deg) -> np.ndarray:
+    return RotationMatrix(RollPitchYaw(np.radians(rpy_deg))).matrix()
+
+
+def initial_reduced_state(loaded: LoadedScenario, trim: Trim | None = None) -> ReducedState:
     """The scenario's initial state in reduced coordinates."""
     init = loaded.scenario.initial
     segs = loaded.params.segments
-    q_arms = init.arm_curvature_rad or [segs[j].rest_curvature_rad for _ in range(3) for j in (0, 1)]
-    R = RotationMatrix(RollPitchYaw(np.radians(init.hub_rpy_deg)))
+    if trim is not None:
+        q_arms = trim.state.q_arms
+    else:
+        q_arms = init.arm_curvature_rad or [segs[j].rest_curvature_rad for _ in range(3) for j in (0, 1)]
+    quat = RotationMatrix(_rotation(init.hub_rpy_deg)).ToQuaternion().wxyz()
     nu = np.concatenate([init.hub_velocity_mps, init.hub_angular_velocity_radps, np.zeros(6)])
-    return ReducedState(init.hub_position_m, R.ToQuaternion().wxyz(), q_arms, nu)
+    return ReducedState(init.hub_position_m, quat, q_arms, nu)
+
+
+def setpoint_reference(loaded: LoadedScenario) -> Reference:
+    sp = loaded.scenario.controller.setpoint
+    params = loaded.params
+    if sp.arm_tip_depth_m:
+        depth = np.asarray(sp.arm_tip_depth_m, float)
+    else:
+        q0 = [params.segments[j].rest_curvature_rad for _ in range(3) for j in (0, 1)]
+        depth = tip_depths(params, q0)
+    return setpoint(sp.position_m, _rotation(sp.rpy_deg), depth)
 
 
 def build_passive_diagram(loaded: LoadedScenario) -> BuiltDiagram:
     """Plant + SceneGraph + chord reference + state logger, no actuation."""
+    return build_diagram(loaded, controlled=False)
+
+
+def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> BuiltDiagram:
+    """The scenario's diagram: passive, or closed loop when its controller is enabled."""
+    s = loaded.scenario
+    controlled = s.controller.enabled if controlled is None else controlled
     builder = DiagramBuilder()
     h = loaded.time_step_s
-    handles = build_plant(builder, loaded.params, loaded.scenario.arm_model, time_step_s=h)
+    handles = build_plant(builder, loaded.params, s.arm_model, time_step_s=h)
+    plant = handles.plant
+    generalized_forces = []
     if handles.is_soft:
-        reaction = add_chord_reference(builder, handles)
-        connect_generalized_forces(builder, handles, [reaction.get_output_port()])
-    logger = LogVectorOutput(handles.plant.get_state_output_port(), builder, publish_period=h)
+        generalized_forces.append(add_chord_reference(builder, handles).get_output_port())
+    loggers, systems = {}, {}
+    reference = trim = None
+    if controlled:
+        from smors_drake.systems.state import add_reduced_state
+
+        reference = setpoint_reference(loaded)
+        if s.initial.start_at_hover_trim:
+            init = s.initial
+            quat = RotationMatrix(_rotation(init.hub_rpy_deg)).ToQuaternion().wxyz()
+            trim = solve_hover_trim(loaded.params, init.hub_position_m, quat, reference.w_end_d)
+        reduced = add_reduced_state(builder, handles)
+        controller = builder.AddSystem(
+            SmorsController(loaded.params, s.controller.gains, reference, s.controller.allocation)
+        )
+        controller.set_name("controller")
+        source = add_setpoint_source(builder, reference)
+        builder.Connect(reduced.get_output_port(), controller.GetInputPort("state"))
+        builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
+        control = controller.GetOutputPort("control")
+        if round(s.controller.period_s / h) > 1:
+            zoh = builder.AddSystem(ZeroOrderHold(s.controller.period_s, 9))
+            zoh.set_name("control_zoh")
+            builder.Connect(control, zoh.get_input_port())
+            control = zoh.get_output_port()
+        from pydrake.systems.primitives import Demultiplexer, MatrixGain
+
+        split = builder.AddSystem(Demultiplexer([6, 3]))
+        split.set_name("control_split")
+        builder.Connect(control, split.get_input_port())
+        rotors = builder.AddSystem(RotorSystem(loaded.params))
+        rotors.set_name("rotors")
+        builder.Connect(split.get_output_port(0), rotors.GetInputPort("thrust_command"))
+        propellers = add_propellers(builder, handles)
+        builder.Connect(rotors.GetOutputPort("thrust"), propellers.get_command_input_port())
+        tendons = builder.AddSystem(MatrixGain(tendon_force_matrix(handles)))
+        tendons.set_name("tendons")
+        builder.Connect(split.get_output_port(1), tendons.get_input_port())
+        generalized_forces.append(tendons.get_output_port())
+        systems.update(controller=controller, rotors=rotors, propellers=propellers, reduced_state=reduced)
+        for name, port in (
+            ("control", control),
+            ("thrust", rotors.GetOutputPort("thrust")),
+            ("power", rotors.GetOutputPort("total_power")),
+            ("reference", source.get_output_port()),
+        ):
+            loggers[name] = LogVectorOutput(port, builder, publish_period=h)
+            loggers[name].set_name(f"{name}_logger")
+    if generalized_forces:
+        connect_generalized_forces(builder, handles, generalized_forces)
+    logger = LogVectorOutput(plant.get_state_output_port(), builder, publish_period=h)
     logger.set_name("state_logger")
     diagram = builder.Build()
-    diagram.set_name(f"smors_{loaded.scenario.name}")
-    return BuiltDiagram(diagram, handles, logger, h)
+    diagram.set_name(f"smors_{s.name}")
+    return BuiltDiagram(diagram, handles, logger, h, loggers, systems, reference, trim)
 
 
 def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None:

@@ -62,6 +62,9 @@ class RotorParams:
     thrust_max_N: float = NAN
     mass_kg: float = NAN  # motor + propeller + mount, a point-like body
     propeller_radius_m: float = NAN
+    motor_time_constant_s: float = NAN  # first-order thrust response; 0 = ideal (instant)
+    figure_of_merit: float = NAN  # hover efficiency of the propeller (momentum theory)
+    air_density_kg_m3: float = NAN
 
 
 @dataclass
@@ -228,6 +231,10 @@ def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
     )
     positive("rotor.mass_kg", r.mass_kg)
     positive("rotor.propeller_radius_m", r.propeller_radius_m)
+    _check(e, filename, "rotor.motor_time_constant_s", r.motor_time_constant_s,
+           0 <= r.motor_time_constant_s <= 1, "0 <= tau_m <= 1 s (0 = ideal)")
+    _check(e, filename, "rotor.figure_of_merit", r.figure_of_merit, 0 < r.figure_of_merit <= 1, "0 < FM <= 1")
+    positive("rotor.air_density_kg_m3", r.air_density_kg_m3)
 
     a = p.soft_arm
     nonnegative("soft_arm.root_offset_m", a.root_offset_m)

@@ -54,8 +54,9 @@ def write_state_log(out: Path, result) -> None:
     plant = result.built.handles.plant
     names = np.array(plant.GetStateNames(False))
     units = np.array([_unit(n) for n in names])
+    signals = {f"signal_{k}": v for k, v in result.signals.items()}
     np.savez_compressed(out / "log.npz", time_s=result.times, state=result.states, state_names=names,
-                        state_units=units)
+                        state_units=units, **signals)
 
 
 _UNITS = {"qw": "1", "qx": "1", "qy": "1", "qz": "1", "x": "m", "y": "m", "z": "m", "q": "rad",

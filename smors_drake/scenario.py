@@ -11,6 +11,7 @@ from pathlib import Path
 
 from smors_drake.model.plant import ARM_MODELS
 from smors_drake.params import ParameterError, VehicleParams, load_vehicle, load_yaml_file
+from smors_drake.systems.controller import ALLOCATIONS, ControllerGains
 
 
 @dataclass
@@ -24,6 +25,30 @@ class InitialState:
     # Six segment curvatures [q_11, q_21, q_13, q_23, q_15, q_25] in rad; empty
     # means each segment at its rest curvature.
     arm_curvature_rad: list[float] = field(default_factory=list)
+    # Start at the hover trim (arm curvatures that hold the setpoint's tip depths
+    # at rest in the air); overrides arm_curvature_rad. Needs the controller.
+    start_at_hover_trim: bool = False
+
+
+@dataclass
+class SetpointConfig:
+    """A constant reference: hub pose and soft-arm tip depths."""
+
+    position_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])  # p_d in W
+    rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # R_d as roll, pitch, yaw
+    # Tip depth of each soft arm below its root [m]; empty = that of the rest shape.
+    arm_tip_depth_m: list[float] = field(default_factory=list)
+
+
+@dataclass
+class ControllerConfig:
+    """The paper's closed-loop controller."""
+
+    enabled: bool = False
+    allocation: str = "pseudoinverse"  # or "bounded" (QP within thrust and tendon limits)
+    period_s: float = 0.002  # sampling period [s], a whole multiple of the plant step
+    gains: ControllerGains = field(default_factory=ControllerGains)
+    setpoint: SetpointConfig = field(default_factory=SetpointConfig)
 
 
 @dataclass
@@ -38,6 +63,7 @@ class Scenario:
     duration_s: float = 3.0
     time_step_s: float = 0.0  # plant step h [s]; 0 = the vehicle file's plant.time_step_s
     initial: InitialState = field(default_factory=InitialState)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
     random_seed: int = 0  # recorded with the run; the drop itself is deterministic
 
 
@@ -79,8 +105,46 @@ def validate_scenario(s: Scenario, filename: str) -> None:
         bad("initial.arm_curvature_rad", init.arm_curvature_rad, "empty or 6 values in (-pi, pi)")
     if init.hub_position_m and len(init.hub_position_m) == 3 and init.hub_position_m[2] < 0:
         bad("initial.hub_position_m[2]", init.hub_position_m[2], ">= 0 m (above the ground)")
+    c = s.controller
+    if c.allocation not in ALLOCATIONS:
+        bad("controller.allocation", c.allocation, " or ".join(ALLOCATIONS))
+    if not (0 < c.period_s <= 0.1):
+        bad("controller.period_s", c.period_s, "0 < T_c <= 0.1 s")
+    for key in ("k_p", "k_v", "k_R", "k_w"):
+        value = getattr(c.gains, key)
+        if len(value) != 3 or not all(math.isfinite(v) and v > 0 for v in value):
+            bad(f"controller.gains.{key}", value, "3 positive numbers")
+    for key in ("k_p_arm", "k_d_arm"):
+        value = getattr(c.gains, key)
+        if not (math.isfinite(value) and value > 0):
+            bad(f"controller.gains.{key}", value, "> 0")
+    w = c.gains.bounded_task_weights
+    if len(w) != 3 or not all(v > 0 for v in w):
+        bad("controller.gains.bounded_task_weights", w, "3 positive numbers")
+    sp = c.setpoint
+    if len(sp.position_m) != 3 or not all(math.isfinite(v) for v in sp.position_m):
+        bad("controller.setpoint.position_m", sp.position_m, "3 finite numbers")
+    if len(sp.rpy_deg) != 3 or not all(math.isfinite(v) for v in sp.rpy_deg):
+        bad("controller.setpoint.rpy_deg", sp.rpy_deg, "3 finite numbers")
+    if sp.arm_tip_depth_m and (len(sp.arm_tip_depth_m) != 3 or not all(-0.3 < v < 0.3 for v in sp.arm_tip_depth_m)):
+        bad("controller.setpoint.arm_tip_depth_m", sp.arm_tip_depth_m, "empty or 3 values in (-0.3, 0.3) m")
+    if s.initial.start_at_hover_trim and not c.enabled:
+        bad("initial.start_at_hover_trim", True, "only with controller.enabled: true")
+    if c.enabled and s.arm_model != "pcc":
+        bad("arm_model", s.arm_model, "pcc when controller.enabled is true")
     if errors:
         raise ParameterError("\n".join(errors))
+
+
+def check_timing(loaded: "LoadedScenario") -> None:
+    """The control period must be a whole multiple of the plant step."""
+    h, T = loaded.time_step_s, loaded.scenario.controller.period_s
+    n = round(T / h)
+    if loaded.scenario.controller.enabled and (n < 1 or abs(n * h - T) > 1e-12):
+        raise ParameterError(
+            f"{loaded.path}: key 'controller.period_s' = {T!r} is out of range; allowed: a whole multiple of "
+            f"the plant step {h!r} s"
+        )
 
 
 def load_scenario(path, duration_s: float | None = None, time_step_s: float | None = None) -> LoadedScenario:
@@ -94,4 +158,6 @@ def load_scenario(path, duration_s: float | None = None, time_step_s: float | No
     validate_scenario(scenario, str(path))
     vehicle = (path.parent / scenario.vehicle_file) if scenario.vehicle_file else None
     params = load_vehicle(vehicle)
-    return LoadedScenario(scenario, params, path)
+    loaded = LoadedScenario(scenario, params, path)
+    check_timing(loaded)
+    return loaded

@@ -6,7 +6,7 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from smors_drake.diagram import BuiltDiagram, build_passive_diagram, initial_reduced_state, set_initial_state
+from smors_drake.diagram import BuiltDiagram, build_diagram, initial_reduced_state, set_initial_state
 from smors_drake.scenario import LoadedScenario
 
 # Simulated time between finiteness checks of the state [s]: a diverging run
@@ -30,6 +30,7 @@ class SimResult:
     status: str  # "ok" or "diverged"
     error: str = ""
     sim_time_s: float = 0.0  # simulated time reached [s]
+    signals: dict = dataclasses.field(default_factory=dict)  # logger name -> (N, n) samples at ``times``
 
     @property
     def realtime_factor(self) -> float:
@@ -38,10 +39,10 @@ class SimResult:
 
 def run(loaded: LoadedScenario, built: BuiltDiagram | None = None) -> SimResult:
     """Simulate ``loaded`` for its duration; a divergence returns status "diverged"."""
-    built = built or build_passive_diagram(loaded)
+    built = built or build_diagram(loaded)
     diagram = built.diagram
     context = diagram.CreateDefaultContext()
-    set_initial_state(built, context, initial_reduced_state(loaded))
+    set_initial_state(built, context, initial_reduced_state(loaded, built.trim))
     simulator = Simulator(diagram, context)
     simulator.Initialize()
     plant = built.handles.plant
@@ -73,7 +74,12 @@ def run(loaded: LoadedScenario, built: BuiltDiagram | None = None) -> SimResult:
         t = t_next
     log = built.state_logger.FindLog(context)
     times, states = log.sample_times(), log.data().T
+    signals = {name: lg.FindLog(context).data().T for name, lg in built.loggers.items()}
+    n = min([len(times)] + [len(v) for v in signals.values()])
+    times, states = times[:n], states[:n]
+    signals = {k: v[:n] for k, v in signals.items()}
     if status != "ok":
         finite = np.all(np.isfinite(states), axis=1)
         times, states = times[finite], states[finite]
-    return SimResult(loaded, built, times, states, wall, status, error, sim_time_s=t)
+        signals = {k: v[finite] for k, v in signals.items()}
+    return SimResult(loaded, built, times, states, wall, status, error, sim_time_s=t, signals=signals)

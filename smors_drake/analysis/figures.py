@@ -31,11 +31,61 @@ def passive_run_figure(result, path) -> None:
         axes[2].semilogy(
             t, np.maximum(seg["coupler_residual"].max(axis=1), 1e-12), label="max |theta1 - theta4| [rad]"
         )
-        axes[2].set_ylabel("PCC residual")
+        axes[2].set_ylabel("PCC residual\n(floored at 1e-12)")
         axes[2].legend(fontsize=7)
     axes[-1].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def closed_loop_figure(result, path) -> None:
+    """Tracking (position, attitude, errors) and actuation (thrusts, tendons, curvatures)."""
+    from pydrake.math import RollPitchYaw, RotationMatrix
+
+    from smors_drake.analysis.metrics import hub_rotations, tracking_errors
+    from smors_drake.systems.references import SLICES
+
+    handles = result.built.handles
+    t, x = result.times, result.states
+    ref = result.signals["reference"]
+    p = hub_position(handles, x)
+    rpy = np.degrees([RollPitchYaw(RotationMatrix(R)).vector() for R in hub_rotations(handles, x)])
+    rpy_d = np.degrees([RollPitchYaw(RotationMatrix(R.reshape(3, 3))).vector() for R in ref[:, SLICES["R_d"]]])
+    err = tracking_errors(result)
+    u = result.signals["control"]
+    thrust = result.signals["thrust"]
+    fig, axes = plt.subplots(3, 2, figsize=(12, 8.5), sharex=True)
+    colors = ["tab:red", "tab:green", "tab:blue"]
+    for k, axis in enumerate("xyz"):
+        axes[0, 0].plot(t, p[:, k], color=colors[k], label=f"{axis}")
+        axes[0, 0].plot(t, ref[:, SLICES["p_d"]][:, k], color=colors[k], ls="--", lw=1)
+        axes[0, 1].plot(t, rpy[:, k], color=colors[k], label=["roll", "pitch", "yaw"][k])
+        axes[0, 1].plot(t, rpy_d[:, k], color=colors[k], ls="--", lw=1)
+    axes[0, 0].set_ylabel("hub position [m]\n(dashed: desired)")
+    axes[0, 1].set_ylabel("hub roll/pitch/yaw [deg]\n(dashed: desired)")
+    axes[1, 0].plot(t, err["position_error_m"], color="k")
+    axes[1, 0].set_ylabel("|e_p| [m]")
+    axes[1, 1].plot(t, err["attitude_error_deg"], color="k")
+    axes[1, 1].set_ylabel("attitude error angle [deg]")
+    for i in range(6):
+        axes[2, 0].plot(t, thrust[:, i], label=f"f{i + 1}", ls="-" if i % 2 == 0 else "--")
+    axes[2, 0].axhline(result.loaded.params.rotor.thrust_max_N, color="grey", lw=0.8, ls=":")
+    axes[2, 0].axhline(result.loaded.params.rotor.thrust_min_N, color="grey", lw=0.8, ls=":")
+    axes[2, 0].set_ylabel("applied thrust [N]\n(dotted: limits)")
+    ax2 = axes[2, 1]
+    for k in range(3):
+        ax2.plot(t, u[:, 6 + k], label=f"tau{k + 1}")
+    ax2.set_ylabel("tendon torque [N m]")
+    for ax in axes.flat:
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[1]:
+            ax.legend(fontsize=7, ncol=3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(f"{result.loaded.scenario.name}: {result.loaded.scenario.description}", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -61,3 +61,64 @@ def passive_metrics(result) -> dict:
         m["pcc_residual_max_m"] = 0.0
         m["coupler_residual_max_rad"] = 0.0
     return m
+
+
+def hub_rotations(handles: SmorsPlantHandles, states: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) R_WB from the logged quaternions."""
+    from smors_drake.model.reduced import quaternion_to_rotation
+
+    fq = handles.floating_joint.position_start()
+    return np.array([quaternion_to_rotation(q) for q in states[:, fq : fq + 4]])
+
+
+def tracking_errors(result) -> dict:
+    """Position error norm [m] and attitude error angle [deg] at every sample."""
+    from smors_drake.systems.references import SLICES
+
+    handles = result.built.handles
+    ref = result.signals["reference"]
+    p = hub_position(handles, result.states)
+    e_p = np.linalg.norm(ref[:, SLICES["p_d"]] - p, axis=1)
+    R = hub_rotations(handles, result.states)
+    R_d = ref[:, SLICES["R_d"]].reshape(-1, 3, 3)
+    cos = (np.einsum("nij,nij->n", R_d, R) - 1.0) / 2.0  # trace(R_d^T R)
+    e_R = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return {"position_error_m": e_p, "attitude_error_deg": e_R}
+
+
+def closed_loop_metrics(result) -> dict:
+    """passive_metrics plus tracking, actuation and energy of a controlled run."""
+    m = passive_metrics(result)
+    params = result.loaded.params
+    err = tracking_errors(result)
+    m["final_position_error_m"] = float(err["position_error_m"][-1])
+    m["final_attitude_error_deg"] = float(err["attitude_error_deg"][-1])
+    m["peak_position_error_m"] = float(err["position_error_m"].max())
+    m["peak_attitude_error_deg"] = float(err["attitude_error_deg"].max())
+    u = result.signals["control"]
+    f_min, f_max = params.rotor.thrust_min_N, params.rotor.thrust_max_N
+    tau_max = params.soft_arm.tendon_torque_max_Nm
+    tol = 1e-9  # beyond a limit
+    near = 1e-3 * (f_max - f_min)  # at a limit: the QP solution sits within ~1e-4 of its bound
+    outside = (np.any(u[:, :6] < f_min - tol, axis=1) | np.any(u[:, :6] > f_max + tol, axis=1)
+               | np.any(np.abs(u[:, 6:]) > tau_max + tol, axis=1))
+    at_limit = (np.any(u[:, :6] <= f_min + near, axis=1) | np.any(u[:, :6] >= f_max - near, axis=1)
+                | np.any(np.abs(u[:, 6:]) >= tau_max - near, axis=1))
+    m["commands_outside_limits_fraction"] = float(outside.mean())
+    m["commands_at_limits_fraction"] = float(at_limit.mean())
+    thrust = result.signals["thrust"]
+    m["thrust_min_N"] = float(thrust.min())
+    m["thrust_max_N"] = float(thrust.max())
+    m["tendon_torque_max_abs_Nm"] = float(np.abs(u[:, 6:]).max())
+    power = result.signals["power"][:, 0]
+    m["propeller_energy_J"] = float(np.trapezoid(power, result.times))
+    warnings = []
+    if outside.any():
+        warnings.append(
+            f"allocation commanded inputs outside the limits in {100 * outside.mean():.1f}% of samples; "
+            "the rotors saturated them (allocation: pseudoinverse)"
+        )
+    elif at_limit.any():
+        warnings.append(f"inputs at their limits in {100 * at_limit.mean():.1f}% of samples (bounded allocation)")
+    m["warnings"] = warnings
+    return m

@@ -16,9 +16,13 @@ hub:
 
 rotor:
   rigid_arm_length_m: 0.25  # m, l: 0.5 m motor-to-motor diameter class
-  # rad, alpha = 20 deg: fixed-tilt fully actuated hexarotors use 15-30 deg
-  # (Rajappa et al. 2015); 20 deg gives ~34% lateral force authority for ~6% thrust loss.
-  tilt_rad: 0.349
+  # rad, alpha = 35 deg: the smallest round tilt at which the vehicle holds a
+  # 20 deg roll in hover within the thrust limits (measured with the hover trim:
+  # at 20 deg tilt a static roll above ~12 deg needs negative thrust, at 30 deg
+  # the smallest thrust is 0.35 N, at 35 deg 1.0 N). Fixed-tilt fully actuated
+  # hexarotors use 15-35 deg; the price is cos(35 deg) = 0.82 of the thrust
+  # going into lift in hover.
+  tilt_rad: 0.611
   # N/(rad/s)^2, c_f of a 9x4.5 in propeller: 3.3 N hover thrust at ~470 rad/s (4500 rpm).
   thrust_coefficient_N_s2: 1.5e-5
   # m, c_f^tau = drag torque / thrust, 0.01-0.02 m for 9-10 in propellers.
@@ -27,6 +31,12 @@ rotor:
   thrust_max_N: 9.0   # N, ~0.9 kgf per motor: thrust-to-weight ~2.9 for the vehicle
   mass_kg: 0.065      # kg, motor (50 g) + propeller (10 g) + mount (5 g)
   propeller_radius_m: 0.114  # m, 9 in propeller; discs 0.25 m apart do not overlap
+  # s, 0 = ideal rotors as in the paper; ~0.02-0.05 s for real 9 in motors.
+  motor_time_constant_s: 0.0
+  # -, hover figure of merit P_ideal / P: 0.5-0.7 for small UAV propellers
+  # (Leishman, Principles of Helicopter Aerodynamics, ch. 2).
+  figure_of_merit: 0.6
+  air_density_kg_m3: 1.225  # kg/m^3, ISA sea level
 
 soft_arm:
   # m, arms start at the hub rim.
@@ -42,12 +52,18 @@ soft_arm:
     # rad, pre-curved downwards like a landing leg, so the tips are the lowest
     # points of the vehicle at rest and the tendon can straighten or curl it.
     rest_curvature_rad: 0.5
-  segment2:  # propeller mount to tip (end effector)
-    length_m: 0.10    # m, L_2
-    mass_kg: 0.03     # kg, same beam, half the length
-    bending_stiffness_Nm_per_rad: 12.0   # N m/rad, k_2 = EI/L_2, same EI as segment 1
-    bending_damping_Nms_per_rad: 0.01    # N m s/rad, ~10% of critical (~40 Hz mode)
-    rest_curvature_rad: 0.5
+  segment2:  # propeller mount to tip (end effector), the leg the vehicle lands on
+    # m, L_2: long and curled enough that the tips, not the 35 deg tilted rotor
+    # discs below the mounts, touch the ground at rest (0.10 m let the discs touch).
+    length_m: 0.15
+    mass_kg: 0.045    # kg, same beam (~0.3 kg/m)
+    bending_stiffness_Nm_per_rad: 8.0    # N m/rad, k_2 = EI/L_2, same EI = 1.2 N m^2 as segment 1
+    bending_damping_Nms_per_rad: 0.012   # N m s/rad, ~10% of critical (~20 Hz mode)
+    # rad, curled down into a leg. Not more: at 1.0 rad the tip points almost
+    # straight down, its depth barely changes with q_2, the tip-depth task of the
+    # controller becomes ill-conditioned and its zero dynamics unstable (measured:
+    # closed-loop eigenvalue +4600 1/s at 1.0 rad, all stable at 0.8 rad).
+    rest_curvature_rad: 0.8
   tip_mass_kg: 0.01         # kg, rubber contact pad
   tip_radius_m: 0.015       # m, contact pad sphere
   tendon_torque_max_Nm: 3.0 # N m, winch limit: curls segment 1 by 0.5 rad against k_1

@@ -285,6 +285,20 @@ class ReducedPccModel:
             rows.append(Jt @ self._J)
         return np.vstack(rows)
 
+    def arm_tip_depth_task(self):
+        """(w, J_w, bias): depth of each soft-arm tip below its root in its bending
+        plane, w_i = -z_B of the tip [m] (the "second component" of eq. endeffpos),
+        its Jacobian w.r.t. nu (3 x 12) and the bias w'' - J_w nu' (3)."""
+        plant, ctx, hub = self.plant, self.context, self._hub_frame
+        w, rows, bias = [], [], []
+        for frame in self._tip_frames:
+            w.append(-frame.CalcPose(ctx, hub).translation()[2])
+            Jt = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, frame, np.zeros(3), hub, hub)
+            a = plant.CalcBiasTranslationalAcceleration(ctx, JacobianWrtVariable.kV, frame, np.zeros(3), hub, hub)
+            rows.append(-Jt[2] @ self._J)
+            bias.append(-(a[2, 0] if np.ndim(a) == 2 else a[2]) - Jt[2] @ self._Jdot_nu)
+        return np.array(w), np.vstack(rows), np.array(bias)
+
     def forward_dynamics(self, u=None, f_tips=None) -> np.ndarray:
         """nu' for inputs u (9) and world tip forces f_tips (9), at the set state."""
         rhs = -self.coriolis() - self.gravity() - self.elastic() - self.dissipation()

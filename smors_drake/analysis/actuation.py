@@ -1,0 +1,79 @@
+"""Full actuation of the body: the 6 x 6 wrench allocation over arm configurations."""
+
+import numpy as np
+
+from smors_drake.model.reduced import N_BODY, ReducedPccModel, ReducedState
+
+
+def wrench_allocation(model: ReducedPccModel, q_arms) -> np.ndarray:
+    """F (6 x 6): generalized body force [f_W (N); tau_B (N m)] per unit thrust of each rotor,
+    at the hub pose identity, arms at ``q_arms`` (rows: the body rows of G(q))."""
+    model.set_state(ReducedState(np.zeros(3), [1.0, 0, 0, 0], q_arms))
+    return model.input_matrix()[:N_BODY, :6]
+
+
+def actuation_grid(model: ReducedPccModel, q1_values, q2_values) -> dict:
+    """Rank and 2-norm condition number of F on a grid, all three arms alike."""
+    rank = np.zeros((len(q1_values), len(q2_values)), dtype=int)
+    cond = np.zeros(rank.shape)
+    for a, q1 in enumerate(q1_values):
+        for b, q2 in enumerate(q2_values):
+            F = wrench_allocation(model, [q1, q2] * 3)
+            s = np.linalg.svd(F, compute_uv=False)
+            rank[a, b] = int(np.sum(s > 1e-9 * s[0]))
+            cond[a, b] = s[0] / s[-1] if s[-1] > 0 else np.inf
+    return {"q1": np.asarray(q1_values), "q2": np.asarray(q2_values), "rank": rank, "condition_number": cond}
+
+
+def singular_segment1_curvatures(model: ReducedPccModel, q_min=-3.0, q_max=3.0, n=601) -> list[float]:
+    """Segment-1 curvatures (all arms alike) where det F = 0: full actuation is lost there.
+
+    F depends on q_1 only (the soft-arm propellers sit at the end of segment 1);
+    sign changes of det F on a grid are refined by Brent's method.
+    """
+    from scipy.optimize import brentq
+
+    def det(q1):
+        return np.linalg.det(wrench_allocation(model, [q1, 0.0] * 3))
+
+    grid = np.linspace(q_min, q_max, n)
+    d = np.array([det(q) for q in grid])
+    roots = []
+    for k in np.flatnonzero(np.sign(d[:-1]) != np.sign(d[1:])):
+        roots.append(float(brentq(det, grid[k], grid[k + 1], xtol=1e-12)))
+    return roots
+
+
+def actuation_figure(grid: dict, path, rest=None, singular=()) -> None:
+    """Heat map of the condition number over (q_1, q_2) and its profile over q_1."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, ax1) = plt.subplots(1, 2, figsize=(11, 4.5))
+    q1, q2 = grid["q1"], grid["q2"]
+    im = ax.pcolormesh(q2, q1, np.log10(grid["condition_number"]), shading="auto", cmap="viridis")
+    fig.colorbar(im, ax=ax, label="log10 condition number")
+    for q in singular:
+        ax.axhline(q, color="red", lw=1.2)
+    if rest is not None:
+        ax.plot(rest[1], rest[0], "w*", ms=12, label="rest shape")
+    ax.set_xlabel("segment 2 curvature q_2 [rad] (all arms)")
+    ax.set_ylabel("segment 1 curvature q_1 [rad] (all arms)")
+    ax.set_title("6x6 wrench allocation F(q): condition number\n(red: det F = 0, full actuation lost)", fontsize=9)
+    if rest is not None:
+        ax.legend(loc="lower right", fontsize=8)
+    cond_q1 = grid["condition_number"][:, 0]
+    ax1.semilogy(q1, cond_q1, color="k")
+    for q in singular:
+        ax1.axvline(q, color="red", lw=1.2, label=f"singular q_1 = {q:.3f} rad")
+    ax1.set_xlabel("segment 1 curvature q_1 [rad] (F does not depend on q_2)")
+    ax1.set_ylabel("condition number of F")
+    ax1.set_title("profile over q_1 (grid points; the singular lines are exact roots)", fontsize=9)
+    ax1.grid(alpha=0.3, which="both")
+    if singular:
+        ax1.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,56 @@
+"""Hover trim: the soft vehicle at rest in the air with given arm tip depths."""
+
+import dataclasses
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from smors_drake import pcc
+from smors_drake.model.reduced import N_BODY, ReducedPccModel, ReducedState
+from smors_drake.params import VehicleParams
+
+
+@dataclasses.dataclass
+class Trim:
+    state: ReducedState  # at rest (nu = 0)
+    u: np.ndarray  # 9 inputs: thrusts [N], tendon torques [N m]
+    tip_depth_m: np.ndarray  # 3
+    residual: float  # max |B nu' | terms: |h(q) - G(q) u| and tip-depth error
+
+
+def tip_depths(params: VehicleParams, q_arms) -> np.ndarray:
+    """Depth of each soft-arm tip below its root (m), closed form (eq. endeffpos)."""
+    s1, s2 = params.segments
+    out = []
+    for k in range(3):
+        T = pcc.segment_transform(q_arms[2 * k], s1.length_m) @ pcc.segment_transform(q_arms[2 * k + 1], s2.length_m)
+        out.append(T[1, 2])
+    return np.array(out)
+
+
+def solve_hover_trim(params: VehicleParams, p_WB, quat_WB, tip_depth_m=None, model: ReducedPccModel | None = None,
+                     tol: float = 1e-12) -> Trim:
+    """Arm curvatures q and inputs u with h(q) = G(q) u at rest and the tips at ``tip_depth_m``.
+
+    15 unknowns (6 curvatures, 9 inputs), 15 equations (12 equations of motion
+    with nu = nu' = 0, 3 tip depths); default tip depths: those of the rest shape.
+    Solved by Levenberg-Marquardt from the rest shape and the static hover thrust.
+    """
+    model = model or ReducedPccModel(params)
+    q0 = np.array([params.segments[j].rest_curvature_rad for _ in range(3) for j in (0, 1)])
+    target = tip_depths(params, q0) if tip_depth_m is None else np.asarray(tip_depth_m, float)
+    f_hover = params.total_mass_kg() * params.plant.gravity_mps2 / (6 * np.cos(params.rotor.tilt_rad))
+    x0 = np.concatenate([q0, np.full(6, f_hover), np.zeros(3)])
+    scale = np.concatenate([np.full(N_BODY, 1.0), np.full(6, 1.0), np.full(3, 10.0)])
+
+    def residual(x):
+        model.set_state(ReducedState(p_WB, quat_WB, x[:6]))
+        h = model.gravity() + model.elastic()
+        eom = h - model.input_matrix() @ x[6:]
+        return np.concatenate([eom, tip_depths(params, x[:6]) - target]) * scale
+
+    sol = least_squares(residual, x0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
+    res = float(np.abs(residual(sol.x) / scale).max())
+    if res > tol:
+        raise RuntimeError(f"hover trim did not converge: residual {res:.3g} > {tol:g} (tip depth {target})")
+    return Trim(ReducedState(p_WB, quat_WB, sol.x[:6]), sol.x[6:], target, res)

@@ -1,0 +1,190 @@
+"""The paper's closed-loop controller (section Control), made well posed.
+
+Body errors (eqs. positionError .. attVelError) and the task accelerations
+
+    nu_p = k_p e_p + k_v e_v + a_d,      nu_R = k_R e_R + k_w e_w + wdot_d,
+    nu_arm,i = k_p,arm (w_d,i - w_i) + k_d,arm (w_d,i' - w_i') (+ w_d,i''),
+
+with w_i the tip depth of soft arm i (the second component of eq. endeffpos).
+
+**Why not u = G^+ (B_q nu + C_q qdot + g_q) literally.** The paper's nu has 9
+entries (6 body + 1 per arm) while B_q is 12 x 12: each arm has two segment
+curvatures but one task. We use partial feedback linearisation: the 12
+accelerations nu' and the 9 inputs u are solved together from
+
+    B_q nu' + h = G u                    (12 equations of motion)
+    T nu' + bias = [nu_p, nu_R, nu_arm]  (9 task equations)
+
+with h = C_q nu + g_q + K (q - q0) + D qdot and T = [I_6 0; J_w]. Eliminating
+nu' gives A u = a_task - c with A = T B_q^-1 G (9 x 9) and c = bias - T B_q^-1 h.
+A is square, so the paper's Moore-Penrose pseudo-inverse is its inverse
+wherever the vehicle is fully actuated (``pinv`` keeps it defined near a
+singular A). The three remaining arm motions (q_1 against q_2 at a fixed tip
+depth) are the zero dynamics; the arms' elasticity and damping keep them stable.
+
+**Bounded allocation** (the paper's future work): when the exact u leaves
+[f_min, f_max]^6 x [-tau_max, tau_max]^3, a QP (Drake MathematicalProgram)
+minimises the weighted task error |W^(1/2) (A u + c - a_task)|^2 within the
+limits. When no limit is active it returns the pseudo-inverse solution itself.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.solvers import MathematicalProgram, Solve
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from smors_drake.model.reduced import N_BODY, N_INPUTS, ReducedPccModel, ReducedState, generic_solve
+from smors_drake.params import VehicleParams
+from smors_drake.systems.references import REFERENCE_SIZE, Reference
+
+REDUCED_STATE_SIZE = 25  # p_WB (3), quat_WB (4), q_arms (6), nu (12)
+ALLOCATIONS = ("pseudoinverse", "bounded")
+
+
+@dataclasses.dataclass
+class ControllerGains:
+    """Diagonal gains of the paper's controller (per axis where a list)."""
+
+    k_p: list[float] = dataclasses.field(default_factory=lambda: [16.0, 16.0, 16.0])  # 1/s^2
+    k_v: list[float] = dataclasses.field(default_factory=lambda: [8.0, 8.0, 8.0])  # 1/s
+    k_R: list[float] = dataclasses.field(default_factory=lambda: [100.0, 100.0, 100.0])  # 1/s^2
+    k_w: list[float] = dataclasses.field(default_factory=lambda: [20.0, 20.0, 20.0])  # 1/s
+    k_p_arm: float = 400.0  # 1/s^2
+    k_d_arm: float = 40.0  # 1/s
+    # Task weights of the bounded allocation: [position, attitude, arm]. Attitude and arm tips
+    # before position: a saturated multirotor that keeps its attitude keeps its thrust where
+    # it is needed, and with a light arm weight (0.01 or 10 were tried) the QP spent the
+    # tendons as reaction wheels for the hub, the arms swung and the vehicle flipped.
+    bounded_task_weights: list[float] = dataclasses.field(default_factory=lambda: [1.0, 100.0, 100.0])
+
+
+def vee(S):
+    return np.array([S[2, 1], S[0, 2], S[1, 0]])
+
+
+def reduced_state_from_vector(x) -> ReducedState:
+    x = np.asarray(x)
+    return ReducedState(x[0:3], x[3:7], x[7:13], x[13:25])
+
+
+def reduced_state_to_vector(state: ReducedState) -> np.ndarray:
+    return np.concatenate([state.p_WB, state.quat_WB, state.q_arms, state.nu])
+
+
+class SmorsControlLaw:
+    """The control law as a function (state, reference) -> u; float or AutoDiffXd."""
+
+    def __init__(self, params: VehicleParams, gains: ControllerGains, allocation: str = "pseudoinverse",
+                 scalar=float):
+        if allocation not in ALLOCATIONS:
+            raise ValueError(f"allocation must be one of {ALLOCATIONS}, got {allocation!r}")
+        self.params, self.gains, self.allocation = params, gains, allocation
+        self.model = ReducedPccModel(params, scalar)
+        r, a = params.rotor, params.soft_arm
+        self.u_min = np.array([r.thrust_min_N] * 6 + [-a.tendon_torque_max_Nm] * 3)
+        self.u_max = np.array([r.thrust_max_N] * 6 + [a.tendon_torque_max_Nm] * 3)
+        g = gains
+        self._kp, self._kv = np.asarray(g.k_p, float), np.asarray(g.k_v, float)
+        self._kR, self._kw = np.asarray(g.k_R, float), np.asarray(g.k_w, float)
+        wp, wr, wa = g.bounded_task_weights
+        self._weights = np.array([wp] * 3 + [wr] * 3 + [wa] * 3)
+        self.last_qp_used = False
+
+    def task_accelerations(self, state: ReducedState, ref: Reference, w, w_dot):
+        """The paper's nu = [nu_p, nu_R, nu_arm] (9)."""
+        R = state.R_WB
+        v, w_B = state.nu[0:3], state.nu[3:6]
+        e_p = ref.p_d - state.p_WB
+        e_v = ref.v_d - v
+        RtRd = R.T @ ref.R_d
+        e_R = 0.5 * vee(RtRd - RtRd.T)
+        e_w = RtRd @ ref.w_d - w_B
+        nu_p = self._kp * e_p + self._kv * e_v + ref.a_d
+        nu_R = self._kR * e_R + self._kw * e_w + ref.wdot_d
+        g = self.gains
+        nu_arm = g.k_p_arm * (ref.w_end_d - w) + g.k_d_arm * (ref.w_end_dot_d - w_dot) + ref.w_end_ddot_d
+        return np.concatenate([nu_p, nu_R, nu_arm])
+
+    def allocation_problem(self, state: ReducedState, ref: Reference):
+        """(A, c, a_task): the achieved task accelerations are A u + c."""
+        m = self.model
+        m.set_state(state)
+        B = m.mass_matrix()
+        h = m.coriolis() + m.gravity() + m.elastic() + m.dissipation()
+        G = m.input_matrix()
+        w, J_w, bias_w = m.arm_tip_depth_task()
+        a_task = self.task_accelerations(state, ref, w, J_w @ state.nu)
+        sol = generic_solve(B, np.column_stack([G, h]))  # B^-1 [G h]
+        Binv_G, Binv_h = sol[:, :N_INPUTS], sol[:, N_INPUTS]
+        A = np.vstack([Binv_G[:N_BODY], J_w @ Binv_G])
+        c = np.concatenate([-Binv_h[:N_BODY], bias_w - J_w @ Binv_h])
+        return A, c, a_task
+
+    def __call__(self, state: ReducedState, ref: Reference) -> np.ndarray:
+        A, c, a_task = self.allocation_problem(state, ref)
+        if A.dtype == object:
+            u = generic_solve(A, a_task - c)
+        else:
+            u = np.linalg.pinv(A) @ (a_task - c)
+        self.last_qp_used = False
+        if self.allocation == "bounded" and A.dtype != object:
+            if np.any(u < self.u_min - 1e-12) or np.any(u > self.u_max + 1e-12):
+                u = self._bounded(A, c, a_task)
+                self.last_qp_used = True
+        return u
+
+    def _bounded(self, A, c, a_task) -> np.ndarray:
+        prog = MathematicalProgram()
+        u = prog.NewContinuousVariables(N_INPUTS, "u")
+        W = np.diag(self._weights)
+        prog.AddQuadraticCost(2 * A.T @ W @ A, 2 * A.T @ W @ (c - a_task), u, is_convex=True)
+        prog.AddBoundingBoxConstraint(self.u_min, self.u_max, u)
+        result = Solve(prog)
+        if not result.is_success():
+            raise RuntimeError(f"bounded allocation QP failed: {result.get_solution_result()}")
+        return np.clip(result.GetSolution(u), self.u_min, self.u_max)
+
+
+@TemplateSystem.define("SmorsController_", T_list=(float, AutoDiffXd))
+def SmorsController_(T):
+    class Impl(LeafSystem_[T]):
+        """The paper's controller with partial feedback linearisation.
+
+        Input ports:
+            state (25): reduced state [p_WB (m, W), quat_WB (w x y z), q_arms (rad),
+                v_B (m/s, W), w_B (rad/s, B), qdot_arms (rad/s)].
+            reference (33, optional): ``references`` layout; unconnected = hold
+                the setpoint given at construction.
+        Output ports:
+            control (9): u = [f_1..f_6 (N), tau_1..tau_3 (N m)], direct feedthrough.
+        """
+
+        def _construct(self, params: VehicleParams, gains: ControllerGains, default_reference: Reference,
+                       allocation: str = "pseudoinverse", converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._args = (params, gains, default_reference, allocation)
+            scalar = float if T is float else "autodiff"
+            self.law = SmorsControlLaw(params, gains, allocation if scalar is float else "pseudoinverse", scalar)
+            self._default_reference = default_reference
+            self._state_port = self.DeclareVectorInputPort("state", REDUCED_STATE_SIZE)
+            self._reference_port = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
+            self.DeclareVectorOutputPort("control", N_INPUTS, self._calc_control)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        def _calc_control(self, context, output):
+            state = reduced_state_from_vector(self._state_port.Eval(context))
+            if self._reference_port.HasValue(context):
+                ref = Reference.from_vector(self._reference_port.Eval(context))
+            else:
+                ref = self._default_reference
+            output.SetFromVector(self.law(state, ref))
+
+    return Impl
+
+
+SmorsController = SmorsController_[None]

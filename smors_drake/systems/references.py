@@ -1,0 +1,87 @@
+"""References for the controller: layout of the reference vector and sources.
+
+The reference vector (size ``REFERENCE_SIZE``) carries, in this order:
+
+    p_d (3, m, world), v_d (3, m/s, world), a_d (3, m/s^2, world),
+    R_d (9, row-major rotation matrix world <- desired),
+    w_d (3, rad/s, desired body frame), wdot_d (3, rad/s^2),
+    w_end_d (3, m), w_end_dot_d (3, m/s), w_end_ddot_d (3, m/s^2):
+        the arm end-effector targets: the tip depth of each soft arm below its
+        root, in its bending plane (the "second component" of eq. endeffpos).
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.systems.primitives import ConstantVectorSource
+
+_FIELDS = (
+    ("p_d", 3), ("v_d", 3), ("a_d", 3), ("R_d", 9), ("w_d", 3), ("wdot_d", 3),
+    ("w_end_d", 3), ("w_end_dot_d", 3), ("w_end_ddot_d", 3),
+)
+SLICES = {}
+_start = 0
+for _name, _n in _FIELDS:
+    SLICES[_name] = slice(_start, _start + _n)
+    _start += _n
+REFERENCE_SIZE = _start
+REFERENCE_NAMES = tuple(f"{name}[{k}]" for name, n in _FIELDS for k in range(n))
+
+
+@dataclasses.dataclass
+class Reference:
+    """One reference sample (numpy arrays; any Drake scalar)."""
+
+    p_d: np.ndarray
+    v_d: np.ndarray
+    a_d: np.ndarray
+    R_d: np.ndarray  # 3 x 3
+    w_d: np.ndarray
+    wdot_d: np.ndarray
+    w_end_d: np.ndarray
+    w_end_dot_d: np.ndarray
+    w_end_ddot_d: np.ndarray
+
+    @staticmethod
+    def from_vector(x) -> "Reference":
+        x = np.asarray(x)
+        parts = {name: x[SLICES[name]] for name, _ in _FIELDS}
+        parts["R_d"] = parts["R_d"].reshape(3, 3)
+        return Reference(**parts)
+
+    def to_vector(self) -> np.ndarray:
+        return np.concatenate([np.ravel(getattr(self, name)) for name, _ in _FIELDS])
+
+
+def setpoint(p_d, R_d, w_end_d) -> Reference:
+    z = np.zeros(3)
+    return Reference(np.asarray(p_d, float), z, z, np.asarray(R_d, float), z, z, np.asarray(w_end_d, float), z, z)
+
+
+def add_setpoint_source(builder, reference: Reference):
+    source = builder.AddSystem(ConstantVectorSource(reference.to_vector()))
+    source.set_name("setpoint_reference")
+    return source
+
+
+def attitude_from_velocity(v_d, y_ref=(0.0, 1.0, 0.0), speed_min=1e-6) -> np.ndarray:
+    """The paper's R_d = [x_d y_d z_d] with x_d = v_d / |v_d| (section Experiments).
+
+    The paper prints z_d = x_d x y and y_d = x_d x z_d, which gives det R_d = -1
+    (for v_d along x: R_d = diag(1, -1, 1)). We keep z_d = x_d x y (normalised)
+    and take y_d = z_d x x_d, the proper rotation with the same x_d and z_d.
+    Below ``speed_min`` [m/s], and where v_d is parallel to y (x_d x y = 0),
+    the heading is undefined and R_d = I (level, facing +x) is returned.
+    """
+    v = np.asarray(v_d, dtype=float)
+    speed = np.linalg.norm(v)
+    if speed < speed_min:
+        return np.eye(3)
+    x = v / speed
+    z = np.cross(x, np.asarray(y_ref, dtype=float))
+    nz = np.linalg.norm(z)
+    if nz < 1e-9:
+        return np.eye(3)
+    z /= nz
+    y = np.cross(z, x)
+    return np.column_stack([x, y, z])
