@@ -132,7 +132,6 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
         for name, port in (
             ("control", control),
             ("thrust", rotors.GetOutputPort("thrust")),
-            ("power", rotors.GetOutputPort("total_power")),
             ("reference", source.get_output_port()),
         ):
             loggers[name] = LogVectorOutput(port, builder, publish_period=h)

@@ -101,6 +101,17 @@ def sinc_d2(x):
     return _elementwise(_sinc_d2_closed, x)
 
 
+def sinc_family(x: np.ndarray):
+    """(sinc, sinc', sinc'') of a float array in one pass (the hot path of the reduced model)."""
+    x = np.asarray(x, dtype=float)
+    small = np.abs(x) < SERIES_THRESHOLD
+    if not small.any():
+        s, c = np.sin(x), np.cos(x)
+        x2 = x * x
+        return s / x, (x * c - s) / x2, (2.0 * s - 2.0 * x * c - x2 * s) / (x2 * x)
+    return sinc(x), sinc_d1(x), sinc_d2(x)
+
+
 def _sin(x):
     if isinstance(x, Expression):
         from pydrake.symbolic import sin
@@ -240,3 +251,48 @@ def end_effector_position(i: int, q1, q2, L1: float, L2: float, root_offset: flo
 def propeller_spin_sign(i: int) -> float:
     """(-1)^(i-1) of eq. propell_drag: neighbouring rotors spin in opposite senses."""
     return 1.0 if i % 2 == 1 else -1.0
+
+
+# 12-point Gauss-Legendre on [0, 1]: integrates s^k cos(q s), s^k sin(q s) (k <= 2, |q| <= pi)
+# to ~1e-16, since their Taylor series converge well before degree 23.
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
+_GL_S = 0.5 * (_GL_X + 1.0)
+_GL_W = 0.5 * _GL_W
+
+
+_GL_W1 = _GL_W * _GL_S
+_GL_W2 = _GL_W * _GL_S**2
+
+
+def _arc_moments(q):
+    """int_0^1 s^k cos(q s) ds and int_0^1 s^k sin(q s) ds, k = 0, 1, 2 (float arrays)."""
+    qs = np.multiply.outer(np.asarray(q, dtype=float), _GL_S)
+    c, s = np.cos(qs), np.sin(qs)
+    return c @ _GL_W, s @ _GL_W, c @ _GL_W1, s @ _GL_W1, c @ _GL_W2, s @ _GL_W2
+
+
+def tip_depth_task(q1, q2, L1, L2):
+    """Float fast path for the arm task: tip depth w (planar second component of T_1 T_2),
+    its gradient [dw/dq1, dw/dq2] and Hessian, vectorised over arms (arrays of shape (n,)).
+
+    A segment's planar endpoint is P(q) = L int_0^1 [cos qs, sin qs] ds (the position
+    column of eq. armKinematics), so P' = L int s [-sin qs, cos qs] ds and
+    P'' = -L int s^2 [cos qs, sin qs] ds, evaluated by 12-point Gauss-Legendre
+    quadrature: branch-free and exact through q = 0. With P = P_1(q_1) + R(q_1) P_2(q_2):
+    dP/dq1 = P_1' + R' P_2, dP/dq2 = R P_2', d2P/dq1^2 = P_1'' - R P_2,
+    d2P/dq1dq2 = R' P_2', d2P/dq2^2 = R P_2''.
+    """
+    a0, b0, a1, b1, a2, b2 = _arc_moments(q1)
+    c0, d0, c1, d1, c2, d2 = _arc_moments(q2)
+    p1w, dp1w, ddp1w = L1 * b0, L1 * a1, -L1 * b2  # second components of P_1, P_1', P_1''
+    p2u, p2w = L2 * c0, L2 * d0
+    dp2u, dp2w = -L2 * d1, L2 * c1
+    ddp2u, ddp2w = -L2 * c2, -L2 * d2
+    c, s = np.cos(q1), np.sin(q1)
+    w = p1w + s * p2u + c * p2w
+    grad = np.stack([dp1w + c * p2u - s * p2w, s * dp2u + c * dp2w], axis=-1)
+    h11 = ddp1w - (s * p2u + c * p2w)
+    h12 = c * dp2u - s * dp2w
+    h22 = s * ddp2u + c * ddp2w
+    hess = np.stack([np.stack([h11, h12], -1), np.stack([h12, h22], -1)], -2)
+    return w, grad, hess

@@ -203,3 +203,17 @@ def test_autodiff_model_matches_finite_differences(params, model):
     fd = np.column_stack([(f(x + eps * e) - f(x - eps * e)) / (2 * eps) for e in np.eye(len(x))])
     # central differences: truncation ~eps^2 * |f'''| and rounding ~1e-16 |f| / eps ~ 1e-6 relative
     np.testing.assert_allclose(grad, fd, atol=1e-5 * np.abs(fd).max())
+
+
+def test_closed_form_tip_task_equals_plant_kinematics(params, model):
+    """pcc.tip_depth_task (float hot path) against the plant's tip Jacobian and bias."""
+    ad_like = ReducedPccModel(params)
+    for st in _states(4, seed=31):
+        model.set_state(st)
+        w, J_w, bias = model.arm_tip_depth_task()
+        ad_like.set_state(st)
+        ad_like.scalar = "plant"  # force the plant-based branch
+        w_p, J_p, bias_p = ad_like.arm_tip_depth_task()
+        np.testing.assert_allclose(w, w_p, atol=1e-14)
+        np.testing.assert_allclose(J_w, J_p, atol=1e-13)
+        np.testing.assert_allclose(bias, bias_p, atol=1e-11 * max(1.0, np.abs(bias_p).max()))

@@ -86,6 +86,22 @@ def tracking_errors(result) -> dict:
     return {"position_error_m": e_p, "attitude_error_deg": e_R}
 
 
+def rotor_power_W(result) -> np.ndarray:
+    """Total aerodynamic power [W] at each sample, from the logged applied thrusts.
+
+    The same model as the rotor system's power output (``hover_power_W``), evaluated
+    after the run rather than by a Python output port at every step.
+    """
+    from smors_drake.systems.rotors import hover_power_W
+
+    return hover_power_W(result.signals["thrust"], result.loaded.params).sum(axis=1)
+
+
+def propeller_energy_J(result) -> float:
+    """Integral of the total rotor power over the run (trapezoidal, at the plant step) [J]."""
+    return float(np.trapezoid(rotor_power_W(result), result.times))
+
+
 def closed_loop_metrics(result) -> dict:
     """passive_metrics plus tracking, actuation and energy of a controlled run."""
     m = passive_metrics(result)
@@ -110,8 +126,7 @@ def closed_loop_metrics(result) -> dict:
     m["thrust_min_N"] = float(thrust.min())
     m["thrust_max_N"] = float(thrust.max())
     m["tendon_torque_max_abs_Nm"] = float(np.abs(u[:, 6:]).max())
-    power = result.signals["power"][:, 0]
-    m["propeller_energy_J"] = float(np.trapezoid(power, result.times))
+    m["propeller_energy_J"] = propeller_energy_J(result)
     warnings = []
     if outside.any():
         warnings.append(

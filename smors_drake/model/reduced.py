@@ -185,6 +185,7 @@ class ReducedPccModel:
         self._propeller_frames = [plant.get_frame(h.propeller_frames[i].index()) for i in range(1, 7)]
         self._tip_frames = [plant.get_frame(h.tip_frames[i].index()) for i in SOFT_ARMS]
         self._hub_frame = plant.get_frame(h.hub.body_frame().index())
+        self._q_buf = None
         segs = params.segments
         self.stiffness = np.array([segs[j].bending_stiffness_Nm_per_rad for _ in SOFT_ARMS for j in (0, 1)])
         self.damping = np.array([segs[j].bending_damping_Nms_per_rad for _ in SOFT_ARMS for j in (0, 1)])
@@ -200,10 +201,45 @@ class ReducedPccModel:
     # ------------------------------------------------------------------ state
     def set_state(self, state: ReducedState) -> None:
         self.state = state
-        self._J, self._Jdot_nu = velocity_map(self.handles, state)
-        self.plant.SetPositions(self.context, augmented_positions(self.handles, state))
-        self.plant.SetVelocities(self.context, self._J @ state.nu)
+        if self.scalar is float and state.nu.dtype != object and state.q_arms.dtype != object:
+            self._set_state_float(state)
+        else:
+            self._J, self._Jdot_nu = velocity_map(self.handles, state)
+            self.plant.SetPositions(self.context, augmented_positions(self.handles, state))
+            self.plant.SetVelocities(self.context, self._J @ state.nu)
         self._mass = None
+
+    def _set_state_float(self, state: ReducedState) -> None:
+        """set_state for floats with preallocated arrays: the controller's hot path."""
+        h = self.handles
+        if self._q_buf is None:
+            self._q_buf = np.zeros(self.plant.num_positions())
+            self._Jbuf = np.zeros((self.plant.num_velocities(), N_REDUCED))
+            fv = h.floating_joint.velocity_start()
+            self._Jbuf[fv + 3 : fv + 6, 0:3] = np.eye(3)
+            self._Jbuf[h.segment_v_indices[:, 0], N_BODY + np.arange(N_ARM)] = 0.5
+            self._Jbuf[h.segment_v_indices[:, 3], N_BODY + np.arange(N_ARM)] = 0.5
+        q, J = self._q_buf, self._Jbuf
+        fq, fv = h.floating_joint.position_start(), h.floating_joint.velocity_start()
+        quat = state.quat_WB / np.sqrt(state.quat_WB @ state.quat_WB)
+        q[fq : fq + 4] = quat
+        q[fq + 4 : fq + 7] = state.p_WB
+        half = 0.5 * state.q_arms
+        s0, s1, s2 = pcc.sinc_family(half)
+        L = h.segment_lengths
+        qi, vi = h.segment_q_indices, h.segment_v_indices
+        q[qi[:, 0]] = half
+        q[qi[:, 3]] = half
+        q[qi[:, 1]] = q[qi[:, 2]] = 0.5 * L * s0
+        cols = N_BODY + np.arange(N_ARM)
+        J[vi[:, 1], cols] = J[vi[:, 2], cols] = 0.25 * L * s1
+        J[fv : fv + 3, 3:6] = quaternion_to_rotation(quat)
+        qdot = state.nu[N_BODY:]
+        Jdot_nu = np.zeros(J.shape[0])
+        Jdot_nu[vi[:, 1]] = Jdot_nu[vi[:, 2]] = 0.125 * L * s2 * qdot * qdot
+        self._J, self._Jdot_nu = J.copy(), Jdot_nu
+        self.plant.SetPositions(self.context, q)
+        self.plant.SetVelocities(self.context, self._J @ state.nu)
 
     @property
     def J(self) -> np.ndarray:
@@ -263,13 +299,21 @@ class ReducedPccModel:
         )
 
     def input_matrix(self) -> np.ndarray:
-        """G(q), 12 x 9: generalized force of u = [f_1..f_6 (N), tau_1..tau_3 (N m)]."""
-        axes = self.propeller_axes()
-        G = np.zeros((N_REDUCED, N_INPUTS), dtype=axes.dtype)
-        for i in range(1, 7):
-            z = axes[:, i - 1]
-            wrench = np.concatenate([self.spin[i - 1] * self.drag_ratio * z, z])
-            G[:, i - 1] = self.propeller_jacobian(i).T @ wrench
+        """G(q), 12 x 9: generalized force of u = [f_1..f_6 (N), tau_1..tau_3 (N m)].
+
+        The rotor wrench is constant in its propeller frame P, [(-1)^(i-1) c_f^tau e_3; e_3],
+        so its generalized force is J_P^T of that wrench with J_P expressed in P: only the
+        rows of w_z and v_z are needed.
+        """
+        plant, ctx, kV = self.plant, self.context, JacobianWrtVariable.kV
+        w = plant.world_frame()
+        rows = []
+        for i, frame in enumerate(self._propeller_frames):
+            Jv = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, np.zeros(3), w, frame)
+            rows.append(self.spin[i] * self.drag_ratio * Jv[2] + Jv[5])
+        G_rot = np.array(rows) @ self._J  # 6 x 12
+        G = np.zeros((N_REDUCED, N_INPUTS), dtype=G_rot.dtype)
+        G[:, :6] = G_rot.T
         for k in range(3):
             G[N_BODY + 2 * k : N_BODY + 2 * k + 2, 6 + k] = 1.0
         return G
@@ -288,7 +332,13 @@ class ReducedPccModel:
     def arm_tip_depth_task(self):
         """(w, J_w, bias): depth of each soft-arm tip below its root in its bending
         plane, w_i = -z_B of the tip [m] (the "second component" of eq. endeffpos),
-        its Jacobian w.r.t. nu (3 x 12) and the bias w'' - J_w nu' (3)."""
+        its Jacobian w.r.t. nu (3 x 12) and the bias w'' - J_w nu' (3).
+
+        Floats use the closed form ``pcc.tip_depth_task`` (one vectorised call);
+        other scalars ask the plant (tip Jacobian and bias relative to the hub).
+        """
+        if self.scalar is float and self.state.q_arms.dtype != object:
+            return self._arm_tip_depth_task_float()
         plant, ctx, hub = self.plant, self.context, self._hub_frame
         w, rows, bias = [], [], []
         for frame in self._tip_frames:
@@ -298,6 +348,18 @@ class ReducedPccModel:
             rows.append(-Jt[2] @ self._J)
             bias.append(-(a[2, 0] if np.ndim(a) == 2 else a[2]) - Jt[2] @ self._Jdot_nu)
         return np.array(w), np.vstack(rows), np.array(bias)
+
+    def _arm_tip_depth_task_float(self):
+        segs = self.params.segments
+        q, qd = self.state.q_arms, self.state.nu[N_BODY:]
+        w, grad, hess = pcc.tip_depth_task(q[0::2], q[1::2], segs[0].length_m, segs[1].length_m)
+        J_w = np.zeros((3, N_REDUCED))
+        k = np.arange(3)
+        J_w[k, N_BODY + 2 * k] = grad[:, 0]
+        J_w[k, N_BODY + 2 * k + 1] = grad[:, 1]
+        qd1, qd2 = qd[0::2], qd[1::2]
+        bias = hess[:, 0, 0] * qd1 * qd1 + 2.0 * hess[:, 0, 1] * qd1 * qd2 + hess[:, 1, 1] * qd2 * qd2
+        return w, J_w, bias
 
     def forward_dynamics(self, u=None, f_tips=None) -> np.ndarray:
         """nu' for inputs u (9) and world tip forces f_tips (9), at the set state."""

@@ -67,7 +67,7 @@ def vee(S):
 
 def reduced_state_from_vector(x) -> ReducedState:
     x = np.asarray(x)
-    return ReducedState(x[0:3], x[3:7], x[7:13], x[13:25])
+    return ReducedState(x[0:3], x[3:7], x[7:13], x[13:25])  # views, no copies
 
 
 def reduced_state_to_vector(state: ReducedState) -> np.ndarray:
@@ -128,7 +128,12 @@ class SmorsControlLaw:
         if A.dtype == object:
             u = generic_solve(A, a_task - c)
         else:
-            u = np.linalg.pinv(A) @ (a_task - c)
+            # A is square: its pseudo-inverse is its inverse where the vehicle is fully
+            # actuated; pinv (SVD, 5x the cost) only where A is numerically singular.
+            try:
+                u = np.linalg.solve(A, a_task - c)
+            except np.linalg.LinAlgError:
+                u = np.linalg.pinv(A) @ (a_task - c)
         self.last_qp_used = False
         if self.allocation == "bounded" and A.dtype != object:
             if np.any(u < self.u_min - 1e-12) or np.any(u > self.u_max + 1e-12):

@@ -1,0 +1,110 @@
+"""Benchmark: the cost of the closed loop.
+
+Real-time factor of 6 s of the closed-loop step response (diagrams/step.yaml)
+at h = 2 ms, and of the bare plant (the same vehicle and diagram, the
+controller replaced by the constant hover-trim inputs), interleaved in one run,
+repeated; medians printed. Also the controller's own cost per evaluation.
+Prints only; nothing here is asserted.
+
+    python analysis/benchmark_control.py [--repeats 5] [--duration 6]
+"""
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from smors_drake.diagram import build_diagram, initial_reduced_state, set_initial_state, setpoint_reference
+from smors_drake.model.plant import add_chord_reference, build_plant, connect_generalized_forces
+from smors_drake.model.trim import solve_hover_trim
+from smors_drake.scenario import load_scenario
+from smors_drake.systems.actuation import add_propellers, tendon_force_matrix
+from smors_drake.systems.controller import SmorsControlLaw
+
+STEP = Path(__file__).resolve().parents[1] / "diagrams" / "step.yaml"
+
+
+def _time(diagram, context, duration):
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration)
+    return duration / (time.perf_counter() - start)
+
+
+def closed_loop_rtf(duration):
+    loaded = load_scenario(STEP, duration_s=duration)
+    built = build_diagram(loaded)
+    context = built.diagram.CreateDefaultContext()
+    set_initial_state(built, context, initial_reduced_state(loaded, built.trim))
+    return _time(built.diagram, context, duration)
+
+
+def bare_plant_rtf(duration):
+    loaded = load_scenario(STEP, duration_s=duration)
+    trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
+    builder = DiagramBuilder()
+    handles = build_plant(builder, loaded.params, time_step_s=loaded.time_step_s)
+    reaction = add_chord_reference(builder, handles)
+    propellers = add_propellers(builder, handles)
+    thrust = builder.AddSystem(ConstantVectorSource(trim.u[:6]))
+    builder.Connect(thrust.get_output_port(), propellers.get_command_input_port())
+    tendon = builder.AddSystem(ConstantVectorSource(tendon_force_matrix(handles) @ trim.u[6:]))
+    connect_generalized_forces(builder, handles, [reaction.get_output_port(), tendon.get_output_port()])
+    from pydrake.systems.primitives import LogVectorOutput
+
+    LogVectorOutput(handles.plant.get_state_output_port(), builder, publish_period=loaded.time_step_s)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    from smors_drake.diagram import BuiltDiagram
+
+    set_initial_state(BuiltDiagram(diagram, handles, None, loaded.time_step_s), context, trim.state)
+    return _time(diagram, context, duration)
+
+
+def controller_cost(n=2000):
+    loaded = load_scenario(STEP)
+    trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
+    law = SmorsControlLaw(loaded.params, loaded.scenario.controller.gains)
+    ref = setpoint_reference(loaded)
+    state = trim.state
+    state.nu = np.linspace(-0.1, 0.1, 12)
+    start = time.perf_counter()
+    for _ in range(n):
+        law(state, ref)
+    return (time.perf_counter() - start) / n
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--duration", type=float, default=6.0)
+    parser.add_argument("--profile", action="store_true", help="also print a cProfile of one closed-loop run")
+    args = parser.parse_args()
+    closed, bare = [], []
+    for _ in range(args.repeats):
+        closed.append(closed_loop_rtf(args.duration))
+        bare.append(bare_plant_rtf(args.duration))
+    ratio = [b / c for c, b in zip(closed, bare, strict=True)]
+    print(f"{args.duration:g} s at h = 2 ms, {args.repeats} interleaved repeats (medians):")
+    print(f"  closed-loop step response  real-time factor {statistics.median(closed):6.2f}  (all: "
+          + ", ".join(f"{v:.2f}" for v in closed) + ")")
+    print(f"  bare plant (trim inputs)   real-time factor {statistics.median(bare):6.2f}  (all: "
+          + ", ".join(f"{v:.2f}" for v in bare) + ")")
+    print(f"  closed-loop cost / bare-plant cost, per pair: median {statistics.median(ratio):.2f}")
+    print(f"  controller evaluation: {controller_cost() * 1e6:.0f} us (one per 2 ms step)")
+    if args.profile:
+        import cProfile
+        import pstats
+
+        cProfile.run("closed_loop_rtf(args.duration)", "/tmp/smors_control.prof")
+        pstats.Stats("/tmp/smors_control.prof").sort_stats("tottime").print_stats(15)
+
+
+if __name__ == "__main__":
+    main()
