@@ -37,8 +37,8 @@ def _time(diagram, context, duration):
     return duration / (time.perf_counter() - start)
 
 
-def closed_loop_rtf(duration):
-    loaded = load_scenario(STEP, duration_s=duration)
+def closed_loop_rtf(duration, scenario=STEP):
+    loaded = load_scenario(scenario, duration_s=duration)
     built = build_diagram(loaded)
     context = built.diagram.CreateDefaultContext()
     set_initial_state(built, context, initial_reduced_state(loaded, built.trim))
@@ -85,14 +85,16 @@ def main():
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--duration", type=float, default=6.0)
     parser.add_argument("--profile", action="store_true", help="also print a cProfile of one closed-loop run")
+    parser.add_argument("--scenario", default=str(STEP), help="closed-loop scenario (default: the step)")
     args = parser.parse_args()
     closed, bare = [], []
     for _ in range(args.repeats):
-        closed.append(closed_loop_rtf(args.duration))
+        closed.append(closed_loop_rtf(args.duration, args.scenario))
         bare.append(bare_plant_rtf(args.duration))
     ratio = [b / c for c, b in zip(closed, bare, strict=True)]
     print(f"{args.duration:g} s at h = 2 ms, {args.repeats} interleaved repeats (medians):")
-    print(f"  closed-loop step response  real-time factor {statistics.median(closed):6.2f}  (all: "
+    name = Path(args.scenario).stem
+    print(f"  closed loop ({name:>5})       real-time factor {statistics.median(closed):6.2f}  (all: "
           + ", ".join(f"{v:.2f}" for v in closed) + ")")
     print(f"  bare plant (trim inputs)   real-time factor {statistics.median(bare):6.2f}  (all: "
           + ", ".join(f"{v:.2f}" for v in bare) + ")")
@@ -102,7 +104,7 @@ def main():
         import cProfile
         import pstats
 
-        cProfile.run("closed_loop_rtf(args.duration)", "/tmp/smors_control.prof")
+        cProfile.run("closed_loop_rtf(args.duration, args.scenario)", "/tmp/smors_control.prof")
         pstats.Stats("/tmp/smors_control.prof").sort_stats("tottime").print_stats(15)
 
 

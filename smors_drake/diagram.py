@@ -101,11 +101,28 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
             quat = RotationMatrix(_rotation(init.hub_rpy_deg)).ToQuaternion().wxyz()
             trim = solve_hover_trim(loaded.params, init.hub_position_m, quat, reference.w_end_d)
         reduced = add_reduced_state(builder, handles)
+        tendon_hover = None
+        if s.controller.gains.arm_control == "impedance":
+            sp = s.controller.setpoint
+            level = RotationMatrix(_rotation(sp.rpy_deg)).ToQuaternion().wxyz()
+            tendon_hover = (trim or solve_hover_trim(loaded.params, sp.position_m, level, reference.w_end_d)).u[6:]
         controller = builder.AddSystem(
-            SmorsController(loaded.params, s.controller.gains, reference, s.controller.allocation)
+            SmorsController(loaded.params, s.controller.gains, reference, s.controller.allocation, tendon_hover)
         )
         controller.set_name("controller")
-        source = add_setpoint_source(builder, reference)
+        if s.controller.reference == "bouncing_ball":
+            from pydrake.systems.primitives import TrajectorySource
+
+            from smors_drake.systems.trajectories import BouncingBall, bouncing_ball_reference
+
+            ball = BouncingBall(s.controller.bouncing_ball, loaded.params.plant.gravity_mps2)
+            trajectory = bouncing_ball_reference(ball, s.controller.setpoint.position_m, s.duration_s + 0.01,
+                                                 reference.w_end_d)
+            source = builder.AddSystem(TrajectorySource(trajectory))
+            source.set_name("bouncing_ball_reference")
+            systems["ball"] = ball
+        else:
+            source = add_setpoint_source(builder, reference)
         builder.Connect(reduced.get_output_port(), controller.GetInputPort("state"))
         builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
         control = controller.GetOutputPort("control")

@@ -67,3 +67,23 @@ _UNITS = {"qw": "1", "qx": "1", "qy": "1", "qz": "1", "x": "m", "y": "m", "z": "
 def _unit(name: str) -> str:
     """Unit of a Drake state name such as ``hub_floating_vx`` or ``arm1_seg1_revolute1_q``."""
     return _UNITS.get(name.rsplit("_", 1)[-1], "")
+
+
+def write_csv_log(out: Path, result) -> None:
+    """``log.csv``: time, plant state and logged signals, with a header of names [units]."""
+    plant = result.built.handles.plant
+    names = [f"{n} [{_unit(n)}]" for n in plant.GetStateNames(False)]
+    columns = [result.times[:, None], result.states]
+    header = ["time [s]"] + names
+    units = {"control": ["N"] * 6 + ["N m"] * 3, "thrust": ["N"] * 6}
+    for key, values in result.signals.items():
+        if key == "reference":
+            from smors_drake.systems.references import REFERENCE_NAMES
+
+            header += [f"reference.{n}" for n in REFERENCE_NAMES]
+        else:
+            u = units.get(key, [""] * values.shape[1])
+            header += [f"{key}[{k}] [{u[k]}]" for k in range(values.shape[1])]
+        columns.append(values)
+    np.savetxt(out / "log.csv", np.hstack(columns), delimiter=",", header=",".join(header), comments="",
+               fmt="%.9g")

@@ -12,6 +12,7 @@ from pathlib import Path
 from smors_drake.model.plant import ARM_MODELS
 from smors_drake.params import ParameterError, VehicleParams, load_vehicle, load_yaml_file
 from smors_drake.systems.controller import ALLOCATIONS, ControllerGains
+from smors_drake.systems.trajectories import BouncingBallConfig
 
 
 @dataclass
@@ -48,7 +49,11 @@ class ControllerConfig:
     allocation: str = "pseudoinverse"  # or "bounded" (QP within thrust and tendon limits)
     period_s: float = 0.002  # sampling period [s], a whole multiple of the plant step
     gains: ControllerGains = field(default_factory=ControllerGains)
+    # "setpoint" (constant, below) or "bouncing_ball" (the paper's jump, starting at the
+    # setpoint's position and attitude and keeping its arm tip depths).
+    reference: str = "setpoint"
     setpoint: SetpointConfig = field(default_factory=SetpointConfig)
+    bouncing_ball: BouncingBallConfig = field(default_factory=BouncingBallConfig)
 
 
 @dataclass
@@ -128,6 +133,20 @@ def validate_scenario(s: Scenario, filename: str) -> None:
         bad("controller.setpoint.rpy_deg", sp.rpy_deg, "3 finite numbers")
     if sp.arm_tip_depth_m and (len(sp.arm_tip_depth_m) != 3 or not all(-0.3 < v < 0.3 for v in sp.arm_tip_depth_m)):
         bad("controller.setpoint.arm_tip_depth_m", sp.arm_tip_depth_m, "empty or 3 values in (-0.3, 0.3) m")
+    if c.reference not in ("setpoint", "bouncing_ball"):
+        bad("controller.reference", c.reference, "setpoint or bouncing_ball")
+    b = c.bouncing_ball
+    for key, value, ok, allowed in (
+        ("gravity_fraction", b.gravity_fraction, 0 <= b.gravity_fraction <= 1, "0 <= gamma <= 1"),
+        ("forward_speed_mps", b.forward_speed_mps, 0 <= b.forward_speed_mps <= 10, "0 <= v <= 10 m/s"),
+        ("ball_radius_m", b.ball_radius_m, 0 < b.ball_radius_m < b.release_height_m,
+         f"0 < r < release_height_m = {b.release_height_m}"),
+        ("contact_frequency_radps", b.contact_frequency_radps, 0 < b.contact_frequency_radps <= 200, "0 < w_b <= 200"),
+        ("damping_ratio", b.damping_ratio, 0 <= b.damping_ratio < 1, "0 <= zeta < 1"),
+        ("start_time_s", b.start_time_s, 0 <= b.start_time_s, ">= 0 s"),
+    ):
+        if not (math.isfinite(value) and ok):
+            bad(f"controller.bouncing_ball.{key}", value, allowed)
     if s.initial.start_at_hover_trim and not c.enabled:
         bad("initial.start_at_hover_trim", True, "only with controller.enabled: true")
     if c.enabled and s.arm_model != "pcc":

@@ -3,6 +3,8 @@
 import base64
 import html
 import json
+import shutil
+import subprocess
 from pathlib import Path
 
 
@@ -13,11 +15,63 @@ def _table(metrics: dict) -> str:
         if isinstance(value, float):
             text = f"{value:.6g}"
         elif isinstance(value, list):
-            text = ", ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in value)
+            text = ", ".join(f"{v:.4g}" if isinstance(v, float) else
+                             ("[" + ", ".join(f"{x:.4g}" for x in v) + "]" if isinstance(v, list) else str(v))
+                             for v in value)
         else:
             text = str(value)
         rows.append(f"<tr><td><code>{html.escape(key)}</code></td><td>{html.escape(text)}</td></tr>")
     return "<table>" + "".join(rows) + "</table>"
+
+
+PAPER_JUMP = {  # Ryll & Katzschmann, ICRA 2022, section Experiments (Fig. 3)
+    "peak_position_error_m_contact": ("about 0.09 m", "peak norm position error, in contact"),
+    "peak_attitude_error_deg_contact": ("about 8 deg", "peak norm attitude error, in contact"),
+    "first_touch_order": ("the two back arms, then the front arm", "order in which the soft arms first touch"),
+}
+
+
+def _diagram_section(run_dir: Path) -> str:
+    dot_file = run_dir / "diagram.dot"
+    if not dot_file.exists():
+        return ""
+    dot = shutil.which("dot")
+    if dot is None:
+        return ("<h2>Diagram</h2><p><b>Graphviz 'dot' was not found</b>, so the diagram picture is missing "
+                "(install it, e.g. <code>apt-get install graphviz</code>, and run <code>smors report</code> "
+                "again). Its DOT source is in <code>diagram.dot</code>.</p>")
+    svg = subprocess.run([dot, "-Tsvg", str(dot_file)], capture_output=True, check=True, timeout=60).stdout
+    data = base64.b64encode(svg).decode("ascii")
+    return ("<h2>Diagram</h2><p>The simulated Drake Diagram (<code>GetGraphvizString</code>, depth 1).</p>"
+            f'<img src="data:image/svg+xml;base64,{data}" alt="diagram">')
+
+
+def _jump_section(metrics: dict) -> str:
+    rows = []
+    for key, (paper, what) in PAPER_JUMP.items():
+        ours = metrics.get(key)
+        if isinstance(ours, float):
+            ours = f"{ours:.3g}"
+        elif isinstance(ours, list):
+            ours = ", ".join(f"arm {a}" for a in ours) + " (arm 1 points forward)"
+        rows.append(f"<tr><td>{html.escape(what)}</td><td>{html.escape(str(ours))}</td>"
+                    f"<td>{html.escape(paper)}</td></tr>")
+    return (
+        "<h2>Against the paper</h2><table><tr><th>quantity</th><th>this run</th><th>paper (Fig. 3)</th></tr>"
+        + "".join(rows) + "</table>"
+        "<p><b>Why they differ.</b> The paper gives none of its vehicle's masses, lengths, stiffnesses, "
+        "rotor tilt, gains, ball parameters or forward speed, and simulated with Simscape and a rigid "
+        "contact model. Every one of those numbers here is our own physically argued choice (see the "
+        "vehicle file and the scenario), not a fit: nothing was tuned towards the paper's values. Two "
+        "choices matter most. (1) The paper's desired attitude follows the ball's velocity, so the hub is "
+        "asked to pitch by about 23 deg nose-down before each landing and nose-up after it, at rates the "
+        "35 deg rotor tilts cannot follow while the ball decelerates; the bounded allocation then keeps the "
+        "commands within limits at the price of tracking. Pitched nose-down, the vehicle lands on its front "
+        "arm first, unlike the paper's vehicle. (2) Our legs touch a floor with friction (smooth skids, "
+        "mu = 0.2), while the reference ball is friction-free, so every landing costs forward speed that the "
+        "position loop must win back in flight: most of our peak position error is this along-track lag, "
+        "not the vertical compression the paper describes.</p>"
+    )
 
 
 def write_run_report(run_dir) -> Path:
@@ -31,11 +85,18 @@ def write_run_report(run_dir) -> Path:
         figures.append(f'<figure><img src="data:image/png;base64,{data}" alt="{png.name}">'
                        f"<figcaption>{html.escape(png.name)}</figcaption></figure>")
     title = f"SMORS run: {metrics.get('scenario', run_dir.name)}"
+    replay = ""
+    if (run_dir / "replay.html").exists():
+        replay = ('<p>3-D replay: <a href="replay.html">replay.html</a> (Meshcat, self-contained, opens '
+                  "offline in a browser).</p>")
+    jump = _jump_section(metrics) if "peak_position_error_m_contact" in metrics else ""
+    shown = {k: v for k, v in metrics.items() if k != "scenario_definition"}
     body = (
         f"<h1>{html.escape(title)}</h1>"
         f"<p>Status: <b>{html.escape(str(metrics.get('status', '')))}</b> "
-        f"{html.escape(str(metrics.get('error', '')))}</p>"
-        "<h2>Metrics</h2>" + _table(metrics) + "<h2>Figures</h2>" + "".join(figures)
+        f"{html.escape(str(metrics.get('error', '')))}</p>" + replay + jump
+        + "<h2>Metrics</h2>" + _table(shown) + "<h2>Figures</h2>" + "".join(figures)
+        + _diagram_section(run_dir)
         + "<h2>Scenario</h2><pre>" + html.escape(scenario) + "</pre>"
     )
     style = ("body{font-family:sans-serif;max-width:60em;margin:2em auto}"

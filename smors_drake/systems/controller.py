@@ -42,6 +42,7 @@ from smors_drake.systems.references import REFERENCE_SIZE, Reference
 
 REDUCED_STATE_SIZE = 25  # p_WB (3), quat_WB (4), q_arms (6), nu (12)
 ALLOCATIONS = ("pseudoinverse", "bounded")
+ARM_CONTROLS = ("pfl", "impedance")
 
 
 @dataclasses.dataclass
@@ -54,6 +55,15 @@ class ControllerGains:
     k_w: list[float] = dataclasses.field(default_factory=lambda: [20.0, 20.0, 20.0])  # 1/s
     k_p_arm: float = 400.0  # 1/s^2
     k_d_arm: float = 40.0  # 1/s
+    # "pfl": the arm tip depths are tasks of the feedback linearisation (9 tasks, above).
+    # "impedance": each tendon is a spring-damper on its tip depth about the hover torque,
+    #   tau_i = tau_hover + k_imp (w_d - w) + d_imp (w_d' - w'), and the six thrusts alone
+    #   linearise the body with the arm accelerations left free (12 x 12 solve). In ground
+    #   contact the tip cannot follow a task; a PFL arm then inverts a tip pinned to the
+    #   ground and chatters between the tendon limits, an impedance arm just yields.
+    arm_control: str = "pfl"
+    k_imp_arm_Nm_per_m: float = 20.0  # N m per m of tip depth error
+    d_imp_arm_Nms_per_m: float = 2.0  # N m s per m
     # Task weights of the bounded allocation: [position, attitude, arm]. Attitude and arm tips
     # before position: a saturated multirotor that keeps its attitude keeps its thrust where
     # it is needed, and with a light arm weight (0.01 or 10 were tried) the QP spent the
@@ -78,9 +88,13 @@ class SmorsControlLaw:
     """The control law as a function (state, reference) -> u; float or AutoDiffXd."""
 
     def __init__(self, params: VehicleParams, gains: ControllerGains, allocation: str = "pseudoinverse",
-                 scalar=float):
+                 scalar=float, tendon_hover_Nm=None):
         if allocation not in ALLOCATIONS:
             raise ValueError(f"allocation must be one of {ALLOCATIONS}, got {allocation!r}")
+        if gains.arm_control not in ARM_CONTROLS:
+            raise ValueError(f"arm_control must be one of {ARM_CONTROLS}, got {gains.arm_control!r}")
+        # feedforward of the impedance arm: the hover-trim tendon torques
+        self.tendon_hover = np.zeros(3) if tendon_hover_Nm is None else np.asarray(tendon_hover_Nm, float)
         self.params, self.gains, self.allocation = params, gains, allocation
         self.model = ReducedPccModel(params, scalar)
         r, a = params.rotor, params.soft_arm
@@ -123,7 +137,33 @@ class SmorsControlLaw:
         c = np.concatenate([-Binv_h[:N_BODY], bias_w - J_w @ Binv_h])
         return A, c, a_task
 
+    def impedance_allocation(self, state: ReducedState, ref: Reference):
+        """Impedance arms: (A_b, c_b, nu_body, f_exact, tau): body accelerations A_b f + c_b."""
+        m = self.model
+        m.set_state(state)
+        B = m.mass_matrix()
+        h = m.coriolis() + m.gravity() + m.elastic() + m.dissipation()
+        G = m.input_matrix()
+        w, J_w, _ = m.arm_tip_depth_task()
+        g = self.gains
+        tau = self.tendon_hover + g.k_imp_arm_Nm_per_m * (ref.w_end_d - w) + g.d_imp_arm_Nms_per_m * (
+            ref.w_end_dot_d - J_w @ state.nu)
+        tau = np.clip(tau, self.u_min[6:], self.u_max[6:])
+        nu_body = self.task_accelerations(state, ref, w, J_w @ state.nu)[:N_BODY]
+        b, a = slice(0, N_BODY), slice(N_BODY, None)
+        rhs = G[:, 6:] @ tau - h
+        # arm rows: nu_a' = B_aa^-1 (G_fa f + rhs_a - B_ab nu_b'); body rows then give nu_b'(f)
+        Baa_inv = np.linalg.inv(B[a, a])
+        S = B[b, b] - B[b, a] @ Baa_inv @ B[a, b]
+        Gf = G[b, :6] - B[b, a] @ Baa_inv @ G[a, :6]
+        r = rhs[b] - B[b, a] @ Baa_inv @ rhs[a]
+        A_b = np.linalg.solve(S, Gf)
+        c_b = np.linalg.solve(S, r)
+        return A_b, c_b, nu_body, tau
+
     def __call__(self, state: ReducedState, ref: Reference) -> np.ndarray:
+        if self.gains.arm_control == "impedance":
+            return self._impedance(state, ref)
         A, c, a_task = self.allocation_problem(state, ref)
         if A.dtype == object:
             u = generic_solve(A, a_task - c)
@@ -141,16 +181,28 @@ class SmorsControlLaw:
                 self.last_qp_used = True
         return u
 
-    def _bounded(self, A, c, a_task) -> np.ndarray:
+    def _impedance(self, state: ReducedState, ref: Reference) -> np.ndarray:
+        A_b, c_b, nu_body, tau = self.impedance_allocation(state, ref)
+        f = np.linalg.solve(A_b, nu_body - c_b)
+        self.last_qp_used = False
+        if self.allocation == "bounded" and (np.any(f < self.u_min[:6] - 1e-12) or np.any(f > self.u_max[:6] + 1e-12)):
+            f = self._bounded(A_b, c_b, nu_body, self._weights[:N_BODY], self.u_min[:6], self.u_max[:6])
+            self.last_qp_used = True
+        return np.concatenate([f, tau])
+
+    def _bounded(self, A, c, a_task, weights=None, u_min=None, u_max=None) -> np.ndarray:
+        weights = self._weights if weights is None else weights
+        u_min = self.u_min if u_min is None else u_min
+        u_max = self.u_max if u_max is None else u_max
         prog = MathematicalProgram()
-        u = prog.NewContinuousVariables(N_INPUTS, "u")
-        W = np.diag(self._weights)
+        u = prog.NewContinuousVariables(len(u_min), "u")
+        W = np.diag(weights)
         prog.AddQuadraticCost(2 * A.T @ W @ A, 2 * A.T @ W @ (c - a_task), u, is_convex=True)
-        prog.AddBoundingBoxConstraint(self.u_min, self.u_max, u)
+        prog.AddBoundingBoxConstraint(u_min, u_max, u)
         result = Solve(prog)
         if not result.is_success():
             raise RuntimeError(f"bounded allocation QP failed: {result.get_solution_result()}")
-        return np.clip(result.GetSolution(u), self.u_min, self.u_max)
+        return np.clip(result.GetSolution(u), u_min, u_max)
 
 
 @TemplateSystem.define("SmorsController_", T_list=(float, AutoDiffXd))
@@ -168,11 +220,12 @@ def SmorsController_(T):
         """
 
         def _construct(self, params: VehicleParams, gains: ControllerGains, default_reference: Reference,
-                       allocation: str = "pseudoinverse", converter=None):
+                       allocation: str = "pseudoinverse", tendon_hover_Nm=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._args = (params, gains, default_reference, allocation)
+            self._args = (params, gains, default_reference, allocation, tendon_hover_Nm)
             scalar = float if T is float else "autodiff"
-            self.law = SmorsControlLaw(params, gains, allocation if scalar is float else "pseudoinverse", scalar)
+            self.law = SmorsControlLaw(params, gains, allocation if scalar is float else "pseudoinverse", scalar,
+                                       tendon_hover_Nm)
             self._default_reference = default_reference
             self._state_port = self.DeclareVectorInputPort("state", REDUCED_STATE_SIZE)
             self._reference_port = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)

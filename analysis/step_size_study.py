@@ -1,0 +1,83 @@
+"""Step-size study of the forward jump: rerun it at h = 2, 1 and 0.5 ms.
+
+    python analysis/step_size_study.py --out runs/step_size [--overwrite]
+
+Prints and writes (metrics.json, step_size.png, report.html) the peak metrics at
+each step and their relative change against the finest step. The issue's rule:
+the default h must be within 5% of the finest, or the default changes.
+"""
+
+import argparse
+from pathlib import Path
+
+from smors_drake.analysis.jump import jump_metrics
+from smors_drake.analysis.report import write_run_report
+from smors_drake.runs import prepare_run_dir, write_metrics
+from smors_drake.scenario import load_scenario
+from smors_drake.simulate import run
+
+JUMP = Path(__file__).resolve().parents[1] / "diagrams" / "jump.yaml"
+STEPS = (0.002, 0.001, 0.0005)
+KEYS = ("peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
+        "peak_attitude_error_deg_contact", "pcc_residual_max_m", "propeller_energy_J")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--overwrite", action="store_true")
+    args = parser.parse_args()
+    out = prepare_run_dir(args.out, args.overwrite)
+    rows = {}
+    for h in STEPS:
+        result = run(load_scenario(JUMP, time_step_s=h))
+        if result.status != "ok":
+            raise SystemExit(f"the jump at h = {h} s diverged: {result.error}")
+        m = jump_metrics(result)
+        rows[h] = {k: m[k] for k in KEYS} | {"realtime_factor": m["realtime_factor"]}
+    finest = rows[STEPS[-1]]
+    change = {h: {k: abs(rows[h][k] - finest[k]) / abs(finest[k]) for k in KEYS} for h in STEPS}
+    print(f"{'h [ms]':>7} " + " ".join(f"{k:>32}" for k in KEYS))
+    for h in STEPS:
+        print(f"{h * 1e3:7.2f} " + " ".join(f"{rows[h][k]:18.4g} ({100 * change[h][k]:6.2f}%)" for k in KEYS))
+    default = STEPS[0]
+    peak_keys = [k for k in KEYS if k.startswith("peak")]
+    worst = max(change[default][k] for k in peak_keys)
+    verdict = "within" if worst <= 0.05 else "NOT within"
+    print(f"default h = {default * 1e3:g} ms: worst peak-metric change against h = {STEPS[-1] * 1e3:g} ms is "
+          f"{100 * worst:.1f}% ({verdict} 5%)")
+    metrics = {
+        "scenario": "step_size_study",
+        "status": "ok",
+        "steps_s": list(STEPS),
+        "metrics_by_step": {str(h): rows[h] for h in STEPS},
+        "relative_change_vs_finest": {str(h): change[h] for h in STEPS},
+        "default_worst_peak_change": worst,
+        "default_within_5_percent": bool(worst <= 0.05),
+    }
+    write_metrics(out, metrics)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for k in peak_keys:
+        ax.plot([h * 1e3 for h in STEPS], [100 * change[h][k] for h in STEPS], "o-", label=k)
+    ax.axhline(5.0, color="red", ls=":", label="5% rule")
+    ax.set_xscale("log")
+    ax.set_xlabel("plant step h [ms]")
+    ax.set_ylabel("change against h = 0.5 ms [%]")
+    ax.set_title("Forward jump: convergence of the peak metrics with the step", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(out / "step_size.png", dpi=110)
+    plt.close(fig)
+    (out / "scenario.yaml").write_text(JUMP.read_text())
+    write_run_report(out)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
