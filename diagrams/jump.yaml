@@ -3,7 +3,7 @@
 # at their hover tip depth by the arm controller while ground contact deflects them.
 name: jump
 description: "Forward jumping at 30% gravity: the hub tracks a bouncing deformable ball (paper, Fig. 3)"
-vehicle_file: vehicle_skids.yaml   # smooth skid caps on the tips (see the file)
+vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file)
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
 time_step_s: 0.0            # the vehicle's 2 ms (the paper's step)
