@@ -84,6 +84,68 @@ def _report(args) -> int:
     return 0
 
 
+def _linearize(args) -> int:
+    import time
+
+    import numpy as np
+
+    from smors_drake.analysis import linearization as L
+    from smors_drake.analysis.report import write_run_report
+    from smors_drake.runs import close_run_log, open_run_log, prepare_run_dir, write_metrics
+    from smors_drake.scenario import load_scenario
+
+    loaded = load_scenario(args.scenario)
+    out = prepare_run_dir(args.out, args.overwrite)
+    log = open_run_log(out)
+    try:
+        shutil.copyfile(args.scenario, out / "scenario.yaml")
+        c = loaded.scenario.controller
+        if c.gains.arm_control != "pfl":
+            raise ParameterError(f"{args.scenario}: key 'controller.gains.arm_control' = "
+                                 f"{c.gains.arm_control!r} is out of range; allowed: pfl for linearisation")
+        start = time.perf_counter()
+        lin = L.linearize_hover(loaded.params, c.gains, c.setpoint.position_m, c.setpoint.arm_tip_depth_m or None)
+        elapsed = time.perf_counter() - start
+        rank, uncontrollable = L.controllability(lin.A, lin.B)
+        W = L.finite_gramian(lin.A, lin.B, 1.0)
+        z = L.sampled_closed_loop_eigenvalues(lin, c.period_s)
+        K_lqr, eig_lqr = L.lqr(lin)
+        state_names, input_names = L.names()
+        np.savez(out / "linearization.npz", A=lin.A, B=lin.B, A_closed_loop=lin.A_closed_loop, K=lin.K, x0=lin.x0,
+                 u0=lin.u0, eig_open_loop=lin.eig_open_loop, eig_closed_loop=lin.eig_closed_loop,
+                 eig_lqr=eig_lqr, K_lqr=K_lqr, z_sampled=z, state_names=state_names, input_names=input_names)
+        modes = L.label_modes(lin.A_closed_loop)
+        metrics = {
+            "scenario": loaded.scenario.name, "status": "ok", "error": "",
+            "trim_residual": lin.trim.residual, "n_states": int(lin.A.shape[0]),
+            "controllability_rank": rank, "uncontrollable_eigenvalues": [str(e) for e in uncontrollable],
+            "gramian_1s_condition_number": float(np.linalg.cond(W)),
+            "max_real_open_loop": float(lin.eig_open_loop.real.max()),
+            "max_real_closed_loop": float(lin.eig_closed_loop.real.max()),
+            "max_real_lqr": float(eig_lqr.real.max()),
+            "max_abs_z_sampled": float(np.abs(z).max()), "control_period_s": c.period_s,
+            "allocation_condition_number": L.allocation_condition_number(lin),
+            "linearize_time_s": elapsed,
+            "closed_loop_modes": [f"{m['eigenvalue']:.4g}: {m['label']} ({100 * m['share']:.0f}%)" for m in modes],
+        }
+        L.pole_map_figure(lin, eig_lqr, z, out / "poles.png")
+        if not args.no_sweep:
+            res = L.sweep(loaded.params, c.gains, np.linspace(0.0, 1.2, args.sweep_points),
+                          np.radians(np.linspace(20.0, 45.0, args.sweep_points)))
+            L.sweep_figure(res, out / "sweep.png")
+            np.savez(out / "sweep.npz", **res)
+            metrics["sweep_max_real_closed_loop_max"] = float(np.nanmax(res["max_real_closed_loop"]))
+        write_metrics(out, metrics)
+        write_run_report(out)
+        log.info("trim residual %.2g; linearised in %.3f s; closed-loop max Re %.4g 1/s; sampled max |z| %.6f; "
+                 "controllability rank %d of %d", lin.trim.residual, elapsed, metrics["max_real_closed_loop"],
+                 metrics["max_abs_z_sampled"], rank, lin.A.shape[0])
+        log.info("results in %s (linearization.npz, metrics.json, poles.png, sweep.png, report.html)", out)
+        return 0
+    finally:
+        close_run_log(log)
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="smors", description="SMORS soft hexarotor toolbox (Drake)")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -94,6 +156,13 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--duration", type=float, default=None, help="override duration_s [s]")
     sim.add_argument("--time-step", type=float, default=None, help="override time_step_s [s]")
     sim.set_defaults(func=_simulate)
+    lin = sub.add_parser("linearize", help="trim, linearise and analyse the soft vehicle at hover")
+    lin.add_argument("scenario", nargs="?", default="diagrams/hover.yaml")
+    lin.add_argument("--out", required=True)
+    lin.add_argument("--overwrite", action="store_true")
+    lin.add_argument("--sweep-points", type=int, default=7, help="grid points per axis of the sweep")
+    lin.add_argument("--no-sweep", action="store_true", help="skip the curvature x tilt sweep")
+    lin.set_defaults(func=_linearize)
     rep = sub.add_parser("report", help="(re)write DIR/report.html from a run directory")
     rep.add_argument("run_dir", help="a run directory written by 'smors simulate'")
     rep.set_defaults(func=_report)

@@ -1,0 +1,102 @@
+"""The reduced PCC dynamics as a continuous, scalar-templated Drake system.
+
+For linearisation and stability analysis (a discrete plant with constraints
+cannot be linearised). Minimal coordinates, 24 states:
+
+    x = [p_B (3, m, W), rpy (3, rad: roll, pitch, yaw of R_WB = R_z R_y R_x),
+         q_arms (6, rad), v_B (3, m/s, W), w_B (3, rad/s, B), qdot_arms (6, rad/s)]
+
+The roll-pitch-yaw chart is singular at pitch = +-90 deg (where rpy' = E(rpy) w_B
+is undefined); it is used only here, around hover. The controller itself runs on
+the singularity-free quaternion state (output ``reduced_state``).
+"""
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from smors_drake.model.reduced import ARM_COORDINATE_NAMES, N_INPUTS, ReducedPccModel, ReducedState
+from smors_drake.params import VehicleParams
+
+N_STATES = 24
+STATE_NAMES = tuple(
+    ["p_x", "p_y", "p_z", "roll", "pitch", "yaw"] + list(ARM_COORDINATE_NAMES)
+    + ["v_x", "v_y", "v_z", "w_x", "w_y", "w_z"] + [f"{n}_dot" for n in ARM_COORDINATE_NAMES]
+)
+INPUT_NAMES = ("f_1", "f_2", "f_3", "f_4", "f_5", "f_6", "tau_1", "tau_2", "tau_3")
+
+
+def quaternion_from_rpy(rpy):
+    """[w, x, y, z] of R = R_z(yaw) R_y(pitch) R_x(roll), any scalar type."""
+    r, p, y = rpy[0] * 0.5, rpy[1] * 0.5, rpy[2] * 0.5
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array([
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    ])
+
+
+def rpy_rate(rpy, w_B):
+    """rpy' from the body angular velocity (singular at cos(pitch) = 0)."""
+    r, p = rpy[0], rpy[1]
+    sr, cr, cp, tp = np.sin(r), np.cos(r), np.cos(p), np.tan(p)
+    return np.array([
+        w_B[0] + sr * tp * w_B[1] + cr * tp * w_B[2],
+        cr * w_B[1] - sr * w_B[2],
+        (sr * w_B[1] + cr * w_B[2]) / cp,
+    ])
+
+
+def state_to_reduced(x) -> ReducedState:
+    x = np.asarray(x)
+    return ReducedState(x[0:3], quaternion_from_rpy(x[3:6]), x[6:12], x[12:24])
+
+
+@TemplateSystem.define("SmorsReducedSystem_", T_list=(float, AutoDiffXd))
+def SmorsReducedSystem_(T):
+    class Impl(LeafSystem_[T]):
+        """Continuous reduced SMORS.
+
+        Input ports:
+            u (9): thrusts f_1..f_6 [N], tendon torques tau_1..tau_3 [N m].
+        Output ports:
+            state (24): x (``STATE_NAMES``).
+            reduced_state (25): [p_B, quat_WB, q_arms, nu], the controller's input.
+        """
+
+        def _construct(self, params: VehicleParams, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._params = params
+            self.model = ReducedPccModel(params, float if T is float else "autodiff")
+            self._u_port = self.DeclareVectorInputPort("u", N_INPUTS)
+            self.DeclareContinuousState(BasicVector_[T](np.zeros(N_STATES)), 12, 12, 0)
+            self.DeclareVectorOutputPort("state", N_STATES, self._calc_state, prerequisites_of_calc={self.xc_ticket()})
+            self.DeclareVectorOutputPort("reduced_state", 25, self._calc_reduced,
+                                         prerequisites_of_calc={self.xc_ticket()})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._params, converter=converter)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            x = context.get_continuous_state_vector().CopyToVector()
+            u = self._u_port.Eval(context)
+            state = state_to_reduced(x)
+            self.model.set_state(state)
+            nudot = self.model.forward_dynamics(u)
+            xdot = np.concatenate([x[12:15], rpy_rate(x[3:6], x[15:18]), x[18:24], nudot])
+            derivatives.get_mutable_vector().SetFromVector(xdot)
+
+        def _calc_state(self, context, output):
+            output.SetFromVector(context.get_continuous_state_vector().CopyToVector())
+
+        def _calc_reduced(self, context, output):
+            s = state_to_reduced(context.get_continuous_state_vector().CopyToVector())
+            output.SetFromVector(np.concatenate([s.p_WB, s.quat_WB, s.q_arms, s.nu]))
+
+    return Impl
+
+
+SmorsReducedSystem = SmorsReducedSystem_[None]
