@@ -12,64 +12,12 @@ EXIT_DIVERGED = 3
 
 
 def _simulate(args) -> int:
-    from smors_drake.analysis.figures import closed_loop_figure, passive_run_figure
-    from smors_drake.analysis.metrics import closed_loop_metrics, passive_metrics
-    from smors_drake.analysis.report import write_run_report
-    from smors_drake.runs import (
-        close_run_log,
-        open_run_log,
-        prepare_run_dir,
-        write_csv_log,
-        write_metrics,
-        write_state_log,
-    )
+    from smors_drake.jobs import simulate_to_dir
     from smors_drake.scenario import load_scenario
-    from smors_drake.simulate import run
 
     loaded = load_scenario(args.scenario, duration_s=args.duration, time_step_s=args.time_step)
-    out = prepare_run_dir(args.out, args.overwrite)
-    log = open_run_log(out)
-    try:
-        shutil.copyfile(args.scenario, out / "scenario.yaml")
-        s = loaded.scenario
-        log.info("scenario %s (%s): %s arms, %.3f s at h = %.4g s", s.name, args.scenario, s.arm_model,
-                 s.duration_s, loaded.time_step_s)
-        result = run(loaded)
-        if result.status != "ok":
-            log.error("run diverged: %s", result.error)
-        write_state_log(out, result)
-        controlled = s.controller.enabled
-        jumping = controlled and s.controller.reference == "bouncing_ball"
-        if jumping:
-            from smors_drake.analysis.jump import jump_figure, jump_metrics
-            from smors_drake.analysis.replay import write_replay
-
-            metrics = jump_metrics(result)
-        else:
-            metrics = closed_loop_metrics(result) if controlled else passive_metrics(result)
-        write_metrics(out, metrics)
-        for warning in metrics.get("warnings", []):
-            log.warning(warning)
-        write_csv_log(out, result)
-        (out / "diagram.dot").write_text(result.built.diagram.GetGraphvizString(max_depth=1))
-        if jumping:
-            jump_figure(result, metrics, out / "jump")
-            write_replay(result, out / "replay.html")
-            log.info("Meshcat replay: %s", out / "replay.html")
-        elif controlled:
-            closed_loop_figure(result, out / "response.png")
-            passive_run_figure(result, out / "arms.png")
-        else:
-            passive_run_figure(result, out / "response.png")
-        write_run_report(out)
-        log.info("report: %s", out / "report.html")
-        log.info("simulated %.3f s in %.2f s wall (real-time factor %.2f); PCC residual max %.3g m",
-                 metrics["sim_time_s"], metrics["wall_time_s"], metrics["realtime_factor"],
-                 metrics["pcc_residual_max_m"])
-        log.info("results in %s: %s", out, ", ".join(sorted(p.name for p in out.iterdir())))
-        return 0 if result.status == "ok" else EXIT_DIVERGED
-    finally:
-        close_run_log(log)
+    metrics = simulate_to_dir(loaded, args.out, args.overwrite)
+    return 0 if metrics["status"] == "ok" else EXIT_DIVERGED
 
 
 def _report(args) -> int:
@@ -146,6 +94,37 @@ def _linearize(args) -> int:
         close_run_log(log)
 
 
+def _sweep(args) -> int:
+    from pathlib import Path
+
+    from smors_drake.analysis import sweep as S
+    from smors_drake.analysis.report import write_run_report
+    from smors_drake.runs import write_metrics
+
+    S.load_sweep(args.sweep)  # bad input fails here, before any simulation
+    out = Path(args.out)
+    previous = out / "sweep.yaml"
+    if out.is_dir() and any(out.iterdir()):
+        same = previous.is_file() and previous.read_text() == Path(args.sweep).read_text()
+        if args.overwrite:
+            shutil.rmtree(out)
+        elif not same:
+            raise RunDirectoryError(
+                f"{out} holds other results (not this sweep's {args.sweep}); choose another --out or pass "
+                "--overwrite. The same sweep in the same directory resumes: finished points are kept."
+            )
+    rows = S.run_energy_sweep(args.sweep, out, args.workers)
+    S.energy_figure(out)
+    metrics = S.sweep_metrics(out, rows)
+    write_metrics(out, metrics)
+    write_run_report(out)
+    failed = [r for r in rows if r["status"] != "ok"]
+    for r in failed:
+        print(f"smors: point gamma = {r['gravity_fraction']} failed: {r['error']}", file=sys.stderr)
+    print(f"energy sweep: {out / 'energy.csv'}, {out / 'energy.png'}, report {out / 'report.html'}")
+    return 0 if not failed else EXIT_DIVERGED
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="smors", description="SMORS soft hexarotor toolbox (Drake)")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -163,6 +142,13 @@ def make_parser() -> argparse.ArgumentParser:
     lin.add_argument("--sweep-points", type=int, default=7, help="grid points per axis of the sweep")
     lin.add_argument("--no-sweep", action="store_true", help="skip the curvature x tilt sweep")
     lin.set_defaults(func=_linearize)
+    sweep = sub.add_parser("sweep", help="parameter sweeps (resumable, parallel)")
+    sweep.add_argument("kind", choices=["energy"], help="energy: the paper's Fig. 4 over the gravity fraction")
+    sweep.add_argument("--out", required=True)
+    sweep.add_argument("--sweep", default="diagrams/energy_sweep.yaml", help="sweep definition file")
+    sweep.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    sweep.add_argument("--overwrite", action="store_true", help="discard earlier results in --out")
+    sweep.set_defaults(func=_sweep)
     rep = sub.add_parser("report", help="(re)write DIR/report.html from a run directory")
     rep.add_argument("run_dir", help="a run directory written by 'smors simulate'")
     rep.set_defaults(func=_report)

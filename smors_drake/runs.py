@@ -27,13 +27,14 @@ def prepare_run_dir(out, overwrite: bool) -> Path:
     return out
 
 
-def open_run_log(out: Path) -> logging.Logger:
-    """A logger writing to ``out/run.log`` and the console."""
+def open_run_log(out: Path, console: bool = True) -> logging.Logger:
+    """A logger writing to ``out/run.log`` and (unless ``console`` is False) the console."""
     logger = logging.getLogger(f"smors.run.{out.resolve()}")
     logger.setLevel(logging.INFO)
     logger.propagate = False
     fmt = logging.Formatter("%(asctime)s %(levelname)s %(message)s")
-    for handler in (logging.FileHandler(out / "run.log"), logging.StreamHandler()):
+    handlers = [logging.FileHandler(out / "run.log")] + ([logging.StreamHandler()] if console else [])
+    for handler in handlers:
         handler.setFormatter(fmt)
         logger.addHandler(handler)
     return logger

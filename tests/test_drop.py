@@ -91,5 +91,8 @@ def test_cli_writes_run_directory_and_refuses_to_overwrite(tmp_path, capsys):
 def test_every_scenario_file_smoke_runs(tmp_path):
     from pathlib import Path
 
-    for k, scenario in enumerate(sorted(Path("diagrams").glob("*.yaml"))):
+    sweeps = {"energy_sweep.yaml"}  # sweep definitions, run by test_sweep.py
+    scenarios = [p for p in sorted(Path("diagrams").glob("*.yaml")) if p.name not in sweeps]
+    assert len(scenarios) >= 4
+    for k, scenario in enumerate(scenarios):
         assert main(["simulate", str(scenario), "--out", str(tmp_path / str(k)), "--duration", "0.05"]) == 0

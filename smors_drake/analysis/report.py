@@ -74,11 +74,42 @@ def _jump_section(metrics: dict) -> str:
     )
 
 
+def _sweep_section(run_dir: Path, metrics: dict) -> str:
+    rows = []
+    csv_file = run_dir / "energy.csv"
+    if csv_file.exists():
+        import csv
+
+        with open(csv_file) as f:
+            for r in csv.DictReader(f):
+                en = f"{float(r['energy_normalized']):.3f}" if r["energy_normalized"] else "-"
+                e = f"{float(r['energy_J']):.1f}" if r["energy_J"] else "-"
+                rows.append(f"<tr><td>{float(r['gravity_fraction']):.2f}</td><td>{e}</td><td>{en}</td>"
+                            f"<td>{html.escape(r['status'])} {html.escape(r['error'])}</td></tr>")
+    at1 = metrics.get("energy_normalized_at_gamma1")
+    ours = f"{at1:.2f}" if isinstance(at1, float) else "not computed"
+    return (
+        "<h2>Against the paper</h2><p>The paper (Fig. 4) finds that the energy falls steadily as the "
+        "reference's gravity is morphed from 0% (pure forward translation) to 100%, to about 70% of the pure "
+        f"translation at 100%. Here, at 100%: <b>{ours}</b> of the energy at 0%.</p>"
+        "<table><tr><th>gravity fraction</th><th>energy [J]</th><th>normalised</th><th>status</th></tr>"
+        + "".join(rows) + "</table>"
+        "<p><b>What we include and the paper does not.</b> The energy is the integral of the rotor power "
+        "model (momentum theory with a figure of merit of 0.6) over the same forward distance. Our vehicle "
+        "carries the soft arms' own mass (0.47 kg of its 1.99 kg: segments, motors and tips), the 35 deg rotor "
+        "tilt that costs 18% of the thrust in hover, floor friction at every landing that the position loop "
+        "must make up with thrust, and saturated, chattering commands in contact that waste power; the paper "
+        "notes that it ignores SMORS's extra mass compared with a conventional hexarotor. Power grows with "
+        "thrust to the 3/2, so the thrust peaks of landings and take-offs cost more than the rest they buy.</p>"
+    )
+
+
 def write_run_report(run_dir) -> Path:
     """``run_dir/report.html`` from its metrics.json, scenario.yaml and PNG figures."""
     run_dir = Path(run_dir)
     metrics = json.loads((run_dir / "metrics.json").read_text())
-    scenario = (run_dir / "scenario.yaml").read_text() if (run_dir / "scenario.yaml").exists() else ""
+    definition = run_dir / "scenario.yaml" if (run_dir / "scenario.yaml").exists() else run_dir / "sweep.yaml"
+    scenario = definition.read_text() if definition.exists() else ""
     figures = []
     for png in sorted(run_dir.glob("*.png")):
         data = base64.b64encode(png.read_bytes()).decode("ascii")
@@ -90,6 +121,8 @@ def write_run_report(run_dir) -> Path:
         replay = ('<p>3-D replay: <a href="replay.html">replay.html</a> (Meshcat, self-contained, opens '
                   "offline in a browser).</p>")
     jump = _jump_section(metrics) if "peak_position_error_m_contact" in metrics else ""
+    if metrics.get("scenario") == "energy_sweep":
+        jump = _sweep_section(run_dir, metrics)
     shown = {k: v for k, v in metrics.items() if k != "scenario_definition"}
     body = (
         f"<h1>{html.escape(title)}</h1>"

@@ -1,0 +1,95 @@
+"""Energy sweep: energy accounting, parallel = serial, resume, failures."""
+
+import numpy as np
+import pytest
+
+from smors_drake.analysis import sweep as S
+from smors_drake.analysis.metrics import propeller_energy_J, rotor_power_W
+from smors_drake.cli import main
+from smors_drake.model.trim import solve_hover_trim
+from smors_drake.scenario import load_scenario
+from smors_drake.simulate import run
+from smors_drake.systems.rotors import RotorSystem, hover_power_W
+
+
+def test_hover_energy_is_hover_power_times_time():
+    """Closed-loop hover for T s costs the analytic hover power of the trim thrusts times T."""
+    T = 2.0
+    loaded = load_scenario("diagrams/hover.yaml", duration_s=T)
+    r = run(loaded)
+    trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
+    P = sum(hover_power_W(f, loaded.params) for f in trim.u[:6])
+    # the plant settles 1e-5 off the trim in the first 0.3 s (PCC constraint), so 1e-4 relative
+    assert propeller_energy_J(r) == pytest.approx(P * r.times[-1], rel=1e-4)
+    # ~264 W for the 2 kg vehicle (133 W/kg): more than six even shares of m g / cos(alpha)
+    # (240 W) since the soft-arm rotors are tilted further by the arms' curvature.
+    p = loaded.params
+    f_even = p.total_mass_kg() * p.plant.gravity_mps2 / (6 * np.cos(p.rotor.tilt_rad))
+    assert 6 * hover_power_W(f_even, p) < P < 1.2 * 6 * hover_power_W(f_even, p)
+
+
+def test_energy_integral_uses_the_rotor_power_model(params):
+    """rotor_power_W of logged thrusts = the rotor system's total_power output, sample by sample."""
+    r = run(load_scenario("diagrams/jump.yaml", duration_s=0.6))
+    rotors = RotorSystem(params)
+    ctx = rotors.CreateDefaultContext()
+    power = rotor_power_W(r)
+    for k in range(0, len(r.times), 37):
+        rotors.GetInputPort("thrust_command").FixValue(ctx, r.signals["thrust"][k])
+        assert rotors.GetOutputPort("total_power").Eval(ctx)[0] == pytest.approx(power[k], rel=1e-12)
+    assert propeller_energy_J(r) == pytest.approx(np.trapezoid(power, r.times), rel=1e-15)
+
+
+def _sweep_file(tmp_path, gammas, name="sweep.yaml"):
+    f = tmp_path / name
+    jump = (tmp_path / "jump.yaml")
+    jump.write_text(open("diagrams/jump.yaml").read().replace("vehicle_file: vehicles/skids.yaml",
+                                                              "vehicle_file: " + str(__import__("pathlib").Path(
+                                                                  "diagrams/vehicles/skids.yaml").resolve())))
+    f.write_text(f"name: energy_sweep\nbase_scenario: jump.yaml\ngravity_fractions: {gammas}\n"
+                 "forward_distance_m: 1.25\n")
+    return f
+
+
+def test_parallel_sweep_equals_serial_and_resumes(tmp_path, capsys):
+    f = _sweep_file(tmp_path, [0.0, 0.5, 1.0])
+    assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "one"), "--workers", "1"]) == 0
+    assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "two"), "--workers", "2"]) == 0
+    one = (tmp_path / "one" / "energy.csv").read_text()
+    assert one == (tmp_path / "two" / "energy.csv").read_text()  # bit-identical
+    rows = S.read_energy_csv(tmp_path / "one" / "energy.csv")
+    assert [float(r["gravity_fraction"]) for r in rows] == [0.0, 0.5, 1.0]
+    assert float(rows[0]["energy_normalized"]) == 1.0
+    for name in ("energy.png", "report.html", "metrics.json"):
+        assert (tmp_path / "two" / name).stat().st_size > 0
+    assert (tmp_path / "two" / "points" / "gamma_0.500" / "report.html").exists()
+    # interrupt: lose one finished point, rerun -> only that point is computed
+    (tmp_path / "two" / "points" / "gamma_1.000" / "metrics.json").unlink()
+    kept = (tmp_path / "two" / "points" / "gamma_0.500" / "metrics.json").stat().st_mtime_ns
+    capsys.readouterr()
+    assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "two"), "--workers", "2"]) == 0
+    err = capsys.readouterr().err
+    assert "2 of 3 points already done, 1 to run" in err
+    assert (tmp_path / "two" / "points" / "gamma_0.500" / "metrics.json").stat().st_mtime_ns == kept
+    assert (tmp_path / "two" / "energy.csv").read_text() == one
+    # a different sweep into the same directory is refused
+    g = _sweep_file(tmp_path, [0.0, 0.2], name="other.yaml")
+    assert main(["sweep", "energy", "--sweep", str(g), "--out", str(tmp_path / "two")]) == 2
+
+
+def test_failed_point_is_reported_and_loses_nothing(tmp_path):
+    row = S.run_point(str(tmp_path / "missing.yaml"), 0.3, 1.0, str(tmp_path / "out"), False)
+    assert row["status"] == "failed" and "missing.yaml" in row["error"]
+    assert (tmp_path / "out" / "points" / "gamma_0.300" / "error.txt").exists()
+    ok = {"gravity_fraction": 0.0, "status": "ok", "error": "", "energy_J": 10.0, "duration_s": 1.0,
+          "peak_position_error_m": 0.0, "peak_attitude_error_deg": 0.0, "n_contacts": 0}
+    S.write_energy_csv(tmp_path, [ok, row])
+    rows = S.read_energy_csv(tmp_path / "energy.csv")
+    assert rows[0]["status"] == "ok" and rows[1]["status"] == "failed" and "missing" in rows[1]["error"]
+
+
+def test_bad_sweep_file(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text("gravity_fractions: [0.5, 1.5]\n")
+    with pytest.raises(Exception, match="gravity_fractions"):
+        S.load_sweep(f)
