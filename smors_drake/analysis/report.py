@@ -104,6 +104,33 @@ def _sweep_section(run_dir: Path, metrics: dict) -> str:
     )
 
 
+def _linearization_section(run_dir: Path) -> str:
+    import numpy as np
+
+    data = np.load(run_dir / "linearization.npz")
+    A, B, Acl, K = data["A"], data["B"], data["A_closed_loop"], data["K"]
+    names, inputs = [str(n) for n in data["state_names"]], [str(n) for n in data["input_names"]]
+
+    def value_rows(labels, values):
+        pairs = zip(labels, values, strict=True)
+        return "".join(f"<tr><td>{html.escape(n)}</td><td>{x:.6g}</td></tr>" for n, x in pairs)
+
+    rows, urows = value_rows(names, data["x0"]), value_rows(inputs, data["u0"])
+
+    def summary(name, M):
+        return (f"<tr><td>{name}</td><td>{M.shape[0]} x {M.shape[1]}</td><td>{np.linalg.norm(M, 2):.4g}</td>"
+                f"<td>{np.linalg.matrix_rank(M)}</td></tr>")
+
+    return (
+        "<h2>Linear models</h2><p>Minimal coordinates x (24) and inputs u (9) at the hover trim; "
+        "all matrices are in <code>linearization.npz</code>.</p>"
+        "<table><tr><th>matrix</th><th>size</th><th>2-norm</th><th>rank</th></tr>"
+        + summary("A (open loop)", A) + summary("B", B) + summary("A_closed_loop (paper's controller)", Acl)
+        + summary("K (controller gain, u - u0 = K (x - x0))", K) + "</table>"
+        "<h3>Trim state x0</h3><table>" + rows + "</table><h3>Trim inputs u0</h3><table>" + urows + "</table>"
+    )
+
+
 def write_run_report(run_dir) -> Path:
     """``run_dir/report.html`` from its metrics.json, scenario.yaml and PNG figures."""
     run_dir = Path(run_dir)
@@ -123,6 +150,8 @@ def write_run_report(run_dir) -> Path:
     jump = _jump_section(metrics) if "peak_position_error_m_contact" in metrics else ""
     if metrics.get("scenario") == "energy_sweep":
         jump = _sweep_section(run_dir, metrics)
+    if (run_dir / "linearization.npz").exists():
+        jump = _linearization_section(run_dir)
     shown = {k: v for k, v in metrics.items() if k != "scenario_definition"}
     body = (
         f"<h1>{html.escape(title)}</h1>"
