@@ -28,7 +28,7 @@ from smors_drake.model.plant import SmorsPlantHandles, add_chord_reference, buil
 from smors_drake.model.reduced import ReducedState, augmented_positions, velocity_map
 from smors_drake.model.trim import Trim, solve_hover_trim, tip_depths
 from smors_drake.scenario import LoadedScenario
-from smors_drake.systems.actuation import add_propellers, tendon_force_matrix
+from smors_drake.systems.actuation import add_propellers, add_tendons
 from smors_drake.systems.controller import SmorsController
 from smors_drake.systems.references import Reference, add_setpoint_source, setpoint
 from smors_drake.systems.rotors import RotorSystem
@@ -131,7 +131,7 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
             zoh.set_name("control_zoh")
             builder.Connect(control, zoh.get_input_port())
             control = zoh.get_output_port()
-        from pydrake.systems.primitives import Demultiplexer, MatrixGain
+        from pydrake.systems.primitives import Demultiplexer
 
         split = builder.AddSystem(Demultiplexer([6, 3]))
         split.set_name("control_split")
@@ -141,8 +141,7 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
         builder.Connect(split.get_output_port(0), rotors.GetInputPort("thrust_command"))
         propellers = add_propellers(builder, handles)
         builder.Connect(rotors.GetOutputPort("thrust"), propellers.get_command_input_port())
-        tendons = builder.AddSystem(MatrixGain(tendon_force_matrix(handles)))
-        tendons.set_name("tendons")
+        tendons = add_tendons(builder, handles)
         builder.Connect(split.get_output_port(1), tendons.get_input_port())
         generalized_forces.append(tendons.get_output_port())
         systems.update(controller=controller, rotors=rotors, propellers=propellers, reduced_state=reduced)

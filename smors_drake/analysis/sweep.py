@@ -2,7 +2,7 @@
 
 Each gravity fraction gamma is one run of the jump scenario (same forward speed
 and duration, so the same forward distance), in its own process and its own
-run directory ``DIR/points/gamma_X.XXX``. A point is done when its
+run directory (``DIR/points/gamma_0.300`` for gamma = 0.3). A point is done when its
 ``metrics.json`` exists (written last, atomically); a rerun computes only the
 missing points; a failed point is reported with its error and loses no other.
 Every point is a deterministic, independent simulation, so the results do not

@@ -87,10 +87,6 @@ def _padded_gradient(M, nd, extract):
     return extract(padded)
 
 
-def skew(w):
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
 def quaternion_to_rotation(quat_wxyz) -> np.ndarray:
     """R_WB of a (not necessarily normalised) quaternion [w, x, y, z]."""
     quat = np.asarray(quat_wxyz)
@@ -291,12 +287,6 @@ class ReducedPccModel:
         w = self.plant.world_frame()
         Jv = self.plant.CalcJacobianSpatialVelocity(self.context, JacobianWrtVariable.kV, frame, np.zeros(3), w, w)
         return Jv @ self._J
-
-    def propeller_axes(self) -> np.ndarray:
-        """z_Pi (thrust axes) in world, 3 x 6."""
-        return np.column_stack(
-            [f.CalcPoseInWorld(self.context).rotation().matrix()[:, 2] for f in self._propeller_frames]
-        )
 
     def input_matrix(self) -> np.ndarray:
         """G(q), 12 x 9: generalized force of u = [f_1..f_6 (N), tau_1..tau_3 (N m)].

@@ -55,8 +55,11 @@ def tendon_force_matrix(handles: SmorsPlantHandles) -> np.ndarray:
 
 
 def add_tendons(builder, handles: SmorsPlantHandles) -> MatrixGain:
-    """A MatrixGain from the three tendon torques to the plant's applied generalized force."""
+    """A MatrixGain from the three tendon torques to plant generalized forces (nv).
+
+    Not connected: its output is one of the terms that ``connect_generalized_forces``
+    sums into the plant's applied generalized force input.
+    """
     gain = builder.AddSystem(MatrixGain(tendon_force_matrix(handles)))
     gain.set_name("tendons")
-    builder.Connect(gain.get_output_port(), handles.plant.get_applied_generalized_force_input_port())
     return gain

@@ -122,14 +122,16 @@ class SmorsControlLaw:
         nu_arm = g.k_p_arm * (ref.w_end_d - w) + g.k_d_arm * (ref.w_end_dot_d - w_dot) + ref.w_end_ddot_d
         return np.concatenate([nu_p, nu_R, nu_arm])
 
-    def allocation_problem(self, state: ReducedState, ref: Reference):
-        """(A, c, a_task): the achieved task accelerations are A u + c."""
+    def _model_terms(self, state: ReducedState):
+        """(B_q, h, G, w, J_w, bias_w) at ``state``: h = C_q nu + g_q + K (q - q0) + D qdot."""
         m = self.model
         m.set_state(state)
-        B = m.mass_matrix()
         h = m.coriolis() + m.gravity() + m.elastic() + m.dissipation()
-        G = m.input_matrix()
-        w, J_w, bias_w = m.arm_tip_depth_task()
+        return (m.mass_matrix(), h, m.input_matrix(), *m.arm_tip_depth_task())
+
+    def allocation_problem(self, state: ReducedState, ref: Reference):
+        """(A, c, a_task): the achieved task accelerations are A u + c."""
+        B, h, G, w, J_w, bias_w = self._model_terms(state)
         a_task = self.task_accelerations(state, ref, w, J_w @ state.nu)
         sol = generic_solve(B, np.column_stack([G, h]))  # B^-1 [G h]
         Binv_G, Binv_h = sol[:, :N_INPUTS], sol[:, N_INPUTS]
@@ -138,13 +140,8 @@ class SmorsControlLaw:
         return A, c, a_task
 
     def impedance_allocation(self, state: ReducedState, ref: Reference):
-        """Impedance arms: (A_b, c_b, nu_body, f_exact, tau): body accelerations A_b f + c_b."""
-        m = self.model
-        m.set_state(state)
-        B = m.mass_matrix()
-        h = m.coriolis() + m.gravity() + m.elastic() + m.dissipation()
-        G = m.input_matrix()
-        w, J_w, _ = m.arm_tip_depth_task()
+        """Impedance arms: (A_b, c_b, nu_body, tau): the body accelerations are A_b f + c_b."""
+        B, h, G, w, J_w, _ = self._model_terms(state)
         g = self.gains
         tau = self.tendon_hover + g.k_imp_arm_Nm_per_m * (ref.w_end_d - w) + g.d_imp_arm_Nms_per_m * (
             ref.w_end_dot_d - J_w @ state.nu)
