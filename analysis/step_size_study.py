@@ -66,6 +66,8 @@ def main() -> None:
         ax.plot([h * 1e3 for h in STEPS], [100 * change[h][k] for h in STEPS], "o-", label=k)
     ax.axhline(5.0, color="red", ls=":", label="5% rule")
     ax.set_xscale("log")
+    ax.set_xticks([h * 1e3 for h in STEPS], [f"{h * 1e3:g}" for h in STEPS])
+    ax.minorticks_off()
     ax.set_xlabel("plant step h [ms]")
     ax.set_ylabel("change against h = 0.5 ms [%]")
     ax.set_title("Forward jump: convergence of the peak metrics with the step", fontsize=9)
