@@ -25,8 +25,8 @@ def test_drop_stays_on_manifold_and_settles_on_tips(drop_result):
     assert r.status == "ok", r.error
     m = passive_metrics(r)
     assert m["sim_time_s"] == pytest.approx(3.0)
-    assert m["pcc_residual_max_m"] <= 5e-4  # max |d - d*|, measured 1.3e-4
-    assert m["coupler_residual_max_rad"] <= 1e-4  # max |theta_1 - theta_4|, measured 3.5e-5
+    assert m["pcc_residual_max_m"] <= 5e-4  # max |d - d*|, measured 2.1e-4
+    assert m["coupler_residual_max_rad"] <= 1e-4  # max |theta_1 - theta_4|, measured 4.3e-5
     assert m["hub_height_range_last_0p5s_m"] <= 1e-3  # at rest
     # It really fell and landed: from 0.3 m to a stance held up by the arms.
     assert 0.05 < m["hub_height_final_m"] < 0.2

@@ -89,8 +89,7 @@ def test_default_jump_metrics(jump_run):
             assert np.isfinite(m[key]), key
     assert len(m["contact_intervals_s"]) >= 3  # it lands on every bounce
     assert sorted(m["first_touch_order"]) == [1, 3, 5]
-    # Measured 5.9e-4 m at h = 2 ms (the issue asks 5e-4; see the step-size study).
-    assert m["pcc_residual_max_m"] < 1e-3
+    assert m["pcc_residual_max_m"] < 5e-4  # measured 4.8e-4 m at h = 2 ms
     assert m["commands_outside_limits_fraction"] == 0.0  # bounded allocation
     assert 0.0 < m["peak_position_error_m_contact"] < 1.0 and m["peak_attitude_error_deg"] < 45
 

@@ -7,9 +7,9 @@ velocities over 10 ms of actuated motion (rotor thrusts through Drake's
 Propeller, tendon torques through the joint map, gravity, damping) from a
 state off equilibrium, normalised by the largest change.
 
-Measured for this state: 0.93 at h = 2 ms (the window holds a ~110 Hz arm
-mode that 2 ms cannot resolve), 0.45 at 0.5 ms, 0.10 at 0.1 ms and 0.026 at
-0.025 ms: first order. The test asserts convergence (error at 0.025 ms below
+Measured for this state: 0.18 at h = 2 ms (the window holds a ~20 Hz arm
+mode that 2 ms resolves coarsely), 0.15 at 0.5 ms, 0.035 at 0.1 ms and 0.0092
+at 0.025 ms: first order. The test asserts convergence (error at 0.025 ms below
 6%, and at least 2.5 times smaller than at 0.1 ms, where first order gives 4),
 which a model error does not show: a non-ideal chord constraint plateaued at
 1.2%, a missing reaction or force at more.
@@ -70,4 +70,4 @@ def test_plant_converges_to_reduced_dynamics(params, reference):
         q_errors.append(np.abs(q_plant - q_T).max())
     assert errors[1] < 0.06, errors
     assert errors[0] / errors[1] > 2.5, errors
-    assert q_errors[1] < 1e-3, q_errors  # rad, measured 1.6e-4
+    assert q_errors[1] < 1e-3, q_errors  # rad, measured 1.7e-4
