@@ -22,9 +22,10 @@ from pathlib import Path
 from smors_drake.params import ParameterError, load_yaml_file
 
 PAPER_NORMALIZED_AT_100 = 0.70  # "requiring only 70% energy" at 100% gravity (paper, Fig. 4)
-# "spawn": clean worker processes (each imports pydrake, ~2 s). "fork" saved that import but
-# measured no better speed-up (1.25-1.51 against 1.57-1.61 for a 4-point sweep on 2 cores).
-_START_METHOD = "spawn"
+# "fork" after importing the heavy modules here: the workers inherit pydrake and matplotlib
+# (~2.3 s of imports per process, as long as a short point) instead of importing them again.
+# The parent has built no Drake system and started no threads when it forks.
+_START_METHOD = "fork"
 
 
 @dataclasses.dataclass
@@ -132,9 +133,10 @@ def run_energy_sweep(sweep_file, out, workers: int | None = None, progress=None)
     if todo:
         import multiprocessing
 
-        # One BLAS/OpenMP thread per worker: N workers on N cores, not N x (threads per process).
-        for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-            os.environ.setdefault(var, "1")
+        import smors_drake.analysis.figures  # noqa: F401  (imported once, inherited by the workers)
+        import smors_drake.analysis.jump  # noqa: F401
+        import smors_drake.jobs  # noqa: F401
+
         with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(_START_METHOD)) as pool:
             # Longest first (more gravity, more contact, more solver work): balances the workers.
             futures = {pool.submit(run_point, str(base), g, cfg.forward_distance_m, str(out), cfg.write_replays): g
