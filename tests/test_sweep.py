@@ -63,8 +63,9 @@ def test_parallel_sweep_equals_serial_and_resumes(tmp_path, capsys):
     for name in ("energy.png", "report.html", "metrics.json"):
         assert (tmp_path / "two" / name).stat().st_size > 0
     assert (tmp_path / "two" / "points" / "gamma_0.500" / "report.html").exists()
-    # interrupt: lose one finished point, rerun -> only that point is computed
-    (tmp_path / "two" / "points" / "gamma_1.000" / "metrics.json").unlink()
+    # interrupted: a point killed before its completion marker (here, the marker removed),
+    # rerun -> only that point is computed, the others are kept untouched
+    (tmp_path / "two" / "points" / "gamma_1.000" / "done.json").unlink()
     kept = (tmp_path / "two" / "points" / "gamma_0.500" / "metrics.json").stat().st_mtime_ns
     capsys.readouterr()
     assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "two"), "--workers", "2"]) == 0

@@ -3,7 +3,7 @@
 Each gravity fraction gamma is one run of the jump scenario (same forward speed
 and duration, so the same forward distance), in its own process and its own
 run directory (``DIR/points/gamma_0.300`` for gamma = 0.3). A point is done when its
-``metrics.json`` exists (written last, atomically); a rerun computes only the
+``done.json`` exists, written atomically after everything else; a rerun computes only the
 missing points; a failed point is reported with its error and loses no other.
 Every point is a deterministic, independent simulation, so the results do not
 depend on the number of workers.
@@ -87,7 +87,12 @@ def run_point(base: str, gamma: float, distance: float, out: str, replay: bool) 
         text = Path(base).read_text() + (f"\n# energy sweep point: controller.bouncing_ball.gravity_fraction = "
                                          f"{gamma}, duration_s = {loaded.scenario.duration_s}\n")
         metrics = simulate_to_dir(loaded, target, overwrite=True, replay=replay, scenario_text=text, console=False)
-        return _row(gamma, metrics, time.perf_counter() - start)
+        row = _row(gamma, metrics, time.perf_counter() - start)
+        if row["status"] == "ok":  # the completion marker, last and atomic (rename)
+            tmp = target / "done.json.tmp"
+            tmp.write_text(json.dumps(row, sort_keys=True))
+            tmp.replace(target / "done.json")
+        return row
     except Exception as e:  # a failed point is reported, the sweep goes on
         target.mkdir(parents=True, exist_ok=True)
         (target / "error.txt").write_text(traceback.format_exc())
@@ -96,11 +101,8 @@ def run_point(base: str, gamma: float, distance: float, out: str, replay: bool) 
 
 
 def _finished(out: Path, gamma: float) -> dict | None:
-    metrics_file = point_dir(out, gamma) / "metrics.json"
-    if not metrics_file.is_file():
-        return None
-    m = json.loads(metrics_file.read_text())
-    return _row(gamma, m, m["wall_time_s"])
+    done = point_dir(out, gamma) / "done.json"
+    return json.loads(done.read_text()) if done.is_file() else None
 
 
 def _row(gamma: float, m: dict, wall_time_s: float) -> dict:
