@@ -154,6 +154,12 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
             loggers[name].set_name(f"{name}_logger")
     if generalized_forces:
         connect_generalized_forces(builder, handles, generalized_forces)
+    if s.meshcat:
+        from pydrake.geometry import Meshcat, MeshcatVisualizer
+
+        meshcat = Meshcat()
+        MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
+        systems["meshcat"] = meshcat
     logger = LogVectorOutput(plant.get_state_output_port(), builder, publish_period=h)
     logger.set_name("state_logger")
     diagram = builder.Build()

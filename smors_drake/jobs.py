@@ -28,7 +28,13 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
         s = loaded.scenario
         log.info("scenario %s (%s): %s arms, %.3f s at h = %.4g s", s.name, loaded.path, s.arm_model,
                  s.duration_s, loaded.time_step_s)
-        result = run(loaded)
+        built = None
+        if s.meshcat:
+            from smors_drake.diagram import build_diagram
+
+            built = build_diagram(loaded)
+            log.info("Meshcat (live): %s", built.systems["meshcat"].web_url())
+        result = run(loaded, built)
         if result.status != "ok":
             log.error("run diverged: %s", result.error)
         write_state_log(out, result)

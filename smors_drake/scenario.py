@@ -69,6 +69,9 @@ class Scenario:
     time_step_s: float = 0.0  # plant step h [s]; 0 = the vehicle file's plant.time_step_s
     initial: InitialState = field(default_factory=InitialState)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
+    # Show the run live in Meshcat (a local web server; its address is logged). Every jump
+    # run also writes an offline replay, replay.html, whatever this says.
+    meshcat: bool = False
     random_seed: int = 0  # recorded with the run; the drop itself is deterministic
 
 

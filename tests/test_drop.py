@@ -96,3 +96,11 @@ def test_every_scenario_file_smoke_runs(tmp_path):
     assert len(scenarios) >= 4
     for k, scenario in enumerate(scenarios):
         assert main(["simulate", str(scenario), "--out", str(tmp_path / str(k)), "--duration", "0.05"]) == 0
+
+
+def test_optional_live_meshcat_builds_and_runs():
+    loaded = load_scenario(DROP, duration_s=0.05)
+    loaded.scenario.meshcat = True
+    r = run(loaded)
+    assert r.status == "ok"
+    assert r.built.systems["meshcat"].web_url().startswith("http://localhost")
