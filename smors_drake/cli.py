@@ -15,8 +15,11 @@ def _simulate(args) -> int:
     from smors_drake.jobs import simulate_to_dir
     from smors_drake.scenario import load_scenario
 
-    loaded = load_scenario(args.scenario, duration_s=args.duration, time_step_s=args.time_step)
-    metrics = simulate_to_dir(loaded, args.out, args.overwrite)
+    loaded = load_scenario(args.scenario, duration_s=args.duration, time_step_s=args.time_step, overrides=args.set)
+    text = None
+    if args.set:
+        text = open(args.scenario).read() + "".join(f"\n# command-line override: {s}" for s in args.set) + "\n"
+    metrics = simulate_to_dir(loaded, args.out, args.overwrite, scenario_text=text)
     return 0 if metrics["status"] == "ok" else EXIT_DIVERGED
 
 
@@ -134,6 +137,8 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--overwrite", action="store_true", help="replace an existing non-empty run directory")
     sim.add_argument("--duration", type=float, default=None, help="override duration_s [s]")
     sim.add_argument("--time-step", type=float, default=None, help="override time_step_s [s]")
+    sim.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="override a scenario key, e.g. --set controller.bouncing_ball.gravity_fraction=0.5")
     sim.set_defaults(func=_simulate)
     lin = sub.add_parser("linearize", help="trim, linearise and analyse the soft vehicle at hover")
     lin.add_argument("scenario", nargs="?", default="diagrams/hover.yaml")

@@ -169,10 +169,43 @@ def check_timing(loaded: "LoadedScenario") -> None:
         )
 
 
-def load_scenario(path, duration_s: float | None = None, time_step_s: float | None = None) -> LoadedScenario:
-    """Load, override (command line) and validate a scenario and its vehicle."""
+def apply_overrides(scenario: Scenario, overrides, filename: str) -> None:
+    """Apply command-line ``key.path=value`` overrides (value in YAML) to a loaded scenario."""
+    import dataclasses
+
+    import yaml
+
+    for item in overrides or ():
+        if "=" not in item:
+            raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. controller.gains.k_p_arm=200")
+        key, text = item.split("=", 1)
+        parts = key.strip().split(".")
+        target = scenario
+        for name in parts[:-1]:
+            if not dataclasses.is_dataclass(target) or not hasattr(target, name):
+                raise ParameterError(f"{filename}: --set: unknown key '{key}'")
+            target = getattr(target, name)
+        leaf = parts[-1]
+        if not dataclasses.is_dataclass(target) or leaf not in {f.name for f in dataclasses.fields(target)}:
+            raise ParameterError(f"{filename}: --set: unknown key '{key}'")
+        old = getattr(target, leaf)
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError as e:
+            raise ParameterError(f"{filename}: --set {key}: malformed value {text!r}: {e}") from None
+        if isinstance(old, float) and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if dataclasses.is_dataclass(old) or type(value) is not type(old):
+            raise ParameterError(f"{filename}: --set {key}={text}: expected a {type(old).__name__}, got {value!r}")
+        setattr(target, leaf, value)
+
+
+def load_scenario(path, duration_s: float | None = None, time_step_s: float | None = None,
+                  overrides=None) -> LoadedScenario:
+    """Load, override (command line: duration, step, ``key=value`` pairs) and validate a scenario."""
     path = Path(path)
     scenario = load_yaml_file(path, Scenario)
+    apply_overrides(scenario, overrides, str(path))
     if duration_s is not None:
         scenario.duration_s = duration_s
     if time_step_s is not None:

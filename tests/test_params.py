@@ -111,3 +111,18 @@ def test_scenario_vehicle_file_is_resolved_relative_to_scenario(tmp_path):
 
 def test_packaged_default_file_exists():
     assert DEFAULT_VEHICLE_FILE.is_file()
+
+
+def test_command_line_overrides(tmp_path):
+    from smors_drake.scenario import load_scenario
+
+    loaded = load_scenario("diagrams/jump.yaml", overrides=["controller.bouncing_ball.gravity_fraction=0.5",
+                                                            "duration_s=1"])
+    assert loaded.scenario.controller.bouncing_ball.gravity_fraction == 0.5
+    assert loaded.scenario.duration_s == 1.0
+    with pytest.raises(ParameterError, match="unknown key 'controller.bouncing_ball.gravity'"):
+        load_scenario("diagrams/jump.yaml", overrides=["controller.bouncing_ball.gravity=0.5"])
+    with pytest.raises(ParameterError, match="expected a float"):
+        load_scenario("diagrams/jump.yaml", overrides=["duration_s=long"])
+    with pytest.raises(ParameterError, match="duration_s"):  # validated after overriding
+        load_scenario("diagrams/jump.yaml", overrides=["duration_s=-1"])
