@@ -206,7 +206,7 @@ def test_autodiff_model_matches_finite_differences(params, model):
 
 
 def test_closed_form_tip_task_equals_plant_kinematics(params, model):
-    """pcc.tip_depth_task (float hot path) against the plant's tip Jacobian and bias."""
+    """The closed-form tip task (float hot path) against the plant's tip Jacobian and bias."""
     ad_like = ReducedPccModel(params)
     for st in _states(4, seed=31):
         model.set_state(st)

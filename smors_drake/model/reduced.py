@@ -222,6 +222,7 @@ class ReducedPccModel:
         q[fq + 4 : fq + 7] = state.p_WB
         half = 0.5 * state.q_arms
         s0, s1, s2 = pcc.sinc_family(half)
+        self._half_sinc = (half, s0, s1, s2)  # reused by the arm tip task
         L = h.segment_lengths
         qi, vi = h.segment_q_indices, h.segment_v_indices
         q[qi[:, 0]] = half
@@ -324,7 +325,7 @@ class ReducedPccModel:
         plane, w_i = -z_B of the tip [m] (the "second component" of eq. endeffpos),
         its Jacobian w.r.t. nu (3 x 12) and the bias w'' - J_w nu' (3).
 
-        Floats use the closed form ``pcc.tip_depth_task`` (one vectorised call);
+        Floats use a closed form on the sinc values of ``set_state``;
         other scalars ask the plant (tip Jacobian and bias relative to the hub).
         """
         if self.scalar is float and self.state.q_arms.dtype != object:
@@ -340,15 +341,37 @@ class ReducedPccModel:
         return np.array(w), np.vstack(rows), np.array(bias)
 
     def _arm_tip_depth_task_float(self):
-        segs = self.params.segments
-        q, qd = self.state.q_arms, self.state.nu[N_BODY:]
-        w, grad, hess = pcc.tip_depth_task(q[0::2], q[1::2], segs[0].length_m, segs[1].length_m)
+        """The tip task from the sinc values that set_state computed (no new trigonometry).
+
+        A segment's planar endpoint is its chord, P = L sinc(x) [cos x, sin x] with x = q/2, so
+        dP/dq = (L/2) [s' c - s sn, s' sn + s c] and
+        d2P/dq2 = (L/4) [s'' c - 2 s' sn - s c, s'' sn + 2 s' c - s sn] (s = sinc(x), c, sn = cos x, sin x).
+        With P = P_1(q_1) + R(q_1) P_2(q_2) the tip depth w is its second component.
+        """
+        x, s0, s1, s2 = self._half_sinc
+        L = self.handles.segment_lengths
+        c, sn = np.cos(x), np.sin(x)
+        Pu, Pw = L * s0 * c, L * s0 * sn
+        dPu, dPw = 0.5 * L * (s1 * c - s0 * sn), 0.5 * L * (s1 * sn + s0 * c)
+        ddPu = 0.25 * L * (s2 * c - 2.0 * s1 * sn - s0 * c)
+        ddPw = 0.25 * L * (s2 * sn + 2.0 * s1 * c - s0 * sn)
+        # segment 1 entries at 0::2, segment 2 at 1::2; R(q_1) with cos q_1 = c^2 - sn^2, sin q_1 = 2 sn c
+        c1, s1x = (c * c - sn * sn)[0::2], (2.0 * sn * c)[0::2]
+        p2u, p2w, d2u, d2w, dd2u, dd2w = Pu[1::2], Pw[1::2], dPu[1::2], dPw[1::2], ddPu[1::2], ddPw[1::2]
+        rot_p2 = s1x * p2u + c1 * p2w
+        w = Pw[0::2] + rot_p2
+        g1 = dPw[0::2] + c1 * p2u - s1x * p2w
+        g2 = s1x * d2u + c1 * d2w
+        h11 = ddPw[0::2] - rot_p2
+        h12 = c1 * d2u - s1x * d2w
+        h22 = s1x * dd2u + c1 * dd2w
         J_w = np.zeros((3, N_REDUCED))
         k = np.arange(3)
-        J_w[k, N_BODY + 2 * k] = grad[:, 0]
-        J_w[k, N_BODY + 2 * k + 1] = grad[:, 1]
+        J_w[k, N_BODY + 2 * k] = g1
+        J_w[k, N_BODY + 2 * k + 1] = g2
+        qd = self.state.nu[N_BODY:]
         qd1, qd2 = qd[0::2], qd[1::2]
-        bias = hess[:, 0, 0] * qd1 * qd1 + 2.0 * hess[:, 0, 1] * qd1 * qd2 + hess[:, 1, 1] * qd2 * qd2
+        bias = h11 * qd1 * qd1 + 2.0 * h12 * qd1 * qd2 + h22 * qd2 * qd2
         return w, J_w, bias
 
     def forward_dynamics(self, u=None, f_tips=None) -> np.ndarray:
