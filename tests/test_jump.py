@@ -126,3 +126,18 @@ def test_contact_is_stable_for_step_sizes(h):
     from smors_drake.analysis.jump import contact_masks
 
     assert contact_masks(r).any()  # it did land
+
+
+def test_replay_draws_the_arcs():
+    """The replay's bead chain of each segment ends where eq. armKinematics puts the segment end."""
+    from smors_drake import pcc
+    from smors_drake.analysis.replay import arc_points
+
+    for q in (0.0, 1e-7, 0.5, -1.2, 2.5):
+        P = arc_points(q, 0.15)
+        T = pcc.segment_transform(q, 0.15)
+        np.testing.assert_allclose(P[-1], [T[0, 2], 0.0, -T[1, 2]], atol=1e-15)
+        np.testing.assert_allclose(P[0], 0.0, atol=0)
+        # equally spaced along the arc: consecutive chords are equal
+        steps = np.linalg.norm(np.diff(P, axis=0), axis=1)
+        np.testing.assert_allclose(steps, steps[0], rtol=1e-12)

@@ -198,7 +198,8 @@ def add_ground(plant, params: VehicleParams) -> None:
     )
 
 
-def add_smors(plant, params: VehicleParams, arm_model: str = "pcc", name: str = "smors"):
+def add_smors(plant, params: VehicleParams, arm_model: str = "pcc", name: str = "smors",
+              chord_visuals: bool = True):
     """Add one SMORS vehicle to an unfinalized ``plant``.
 
     Args:
@@ -207,6 +208,8 @@ def add_smors(plant, params: VehicleParams, arm_model: str = "pcc", name: str = 
         arm_model: "pcc" (augmented soft arms, 24 joints) or "rigid" (the same
             bodies welded at the rest curvature: the cost-of-softness baseline).
         name: model instance name.
+        chord_visuals: draw each soft segment along its chord (rigid geometry cannot follow
+            the arc; the replay draws the arcs itself and turns these off).
 
     Returns:
         SmorsPlantHandles (frames and indices are completed by ``finalize``).
@@ -304,7 +307,7 @@ def add_smors(plant, params: VehicleParams, arm_model: str = "pcc", name: str = 
                 j4 = plant.AddJoint(WeldJoint(f"{pre}_weld4", chord_end.body_frame(), end.body_frame(),
                                               RigidTransform(RotationMatrix.MakeYRotation(theta0))))
             segments.append(SegmentHandles(i, j, seg.length_m, j1, j2, j3, j4, end))
-            if has_geometry:
+            if has_geometry and chord_visuals:
                 _register_segment_visuals(plant, pre, seg, base, chord_end, d0)
             if j == 1:
                 X_EP = RigidTransform(RotationMatrix.MakeXRotation(-params.rotor.tilt_rad))
@@ -422,7 +425,7 @@ def make_plant_config(params: VehicleParams, time_step_s: float | None = None) -
 
 
 def build_plant(builder, params: VehicleParams, arm_model: str = "pcc",
-                time_step_s: float | None = None, ground: bool = True) -> SmorsPlantHandles:
+                time_step_s: float | None = None, ground: bool = True, chord_visuals: bool = True) -> SmorsPlantHandles:
     """Add plant + SceneGraph with one finalized SMORS vehicle to ``builder``.
 
     With ``arm_model="pcc"`` the plant must be discrete (time_step_s > 0) since
@@ -436,7 +439,7 @@ def build_plant(builder, params: VehicleParams, arm_model: str = "pcc",
     plant.mutable_gravity_field().set_gravity_vector([0, 0, -params.plant.gravity_mps2])
     if ground:
         add_ground(plant, params)
-    handles = add_smors(plant, params, arm_model)
+    handles = add_smors(plant, params, arm_model, chord_visuals=chord_visuals)
     handles.scene_graph = scene_graph
     return finalize(handles)
 
