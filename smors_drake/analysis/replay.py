@@ -40,6 +40,12 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     plant_context = handles.plant.GetMyMutableContextFromRoot(context)
     vis_context = visualizer.GetMyContextFromRoot(context)
     nq = handles.plant.num_positions()
+    # a fixed camera beside the path, looking at its middle from the side
+    fq = handles.floating_joint.position_start()
+    hub_path = result.states[:, fq + 4 : fq + 7] if len(result.states) else np.zeros((1, 3))
+    mid = 0.5 * (hub_path.min(axis=0) + hub_path.max(axis=0))
+    span = max(float(np.ptp(hub_path[:, 0])), 1.5)
+    meshcat.SetCameraPose(mid + np.array([0.0, -1.1 * span, 0.45 * span]), mid)
     recording = visualizer.StartRecording(set_transforms_while_recording=False)
     assert recording is not None
     orange = Rgba(0.95, 0.55, 0.1, 1.0)

@@ -36,6 +36,7 @@ from pydrake.geometry import (
     AddCompliantHydroelasticProperties,
     AddContactMaterial,
     AddRigidHydroelasticProperties,
+    Box,
     Capsule,
     CollisionFilterDeclaration,
     Cylinder,
@@ -191,8 +192,8 @@ def add_ground(plant, params: VehicleParams) -> None:
     plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground_collision", props)
     plant.RegisterVisualGeometry(
         plant.world_body(),
-        RigidTransform([0, 0, -0.005]),
-        Cylinder(3.0, 0.01),
+        RigidTransform([10.0, 0, -0.005]),
+        Box(40.0, 20.0, 0.01),  # m: covers a 10 m forward jump and more
         "ground_visual",
         np.array([0.8, 0.8, 0.75, 1.0]),
     )
