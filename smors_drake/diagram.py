@@ -26,7 +26,7 @@ from pydrake.systems.primitives import LogVectorOutput, ZeroOrderHold
 
 from smors_drake.model.plant import SmorsPlantHandles, add_chord_reference, build_plant, connect_generalized_forces
 from smors_drake.model.reduced import ReducedState, augmented_positions, velocity_map
-from smors_drake.model.trim import Trim, solve_hover_trim, tip_depths
+from smors_drake.model.trim import Trim, rest_tip_depths, solve_hover_trim
 from smors_drake.scenario import LoadedScenario
 from smors_drake.systems.actuation import add_propellers, add_tendons
 from smors_drake.systems.controller import SmorsController
@@ -50,27 +50,25 @@ def _rotation(rpy_deg) -> np.ndarray:
     return RotationMatrix(RollPitchYaw(np.radians(rpy_deg))).matrix()
 
 
+def _quaternion(rpy_deg) -> np.ndarray:
+    """[w, x, y, z] of a roll-pitch-yaw given in degrees."""
+    return RotationMatrix(RollPitchYaw(np.radians(rpy_deg))).ToQuaternion().wxyz()
+
+
 def initial_reduced_state(loaded: LoadedScenario, trim: Trim | None = None) -> ReducedState:
     """The scenario's initial state in reduced coordinates."""
     init = loaded.scenario.initial
-    segs = loaded.params.segments
     if trim is not None:
         q_arms = trim.state.q_arms
     else:
-        q_arms = init.arm_curvature_rad or [segs[j].rest_curvature_rad for _ in range(3) for j in (0, 1)]
-    quat = RotationMatrix(_rotation(init.hub_rpy_deg)).ToQuaternion().wxyz()
+        q_arms = init.arm_curvature_rad or loaded.params.per_segment("rest_curvature_rad")
     nu = np.concatenate([init.hub_velocity_mps, init.hub_angular_velocity_radps, np.zeros(6)])
-    return ReducedState(init.hub_position_m, quat, q_arms, nu)
+    return ReducedState(init.hub_position_m, _quaternion(init.hub_rpy_deg), q_arms, nu)
 
 
 def setpoint_reference(loaded: LoadedScenario) -> Reference:
     sp = loaded.scenario.controller.setpoint
-    params = loaded.params
-    if sp.arm_tip_depth_m:
-        depth = np.asarray(sp.arm_tip_depth_m, float)
-    else:
-        q0 = [params.segments[j].rest_curvature_rad for _ in range(3) for j in (0, 1)]
-        depth = tip_depths(params, q0)
+    depth = np.asarray(sp.arm_tip_depth_m, float) if sp.arm_tip_depth_m else rest_tip_depths(loaded.params)
     return setpoint(sp.position_m, _rotation(sp.rpy_deg), depth)
 
 
@@ -98,14 +96,14 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
         reference = setpoint_reference(loaded)
         if s.initial.start_at_hover_trim:
             init = s.initial
-            quat = RotationMatrix(_rotation(init.hub_rpy_deg)).ToQuaternion().wxyz()
-            trim = solve_hover_trim(loaded.params, init.hub_position_m, quat, reference.w_end_d)
+            trim = solve_hover_trim(loaded.params, init.hub_position_m, _quaternion(init.hub_rpy_deg),
+                                    reference.w_end_d)
         reduced = add_reduced_state(builder, handles)
         tendon_hover = None
         if s.controller.gains.arm_control == "impedance":
             sp = s.controller.setpoint
-            level = RotationMatrix(_rotation(sp.rpy_deg)).ToQuaternion().wxyz()
-            tendon_hover = (trim or solve_hover_trim(loaded.params, sp.position_m, level, reference.w_end_d)).u[6:]
+            tendon_hover = (trim or solve_hover_trim(loaded.params, sp.position_m, _quaternion(sp.rpy_deg),
+                                                     reference.w_end_d)).u[6:]
         controller = builder.AddSystem(
             SmorsController(loaded.params, s.controller.gains, reference, s.controller.allocation, tendon_hover)
         )

@@ -126,6 +126,11 @@ class VehicleParams:
     def segments(self) -> tuple[SegmentParams, SegmentParams]:
         return (self.soft_arm.segment1, self.soft_arm.segment2)
 
+    def per_segment(self, key: str) -> list[float]:
+        """A segment parameter for all six segments, in the reduced model's order
+        (arm-major, segment-minor: q_11, q_21, q_13, q_23, q_15, q_25)."""
+        return [getattr(seg, key) for _ in range(3) for seg in self.segments]
+
     def total_mass_kg(self) -> float:
         arm = sum(s.mass_kg for s in self.segments) + self.soft_arm.tip_mass_kg
         return self.hub.mass_kg + 6 * self.rotor.mass_kg + 3 * arm

@@ -182,10 +182,9 @@ class ReducedPccModel:
         self._tip_frames = [plant.get_frame(h.tip_frames[i].index()) for i in SOFT_ARMS]
         self._hub_frame = plant.get_frame(h.hub.body_frame().index())
         self._q_buf = None
-        segs = params.segments
-        self.stiffness = np.array([segs[j].bending_stiffness_Nm_per_rad for _ in SOFT_ARMS for j in (0, 1)])
-        self.damping = np.array([segs[j].bending_damping_Nms_per_rad for _ in SOFT_ARMS for j in (0, 1)])
-        self.rest_curvature = np.array([segs[j].rest_curvature_rad for _ in SOFT_ARMS for j in (0, 1)])
+        self.stiffness = np.array(params.per_segment("bending_stiffness_Nm_per_rad"))
+        self.damping = np.array(params.per_segment("bending_damping_Nms_per_rad"))
+        self.rest_curvature = np.array(params.per_segment("rest_curvature_rad"))
         r = params.rotor
         self.spin = np.array([pcc.propeller_spin_sign(i) for i in range(1, 7)])
         self.drag_ratio = r.drag_torque_ratio_m

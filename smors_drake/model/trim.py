@@ -28,6 +28,11 @@ def tip_depths(params: VehicleParams, q_arms) -> np.ndarray:
     return np.array(out)
 
 
+def rest_tip_depths(params: VehicleParams) -> np.ndarray:
+    """Tip depths of the unloaded (rest-curvature) arms [m]: the default arm target."""
+    return tip_depths(params, params.per_segment("rest_curvature_rad"))
+
+
 def solve_hover_trim(params: VehicleParams, p_WB, quat_WB, tip_depth_m=None, model: ReducedPccModel | None = None,
                      tol: float = 1e-12) -> Trim:
     """Arm curvatures q and inputs u with h(q) = G(q) u at rest and the tips at ``tip_depth_m``.
@@ -37,8 +42,8 @@ def solve_hover_trim(params: VehicleParams, p_WB, quat_WB, tip_depth_m=None, mod
     Solved by Levenberg-Marquardt from the rest shape and the static hover thrust.
     """
     model = model or ReducedPccModel(params)
-    q0 = np.array([params.segments[j].rest_curvature_rad for _ in range(3) for j in (0, 1)])
-    target = tip_depths(params, q0) if tip_depth_m is None else np.asarray(tip_depth_m, float)
+    q0 = np.array(params.per_segment("rest_curvature_rad"))
+    target = rest_tip_depths(params) if tip_depth_m is None else np.asarray(tip_depth_m, float)
     f_hover = params.total_mass_kg() * params.plant.gravity_mps2 / (6 * np.cos(params.rotor.tilt_rad))
     x0 = np.concatenate([q0, np.full(6, f_hover), np.zeros(3)])
     scale = np.concatenate([np.full(N_BODY, 1.0), np.full(6, 1.0), np.full(3, 10.0)])
