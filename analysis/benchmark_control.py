@@ -3,7 +3,8 @@
 Real-time factor of 6 s of the closed-loop step response (diagrams/step.yaml)
 at h = 2 ms, and of the bare plant (the same vehicle and diagram, the
 controller replaced by the constant hover-trim inputs), interleaved in one run,
-repeated; medians printed. Also the controller's own cost per evaluation.
+repeated; medians printed. Also the control law's own cost per call, compiled (what the
+controller system runs) and Drake-evaluated (its reference implementation).
 Prints only; nothing here is asserted.
 
     python analysis/benchmark_control.py [--repeats 5] [--duration 6]
@@ -24,7 +25,7 @@ from smors_drake.model.plant import add_chord_reference, build_plant, connect_ge
 from smors_drake.model.trim import solve_hover_trim
 from smors_drake.scenario import load_scenario
 from smors_drake.systems.actuation import add_propellers, tendon_force_matrix
-from smors_drake.systems.controller import SmorsControlLaw
+from smors_drake.systems.controller import SmorsControlLaw, reduced_state_to_vector
 
 STEP = Path(__file__).resolve().parents[1] / "diagrams" / "step.yaml"
 
@@ -45,8 +46,9 @@ def closed_loop_rtf(duration, scenario=STEP):
     return _time(built.diagram, context, duration)
 
 
-def bare_plant_rtf(duration):
-    loaded = load_scenario(STEP, duration_s=duration)
+def bare_plant_rtf(duration, scenario=STEP):
+    """The scenario's vehicle, hovering on constant trim inputs (no controller, no contact)."""
+    loaded = load_scenario(scenario, duration_s=duration)
     trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
     builder = DiagramBuilder()
     handles = build_plant(builder, loaded.params, time_step_s=loaded.time_step_s)
@@ -68,16 +70,22 @@ def bare_plant_rtf(duration):
 
 
 def controller_cost(n=2000):
+    """(compiled, Drake-evaluated) seconds per control-law call, outside the loop."""
     loaded = load_scenario(STEP)
     trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
     law = SmorsControlLaw(loaded.params, loaded.scenario.controller.gains)
     ref = setpoint_reference(loaded)
     state = trim.state
     state.nu = np.linspace(-0.1, 0.1, 12)
+    x, ref_vector = reduced_state_to_vector(state), ref.to_vector()
+    start = time.perf_counter()
+    for _ in range(n):
+        law.evaluate(x, ref_vector)
+    compiled = (time.perf_counter() - start) / n
     start = time.perf_counter()
     for _ in range(n):
         law(state, ref)
-    return (time.perf_counter() - start) / n
+    return compiled, (time.perf_counter() - start) / n
 
 
 def main():
@@ -90,7 +98,7 @@ def main():
     closed, bare = [], []
     for _ in range(args.repeats):
         closed.append(closed_loop_rtf(args.duration, args.scenario))
-        bare.append(bare_plant_rtf(args.duration))
+        bare.append(bare_plant_rtf(args.duration, args.scenario))
     ratio = [b / c for c, b in zip(closed, bare, strict=True)]
     print(f"{args.duration:g} s at h = 2 ms, {args.repeats} interleaved repeats (medians):")
     name = Path(args.scenario).stem
@@ -99,12 +107,15 @@ def main():
     print(f"  bare plant (trim inputs)   real-time factor {statistics.median(bare):6.2f}  (all: "
           + ", ".join(f"{v:.2f}" for v in bare) + ")")
     print(f"  closed-loop cost / bare-plant cost, per pair: median {statistics.median(ratio):.2f}")
-    print(f"  controller evaluation: {controller_cost() * 1e6:.0f} us (one per 2 ms step)")
+    compiled, drake = controller_cost()
+    print(f"  control law per call (one per 2 ms step): compiled {compiled * 1e6:.0f} us "
+          f"(used in the loop), Drake-evaluated reference {drake * 1e6:.0f} us")
     if args.profile:
         import cProfile
         import pstats
 
-        cProfile.run("closed_loop_rtf(args.duration, args.scenario)", "/tmp/smors_control.prof")
+        cProfile.runctx("closed_loop_rtf(d, s)", globals(), {"d": args.duration, "s": args.scenario},
+                        "/tmp/smors_control.prof")
         pstats.Stats("/tmp/smors_control.prof").sort_stats("tottime").print_stats(15)
 
 

@@ -36,7 +36,7 @@ from pydrake.solvers import MathematicalProgram, Solve
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from smors_drake.model.reduced import N_BODY, N_INPUTS, ReducedPccModel, ReducedState, generic_solve
+from smors_drake.model.reduced import N_BODY, N_INPUTS, N_REDUCED, ReducedPccModel, ReducedState, generic_solve
 from smors_drake.params import VehicleParams
 from smors_drake.systems.references import REFERENCE_SIZE, Reference
 
@@ -106,6 +106,21 @@ class SmorsControlLaw:
         wp, wr, wa = g.bounded_task_weights
         self._weights = np.array([wp] * 3 + [wr] * 3 + [wa] * 3)
         self.last_qp_used = False
+        self._compiled = None
+        if scalar is float:
+            from smors_drake.model import compiled
+            from smors_drake.model.compiled import CompiledTree, control_config
+
+            k_arm = [g.k_p_arm, g.k_d_arm, g.k_imp_arm_Nm_per_m, g.d_imp_arm_Nms_per_m]
+            self._compiled = CompiledTree(self.model).packed() + (control_config(
+                self._kp, self._kv, self._kR, self._kw, k_arm, self.tendon_hover, self.u_min, self.u_max,
+                self._weights, g.arm_control == "impedance", allocation == "bounded"),)
+            # compile (first use on a machine, ~25 s) or load the compiled law (~0.1 s) now,
+            # not inside the first simulation step where it would count as simulation time
+            x = np.concatenate([[0, 0, 0, 1, 0, 0, 0], self.model.rest_curvature, np.zeros(N_REDUCED)])
+            ref = np.zeros(REFERENCE_SIZE)
+            ref[9:18] = np.eye(3).ravel()
+            compiled.control_law(*self._compiled, x, ref)
 
     def task_accelerations(self, state: ReducedState, ref: Reference, w, w_dot):
         """The paper's nu = [nu_p, nu_R, nu_arm] (9)."""
@@ -178,6 +193,26 @@ class SmorsControlLaw:
                 self.last_qp_used = True
         return u
 
+    def evaluate(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        """The same law on flat vectors (reduced state 25, reference 33), compiled: the hot path.
+
+        ``model.compiled.control_law`` computes what ``__call__`` computes (tested equal);
+        where its active-set QP does not converge this falls back to MathematicalProgram,
+        and where the allocation is singular to the pseudo-inverse of ``__call__``.
+        """
+        from smors_drake.model import compiled
+
+        try:
+            u, status = compiled.control_law(*self._compiled, x, ref)
+        except np.linalg.LinAlgError:  # singular allocation: the pseudo-inverse of __call__
+            return self(reduced_state_from_vector(x), Reference.from_vector(ref))
+        self.last_qp_used = status != compiled.QP_EXACT
+        if status == compiled.QP_FAILED:
+            A, c, target, _ = compiled.allocation(*self._compiled, x, ref)
+            n = len(target)
+            u[:n] = self._bounded(A, c, target, self._weights[:n], self.u_min[:n], self.u_max[:n])
+        return u
+
     def _impedance(self, state: ReducedState, ref: Reference) -> np.ndarray:
         A_b, c_b, nu_body, tau = self.impedance_allocation(state, ref)
         f = np.linalg.solve(A_b, nu_body - c_b)
@@ -224,6 +259,7 @@ def SmorsController_(T):
             self.law = SmorsControlLaw(params, gains, allocation if scalar is float else "pseudoinverse", scalar,
                                        tendon_hover_Nm)
             self._default_reference = default_reference
+            self._default_vector = default_reference.to_vector()
             self._state_port = self.DeclareVectorInputPort("state", REDUCED_STATE_SIZE)
             self._reference_port = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
             self.DeclareVectorOutputPort("control", N_INPUTS, self._calc_control)
@@ -232,12 +268,15 @@ def SmorsController_(T):
             Impl._construct(self, *other._args, converter=converter)
 
         def _calc_control(self, context, output):
-            state = reduced_state_from_vector(self._state_port.Eval(context))
+            x = self._state_port.Eval(context)
             if self._reference_port.HasValue(context):
-                ref = Reference.from_vector(self._reference_port.Eval(context))
+                ref = self._reference_port.Eval(context)
             else:
-                ref = self._default_reference
-            output.SetFromVector(self.law(state, ref))
+                ref = self._default_vector
+            if T is float:
+                output.SetFromVector(self.law.evaluate(x, ref))
+            else:
+                output.SetFromVector(self.law(reduced_state_from_vector(x), Reference.from_vector(ref)))
 
     return Impl
 

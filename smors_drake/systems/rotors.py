@@ -73,6 +73,8 @@ def RotorSystem_(T):
 
         def _saturated_command(self, context):
             cmd = self._command_port.Eval(context)
+            if T is float:
+                return np.minimum(np.maximum(cmd, self._f_min), self._f_max)
             return np.array([_clamp(c, self._f_min, self._f_max) for c in cmd])
 
         def thrust(self, context):
