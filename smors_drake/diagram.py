@@ -6,9 +6,13 @@ a logger of the plant state at every plant step.
 
 Closed loop (``controller.enabled``), all ports connected by name:
 
-    plant state -> reduced_state -> controller -> [ZOH] -> rotors -> propellers -> plant
+    plant state -> controller -> [ZOH] -> rotors -> propellers -> plant
                                                \\-> tendons -> plant (generalized forces)
     setpoint_reference -> controller.reference
+
+The controller reads the plant state and converts it to the reduced state inside its
+compiled law (``systems.state.plant_state_layout``); ``systems.state.add_reduced_state``
+is the same map as a system, for other uses.
 
 Sampling: the discrete plant evaluates its inputs once per step and holds them
 over the step, so a control period equal to the plant step is a zero-order hold
@@ -91,21 +95,21 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
     loggers, systems = {}, {}
     reference = trim = None
     if controlled:
-        from smors_drake.systems.state import add_reduced_state
+        from smors_drake.systems.state import plant_state_layout
 
         reference = setpoint_reference(loaded)
         if s.initial.start_at_hover_trim:
             init = s.initial
             trim = solve_hover_trim(loaded.params, init.hub_position_m, _quaternion(init.hub_rpy_deg),
                                     reference.w_end_d)
-        reduced = add_reduced_state(builder, handles)
         tendon_hover = None
         if s.controller.gains.arm_control == "impedance":
             sp = s.controller.setpoint
             tendon_hover = (trim or solve_hover_trim(loaded.params, sp.position_m, _quaternion(sp.rpy_deg),
                                                      reference.w_end_d)).u[6:]
         controller = builder.AddSystem(
-            SmorsController(loaded.params, s.controller.gains, reference, s.controller.allocation, tendon_hover)
+            SmorsController(loaded.params, s.controller.gains, reference, s.controller.allocation, tendon_hover,
+                            plant_state_layout(handles))
         )
         controller.set_name("controller")
         if s.controller.reference == "bouncing_ball":
@@ -121,7 +125,7 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
             systems["ball"] = ball
         else:
             source = add_setpoint_source(builder, reference)
-        builder.Connect(reduced.get_output_port(), controller.GetInputPort("state"))
+        builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
         builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
         control = controller.GetOutputPort("control")
         if round(s.controller.period_s / h) > 1:
@@ -142,7 +146,7 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
         tendons = add_tendons(builder, handles)
         builder.Connect(split.get_output_port(1), tendons.get_input_port())
         generalized_forces.append(tendons.get_output_port())
-        systems.update(controller=controller, rotors=rotors, propellers=propellers, reduced_state=reduced)
+        systems.update(controller=controller, rotors=rotors, propellers=propellers)
         for name, port in (
             ("control", control),
             ("thrust", rotors.GetOutputPort("thrust")),

@@ -187,3 +187,44 @@ def test_failed_compiled_qp_falls_back_to_mathematical_program(params, trim, mon
     u_fallback = law.evaluate(x, ref)
     assert law.last_qp_used
     np.testing.assert_allclose(u_fallback, u_ok, atol=1e-4)  # Clarabel's accuracy
+
+
+def test_plant_state_conversion_three_ways(params, trim):
+    """The compiled plant -> reduced map equals the SymbolicVectorSystem and the generic one (1e-14),
+    and a controller reading the plant state commands what one reading the reduced state does."""
+    from pydrake.autodiffutils import ExtractValue
+    from pydrake.systems.framework import DiagramBuilder
+
+    from smors_drake.model.plant import build_plant
+    from smors_drake.model.reduced import augmented_positions, velocity_map
+    from smors_drake.systems.controller import SmorsController
+    from smors_drake.systems.state import add_reduced_state, plant_state_layout, reduced_from_plant
+
+    builder = DiagramBuilder()
+    handles = build_plant(builder, params, time_step_s=0.002)
+    symbolic = add_reduced_state(builder, handles)
+    layout = plant_state_layout(handles)
+    sym_ctx = symbolic.CreateDefaultContext()
+    rng = np.random.default_rng(11)
+    for k in range(5):
+        state = random_state(rng) if k else trim.state
+        J, _ = velocity_map(handles, state)
+        plant_x = np.concatenate([augmented_positions(handles, state), J @ state.nu])
+        symbolic.get_input_port().FixValue(sym_ctx, plant_x)
+        expected = symbolic.get_output_port().Eval(sym_ctx)
+        np.testing.assert_allclose(compiled.reduced_from_plant(layout, plant_x), expected, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(reduced_from_plant(layout, plant_x), expected, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(expected, reduced_state_to_vector(state), rtol=0, atol=1e-12)
+    ref = setpoint([0.2, 0, 1], np.eye(3), trim.tip_depth_m)
+    by_plant = SmorsController(params, ControllerGains(), ref, plant_state_layout=layout)
+    by_reduced = SmorsController(params, ControllerGains(), ref)
+    assert by_plant.GetInputPort("plant_state").size() == handles.plant.num_multibody_states()
+    ctx_p, ctx_r = by_plant.CreateDefaultContext(), by_reduced.CreateDefaultContext()
+    by_plant.GetInputPort("plant_state").FixValue(ctx_p, plant_x)
+    by_reduced.GetInputPort("state").FixValue(ctx_r, reduced_state_to_vector(state))
+    u = by_plant.GetOutputPort("control").Eval(ctx_p)
+    np.testing.assert_allclose(u, by_reduced.GetOutputPort("control").Eval(ctx_r), rtol=1e-12, atol=1e-12)
+    ad = by_plant.ToAutoDiffXd()
+    ad_ctx = ad.CreateDefaultContext()
+    ad.GetInputPort("plant_state").FixValue(ad_ctx, plant_x)
+    np.testing.assert_allclose(ExtractValue(ad.GetOutputPort("control").Eval(ad_ctx)).ravel(), u, rtol=1e-9, atol=1e-9)

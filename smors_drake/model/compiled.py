@@ -489,6 +489,48 @@ def task_accelerations(x, ref, R_WB, w, w_dot, kp, kv, kR, kw, k_arm):
 
 
 @njit(cache=True)
+def small_solve(A, B):
+    """X = A^-1 B by Gaussian elimination with partial pivoting (small n, no LAPACK call).
+
+    B is (n,) or (n, m). Raises np.linalg.LinAlgError where a pivot vanishes
+    (A singular to working precision), like np.linalg.solve.
+    """
+    n = A.shape[0]
+    M = A.copy()
+    X = B.copy().reshape(n, -1)
+    m = X.shape[1]
+    scale = np.max(np.abs(M))
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(M[i, k]) > abs(M[p, k]):
+                p = i
+        if abs(M[p, k]) <= 1e-14 * scale:
+            raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
+        if p != k:
+            for j in range(n):
+                M[k, j], M[p, j] = M[p, j], M[k, j]
+            for j in range(m):
+                X[k, j], X[p, j] = X[p, j], X[k, j]
+        inv = 1.0 / M[k, k]
+        for i in range(k + 1, n):
+            f = M[i, k] * inv
+            if f != 0.0:
+                for j in range(k + 1, n):
+                    M[i, j] -= f * M[k, j]
+                for j in range(m):
+                    X[i, j] -= f * X[k, j]
+    for k in range(n - 1, -1, -1):
+        inv = 1.0 / M[k, k]
+        for j in range(m):
+            acc = X[k, j]
+            for i in range(k + 1, n):
+                acc -= M[k, i] * X[i, j]
+            X[k, j] = acc * inv
+    return X
+
+
+@njit(cache=True)
 def _solve_free(H, g, u, fixed):
     """u with its free entries minimising 1/2 u'Hu + g'u, the fixed ones held."""
     n = g.shape[0]
@@ -506,7 +548,7 @@ def _solve_free(H, g, u, fixed):
                 rhs[a] -= H[free[a], k] * u[k]
         for b in range(nf):
             Hff[a, b] = H[free[a], free[b]]
-    uf = np.linalg.solve(Hff, rhs)
+    uf = small_solve(Hff, rhs)[:, 0]
     for a in range(nf):
         out[free[a]] = uf[a]
     return out
@@ -523,7 +565,7 @@ def box_qp(H, g, lo, hi):
     Returns (u, ok); ok is False if no KKT point was reached in 10 n iterations.
     """
     n = g.shape[0]
-    u = np.linalg.solve(H, -g)
+    u = small_solve(H, -g)[:, 0].copy()
     fixed = np.zeros(n, dtype=np.bool_)
     for i in range(n):
         if u[i] <= lo[i]:
@@ -587,15 +629,15 @@ def allocation(ints, floats, config, x, ref):
             tau[k] = min(max(t, u_min[6 + k]), u_max[6 + k])
         rhs = np.ascontiguousarray(G[:, 6:]) @ tau - h
         # arm rows: nu_a' = B_aa^-1 (G_af f + rhs_a - B_ab nu_b'); the body rows then give nu_b'(f)
-        X = np.linalg.solve(np.ascontiguousarray(B[6:, 6:]),
+        X = small_solve(np.ascontiguousarray(B[6:, 6:]),
                             np.hstack((B[6:, :6], G[6:, :6], rhs[6:].copy().reshape(6, 1))))
         Bba = np.ascontiguousarray(B[:6, 6:])
         S = B[:6, :6] - Bba @ np.ascontiguousarray(X[:, 0:6])
         Gf = G[:6, :6] - Bba @ np.ascontiguousarray(X[:, 6:12])
         r = rhs[:6] - Bba @ np.ascontiguousarray(X[:, 12])
-        sol = np.linalg.solve(S, np.hstack((Gf, r.reshape(6, 1))))
+        sol = small_solve(S, np.hstack((Gf, r.reshape(6, 1))))
         return np.ascontiguousarray(sol[:, :6]), np.ascontiguousarray(sol[:, 6]), a_task[:6].copy(), tau
-    sol = np.linalg.solve(B, np.hstack((G, h.reshape(12, 1))))
+    sol = small_solve(B, np.hstack((G, h.reshape(12, 1))))
     Binv_G = np.ascontiguousarray(sol[:, :9])
     Binv_h = np.ascontiguousarray(sol[:, 9])
     A = np.vstack((Binv_G[:6], J_w @ Binv_G))
@@ -615,7 +657,7 @@ def control_law(ints, floats, config, x, ref):
     lo, hi, weights = config[19:19 + n], config[28:28 + n], config[37:37 + n]
     u = np.empty(9)
     u[6:] = tau
-    exact = np.linalg.solve(A, target - c)
+    exact = small_solve(A, target - c)[:, 0]
     status = QP_EXACT
     if config[47] != 0.0:
         outside = False
@@ -623,8 +665,43 @@ def control_law(ints, floats, config, x, ref):
             if exact[i] < lo[i] - 1e-12 or exact[i] > hi[i] + 1e-12:
                 outside = True
         if outside:
-            AW = A.T * weights
-            exact, ok = box_qp(AW @ A, AW @ (c - target), lo, hi)
+            # the weighted task error |W^(1/2) (A u + c - a)|^2 = u'Hu + 2 g'u + const
+            H = np.zeros((n, n))
+            g = np.zeros(n)
+            for k in range(A.shape[0]):
+                for i in range(n):
+                    wa = weights[k] * A[k, i]
+                    g[i] += wa * (c[k] - target[k])
+                    for j in range(n):
+                        H[i, j] += wa * A[k, j]
+            exact, ok = box_qp(H, g, lo, hi)
             status = QP_SOLVED if ok else QP_FAILED
     u[:n] = exact
     return u, status
+
+
+@njit(cache=True)
+def reduced_from_plant(layout, plant_x):
+    """The reduced state (25) of a plant state [q; v] (``systems.state.plant_state_layout``).
+
+    [p_WB, quat_WB, q_arms = theta_1 + theta_4, v_B (world), w_B = R_WB^T w_WB, qdot_arms].
+    """
+    nq, fq, fv = layout[0], layout[2], layout[3]
+    x = np.empty(25)
+    q, v = plant_x[:nq], plant_x[nq:]
+    x[0:3] = q[fq + 4:fq + 7]
+    x[3:7] = q[fq:fq + 4]
+    R = quaternion_rotation(q[fq:fq + 4])
+    for s in range(6):
+        x[7 + s] = q[layout[4 + s]] + q[layout[10 + s]]
+        x[19 + s] = v[layout[16 + s]] + v[layout[22 + s]]
+    x[13:16] = v[fv + 3:fv + 6]
+    for k in range(3):
+        x[16 + k] = R[0, k] * v[fv] + R[1, k] * v[fv + 1] + R[2, k] * v[fv + 2]
+    return x
+
+
+@njit(cache=True)
+def control_law_from_plant(ints, floats, config, layout, plant_x, ref):
+    """``control_law`` at the reduced state of a plant state (one compiled call per step)."""
+    return control_law(ints, floats, config, reduced_from_plant(layout, plant_x), ref)

@@ -193,8 +193,11 @@ class SmorsControlLaw:
                 self.last_qp_used = True
         return u
 
-    def evaluate(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    def evaluate(self, x: np.ndarray, ref: np.ndarray, layout=None) -> np.ndarray:
         """The same law on flat vectors (reduced state 25, reference 33), compiled: the hot path.
+
+        With ``layout`` (``systems.state.plant_state_layout``) x is the plant state instead,
+        converted to the reduced state inside the same compiled call.
 
         ``model.compiled.control_law`` computes what ``__call__`` computes (tested equal);
         where its active-set QP does not converge this falls back to MathematicalProgram,
@@ -202,6 +205,15 @@ class SmorsControlLaw:
         """
         from smors_drake.model import compiled
 
+        if layout is not None:
+            try:
+                u, status = compiled.control_law_from_plant(*self._compiled, layout, x, ref)
+            except np.linalg.LinAlgError:
+                u, status = None, None
+            if status is None or status == compiled.QP_FAILED:  # rare: redo on the reduced state
+                return self.evaluate(compiled.reduced_from_plant(layout, x), ref)
+            self.last_qp_used = status != compiled.QP_EXACT
+            return u
         try:
             u, status = compiled.control_law(*self._compiled, x, ref)
         except np.linalg.LinAlgError:  # singular allocation: the pseudo-inverse of __call__
@@ -244,7 +256,10 @@ def SmorsController_(T):
 
         Input ports:
             state (25): reduced state [p_WB (m, W), quat_WB (w x y z), q_arms (rad),
-                v_B (m/s, W), w_B (rad/s, B), qdot_arms (rad/s)].
+                v_B (m/s, W), w_B (rad/s, B), qdot_arms (rad/s)]; or, when constructed
+                with ``plant_state_layout``, plant_state (nq + nv) instead: the PCC
+                plant's state, converted inside the compiled law (saves a system and a
+                port evaluation per step).
             reference (33, optional): ``references`` layout; unconnected = hold
                 the setpoint given at construction.
         Output ports:
@@ -252,15 +267,20 @@ def SmorsController_(T):
         """
 
         def _construct(self, params: VehicleParams, gains: ControllerGains, default_reference: Reference,
-                       allocation: str = "pseudoinverse", tendon_hover_Nm=None, converter=None):
+                       allocation: str = "pseudoinverse", tendon_hover_Nm=None, plant_state_layout=None,
+                       converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._args = (params, gains, default_reference, allocation, tendon_hover_Nm)
+            self._args = (params, gains, default_reference, allocation, tendon_hover_Nm, plant_state_layout)
             scalar = float if T is float else "autodiff"
             self.law = SmorsControlLaw(params, gains, allocation if scalar is float else "pseudoinverse", scalar,
                                        tendon_hover_Nm)
             self._default_reference = default_reference
             self._default_vector = default_reference.to_vector()
-            self._state_port = self.DeclareVectorInputPort("state", REDUCED_STATE_SIZE)
+            self._layout = None if plant_state_layout is None else np.asarray(plant_state_layout, np.int64)
+            if self._layout is None:
+                self._state_port = self.DeclareVectorInputPort("state", REDUCED_STATE_SIZE)
+            else:
+                self._state_port = self.DeclareVectorInputPort("plant_state", int(self._layout[0] + self._layout[1]))
             self._reference_port = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
             self.DeclareVectorOutputPort("control", N_INPUTS, self._calc_control)
 
@@ -274,9 +294,13 @@ def SmorsController_(T):
             else:
                 ref = self._default_vector
             if T is float:
-                output.SetFromVector(self.law.evaluate(x, ref))
-            else:
-                output.SetFromVector(self.law(reduced_state_from_vector(x), Reference.from_vector(ref)))
+                output.SetFromVector(self.law.evaluate(x, ref, self._layout))
+                return
+            if self._layout is not None:
+                from smors_drake.systems.state import reduced_from_plant
+
+                x = reduced_from_plant(self._layout, x)
+            output.SetFromVector(self.law(reduced_state_from_vector(x), Reference.from_vector(ref)))
 
     return Impl
 

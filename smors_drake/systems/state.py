@@ -1,9 +1,35 @@
-"""Plant state -> reduced state, as a C++-evaluated SymbolicVectorSystem."""
+"""Plant state -> reduced state: its index layout, and a C++-evaluated SymbolicVectorSystem."""
 
+import numpy as np
 from pydrake.symbolic import Expression, Variable
 from pydrake.systems.primitives import SymbolicVectorSystem
 
 from smors_drake.model.plant import SmorsPlantHandles
+
+
+def plant_state_layout(handles: SmorsPlantHandles) -> np.ndarray:
+    """Index layout of the plant state for ``model.compiled.reduced_from_plant`` (int64).
+
+    [nq, nv, floating-joint position start, its velocity start, then per segment (6 each) the
+    position indices of theta_1 and theta_4 and the velocity indices of theta_1 and theta_4].
+    """
+    qi, vi = handles.segment_q_indices, handles.segment_v_indices
+    fj = handles.floating_joint
+    plant = handles.plant
+    return np.concatenate([[plant.num_positions(), plant.num_velocities(), fj.position_start(), fj.velocity_start()],
+                           qi[:, 0], qi[:, 3], vi[:, 0], vi[:, 3]]).astype(np.int64)
+
+
+def reduced_from_plant(layout, plant_x) -> np.ndarray:
+    """``model.compiled.reduced_from_plant`` for any scalar type (AutoDiffXd included)."""
+    from smors_drake.model.reduced import quaternion_to_rotation
+
+    nq, _, fq, fv = (int(k) for k in layout[:4])
+    seg = np.asarray(layout[4:], dtype=int).reshape(4, 6)
+    q, v = plant_x[:nq], plant_x[nq:]
+    R = quaternion_to_rotation(q[fq:fq + 4])
+    return np.concatenate([q[fq + 4:fq + 7], q[fq:fq + 4], q[seg[0]] + q[seg[1]], v[fv + 3:fv + 6],
+                           R.T @ v[fv:fv + 3], v[seg[2]] + v[seg[3]]])
 
 
 def add_reduced_state(builder, handles: SmorsPlantHandles):
