@@ -38,9 +38,15 @@ def _time(diagram, context, duration):
     return duration / (time.perf_counter() - start)
 
 
-def closed_loop_rtf(duration, scenario=STEP):
+def closed_loop_rtf(duration, scenario=STEP, constant_law=False):
+    """The closed loop; with ``constant_law`` the same diagram whose law returns the hover trim
+    (every system, port and logger still runs: the difference to the full loop is the law)."""
     loaded = load_scenario(scenario, duration_s=duration)
     built = build_diagram(loaded)
+    if constant_law:
+        u_trim = built.trim.u if built.trim is not None else solve_hover_trim(
+            loaded.params, [0, 0, 1], [1, 0, 0, 0]).u
+        built.systems["controller"].law.evaluate = lambda x, ref, layout=None: u_trim
     context = built.diagram.CreateDefaultContext()
     set_initial_state(built, context, initial_reduced_state(loaded, built.trim))
     return _time(built.diagram, context, duration)
@@ -95,10 +101,11 @@ def main():
     parser.add_argument("--profile", action="store_true", help="also print a cProfile of one closed-loop run")
     parser.add_argument("--scenario", default=str(STEP), help="closed-loop scenario (default: the step)")
     args = parser.parse_args()
-    closed, bare = [], []
+    closed, bare, infra = [], [], []
     for _ in range(args.repeats):
         closed.append(closed_loop_rtf(args.duration, args.scenario))
         bare.append(bare_plant_rtf(args.duration, args.scenario))
+        infra.append(closed_loop_rtf(args.duration, args.scenario, constant_law=True))
     ratio = [b / c for c, b in zip(closed, bare, strict=True)]
     print(f"{args.duration:g} s at h = 2 ms, {args.repeats} interleaved repeats (medians):")
     name = Path(args.scenario).stem
@@ -107,6 +114,14 @@ def main():
     print(f"  bare plant (trim inputs)   real-time factor {statistics.median(bare):6.2f}  (all: "
           + ", ".join(f"{v:.2f}" for v in bare) + ")")
     print(f"  closed-loop cost / bare-plant cost, per pair: median {statistics.median(ratio):.2f}")
+    h = 2e-3
+
+    def us(rtf):
+        return h / statistics.median(rtf) * 1e6
+
+    print(f"  per 2 ms step (medians): bare plant {us(bare):.0f} us; closed-loop diagram with a constant law "
+          f"{us(infra):.0f} us (+{us(infra) - us(bare):.0f}: rotors, tendons, controller call, loggers); "
+          f"full loop {us(closed):.0f} us (+{us(closed) - us(infra):.0f}: the law in the loop)")
     compiled, drake = controller_cost()
     print(f"  control law per call (one per 2 ms step): compiled {compiled * 1e6:.0f} us "
           f"(used in the loop), Drake-evaluated reference {drake * 1e6:.0f} us")
