@@ -12,7 +12,7 @@ from pathlib import Path
 from smors_drake.model.plant import ARM_MODELS
 from smors_drake.params import ParameterError, VehicleParams, load_vehicle, load_yaml_file
 from smors_drake.systems.controller import ALLOCATIONS, ControllerGains
-from smors_drake.systems.trajectories import BouncingBallConfig
+from smors_drake.systems.trajectories import ATTITUDES, BouncingBallConfig
 
 
 @dataclass
@@ -147,9 +147,12 @@ def validate_scenario(s: Scenario, filename: str) -> None:
         ("contact_frequency_radps", b.contact_frequency_radps, 0 < b.contact_frequency_radps <= 200, "0 < w_b <= 200"),
         ("damping_ratio", b.damping_ratio, 0 <= b.damping_ratio < 1, "0 <= zeta < 1"),
         ("start_time_s", b.start_time_s, 0 <= b.start_time_s, ">= 0 s"),
+        ("level_band_m", b.level_band_m, 0 < b.level_band_m <= 1, "0 < band <= 1 m"),
     ):
         if not (math.isfinite(value) and ok):
             bad(f"controller.bouncing_ball.{key}", value, allowed)
+    if b.attitude not in ATTITUDES:
+        bad("controller.bouncing_ball.attitude", b.attitude, " or ".join(ATTITUDES))
     if s.initial.start_at_hover_trim and not c.enabled:
         bad("initial.start_at_hover_trim", True, "only with controller.enabled: true")
     if c.enabled and s.arm_model != "pcc":

@@ -72,6 +72,37 @@ def test_reference_attitude_is_a_proper_rotation_at_every_sample(gamma):
         np.testing.assert_allclose(vals[:, SLICES["R_d"]], np.tile(np.eye(3).ravel(), (3, 1)), atol=1e-15)
 
 
+def test_level_in_contact_attitude():
+    """R_d proper everywhere, level in contact, the paper's above the band, w_d = d(pitch)/dt."""
+    from smors_drake.systems.references import attitude_from_velocity
+
+    cfg = BouncingBallConfig(release_height_m=0.38, ball_radius_m=0.18, contact_frequency_radps=20.0,
+                             attitude="velocity_level_in_contact", level_band_m=0.05)
+    ball = BouncingBall(cfg)
+    dt = 1e-4
+    pp = bouncing_ball_reference(ball, [0, 0, 0.38], 2.0, [0.16] * 3, sample_dt=dt)
+    t = pp.get_segment_times()
+    X = np.array([pp.value(tk).ravel() for tk in t])
+    z, zd, _, _ = ball.vertical(np.asarray(t))
+    R = X[:, SLICES["R_d"]].reshape(-1, 3, 3)
+    np.testing.assert_allclose(np.einsum("nji,njk->nik", R, R), np.tile(np.eye(3), (len(t), 1, 1)), atol=1e-12)
+    np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+    contact = z < cfg.ball_radius_m
+    assert contact.any()
+    np.testing.assert_allclose(R[contact], np.tile(np.eye(3), (contact.sum(), 1, 1)), atol=1e-15)
+    high = z > cfg.ball_radius_m + cfg.level_band_m
+    for k in np.flatnonzero(high)[::200]:
+        np.testing.assert_allclose(R[k], attitude_from_velocity([cfg.forward_speed_mps, 0.0, zd[k]]), atol=1e-12)
+    # the body rate and acceleration are the derivatives of the pitch (R_d = R_y(pitch)), also in the band
+    pitch = np.arctan2(R[:, 0, 2], R[:, 0, 0])
+    w_y, wdot_y = X[:, SLICES["w_d"]][:, 1], X[:, SLICES["wdot_d"]][:, 1]
+    np.testing.assert_allclose(np.gradient(pitch, dt)[5:-5], w_y[5:-5], atol=2e-3)  # rad/s; peak ~5 rad/s
+    # a central difference is good to the local change of the derivative: wdot is continuous but
+    # steep where the pitch starts to return on leaving contact (~20 rad/s^2 within one sample)
+    local = np.abs(np.roll(wdot_y, -1) - np.roll(wdot_y, 1))
+    assert np.all((np.abs(np.gradient(w_y, dt) - wdot_y) <= 0.05 + local)[5:-5])
+
+
 @pytest.fixture(scope="module")
 def jump_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("jump") / "run"
@@ -141,3 +172,19 @@ def test_replay_draws_the_arcs():
         # equally spaced along the arc: consecutive chords are equal
         steps = np.linalg.norm(np.diff(P, axis=0), axis=1)
         np.testing.assert_allclose(steps, steps[0], rtol=1e-12)
+
+
+def test_level_attitude_jump_meets_the_step_size_rule():
+    """diagrams/jump_level.yaml: its default step (1 ms) gives every peak within 5% of h = 0.5 ms
+    (measured 0.5%), with the PCC residual under 5e-4 m and contact on the ground."""
+    from smors_drake.analysis.jump import jump_metrics
+
+    keys = ("peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
+            "peak_attitude_error_deg_contact")
+    default = load_scenario("diagrams/jump_level.yaml")
+    assert default.time_step_s == 0.001
+    m1 = jump_metrics(run(default))
+    m2 = jump_metrics(run(load_scenario("diagrams/jump_level.yaml", time_step_s=0.0005)))
+    for k in keys:
+        assert abs(m1[k] - m2[k]) <= 0.05 * abs(m2[k]), (k, m1[k], m2[k])
+    assert m1["contact_intervals_s"] and m1["pcc_residual_max_m"] < 5e-4

@@ -126,3 +126,12 @@ def test_command_line_overrides(tmp_path):
         load_scenario("diagrams/jump.yaml", overrides=["duration_s=long"])
     with pytest.raises(ParameterError, match="duration_s"):  # validated after overriding
         load_scenario("diagrams/jump.yaml", overrides=["duration_s=-1"])
+
+
+def test_reference_attitude_mode_is_checked():
+    with pytest.raises(ParameterError) as e:
+        load_scenario("diagrams/jump.yaml", overrides=["controller.bouncing_ball.attitude=nose_up"])
+    msg = str(e.value)
+    assert "controller.bouncing_ball.attitude" in msg and "velocity_level_in_contact" in msg and "jump.yaml" in msg
+    with pytest.raises(ParameterError, match="level_band_m"):
+        load_scenario("diagrams/jump_level.yaml", overrides=["controller.bouncing_ball.level_band_m=0.0"])

@@ -46,6 +46,28 @@ def _diagram_section(run_dir: Path) -> str:
             f'<img src="data:image/svg+xml;base64,{data}" alt="diagram">')
 
 
+def _attitude_paragraph(metrics: dict) -> str:
+    ball = metrics.get("scenario_definition", {}).get("controller", {}).get("bouncing_ball", {})
+    if ball.get("attitude") == "velocity_level_in_contact":
+        return (
+            "(1) This run's desired attitude is <b>not the paper's</b> near the ground: it follows the "
+            "velocity in flight but levels out over the last "
+            f"{100 * ball.get('level_band_m', float('nan')):.0f} cm before touch-down and stays level in "
+            "contact (scenario key controller.bouncing_ball.attitude). With the paper's attitude the body "
+            "must swing its pitch through about twice the landing angle within each short contact, which "
+            "saturates the rotors most of the time and makes the peaks depend sensitively on small changes "
+            "(see analysis/step_size_study.py); landing level, the legs take the landing."
+        )
+    return (
+        "(1) The paper's desired attitude follows the ball's velocity, so the hub is asked to pitch by about "
+        "23 deg nose-down before each landing and nose-up after it, at rates the 35 deg rotor tilts cannot "
+        "follow while the ball decelerates; the bounded allocation then keeps the commands within limits at "
+        "the price of tracking, and most of the peak position error is along-track lag. Pitched nose-down, "
+        "the vehicle lands on its front arm first, unlike the paper's vehicle. diagrams/jump_level.yaml "
+        "levels the attitude in contact instead."
+    )
+
+
 def _jump_section(metrics: dict) -> str:
     rows = []
     for key, (paper, what) in PAPER_JUMP.items():
@@ -63,14 +85,9 @@ def _jump_section(metrics: dict) -> str:
         "rotor tilt, gains, ball parameters or forward speed, and simulated with Simscape and a rigid "
         "contact model. Every one of those numbers here is our own physically argued choice (see the "
         "vehicle file and the scenario), not a fit: nothing was tuned towards the paper's values. Two "
-        "choices matter most. (1) The paper's desired attitude follows the ball's velocity, so the hub is "
-        "asked to pitch by about 23 deg nose-down before each landing and nose-up after it, at rates the "
-        "35 deg rotor tilts cannot follow while the ball decelerates; the bounded allocation then keeps the "
-        "commands within limits at the price of tracking. Pitched nose-down, the vehicle lands on its front "
-        "arm first, unlike the paper's vehicle. (2) Our legs touch a floor with friction (smooth skids, "
-        "mu = 0.2), while the reference ball is friction-free, so every landing costs forward speed that the "
-        "position loop must win back in flight: most of our peak position error is this along-track lag, "
-        "not the vertical compression the paper describes.</p>"
+        "choices matter most. " + _attitude_paragraph(metrics) + " (2) Our legs touch a floor with friction "
+        "(smooth skids, mu = 0.2), while the reference ball is friction-free, so every landing costs forward "
+        "speed that the position loop must win back in flight.</p>"
     )
 
 

@@ -33,6 +33,15 @@ class BouncingBallConfig:
     contact_frequency_radps: float = 9.0  # w_b = sqrt(k/m) of the ball in contact [rad/s]
     damping_ratio: float = 0.0  # zeta of the contact; 0 = elastic (periodic bounces)
     start_time_s: float = 0.0  # release time; the ball hovers (moving forward) before it [s]
+    # Desired attitude. "velocity" (the paper): x_d along v_d everywhere, which swings the pitch
+    # through twice the landing angle during each short contact. "velocity_level_in_contact": the
+    # same pitch scaled by a quintic smoothstep of the ball's height, 1 above
+    # ball_radius_m + level_band_m, 0 (level) in contact, so the legs land and push off level.
+    attitude: str = "velocity"
+    level_band_m: float = 0.05  # [m] height band above first touch over which the pitch levels out
+
+
+ATTITUDES = ("velocity", "velocity_level_in_contact")
 
 
 class BouncingBall:
@@ -167,10 +176,30 @@ def pitch_from_velocity(vx, vz, ax, az, jx, jz):
     return theta, theta_d, theta_dd
 
 
+def level_in_contact_weight(z, zd, zdd, radius, band):
+    """(s, s', s''): the quintic smoothstep S(u), u = (z - radius) / band, and its time derivatives.
+
+    S = 10u^3 - 15u^4 + 6u^5 on [0, 1] (0 below, 1 above): C2 in z, so the scaled pitch
+    s theta has a continuous rate and acceleration wherever z(t) has.
+    """
+    u = np.clip((np.asarray(z) - radius) / band, 0.0, 1.0)
+    S = u**3 * (10 - 15 * u + 6 * u * u)
+    dS = 30 * u * u * (1 - u) ** 2
+    ddS = 60 * u * (1 - u) * (1 - 2 * u)
+    ud, udd = np.asarray(zd) / band, np.asarray(zdd) / band
+    return S, dS * ud, ddS * ud * ud + dS * udd
+
+
+def _pitch_rotation(theta):
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
 def bouncing_ball_reference(ball: BouncingBall, p0, duration: float, tip_depth, sample_dt: float = 1e-3):
     """A ``PiecewisePolynomial`` (first-order hold) of the 33-vector reference.
 
-    p_d = p0 + [v t, 0, z(t) - z0]; R_d follows v_d (paper; a proper rotation);
+    p_d = p0 + [v t, 0, z(t) - z0]; R_d follows v_d (paper; a proper rotation), or with
+    ``attitude = "velocity_level_in_contact"`` its pitch times ``level_in_contact_weight``;
     w_d, wdot_d from the pitch rate; arm tips held at ``tip_depth``.
     """
     t = np.arange(0.0, duration + sample_dt, sample_dt)
@@ -181,11 +210,23 @@ def bouncing_ball_reference(ball: BouncingBall, p0, duration: float, tip_depth, 
     X[SLICES["p_d"]] = np.vstack([p0[0] + vx * t, np.full_like(t, p0[1]), p0[2] + z - ball.c.release_height_m])
     X[SLICES["v_d"]] = np.vstack([np.full_like(t, vx), np.zeros_like(t), zd])
     X[SLICES["a_d"]] = np.vstack([np.zeros_like(t), np.zeros_like(t), zdd])
-    for k in range(len(t)):
-        X[SLICES["R_d"], k] = attitude_from_velocity([vx, 0.0, zd[k]]).ravel()
-    if vx > 0:
-        _, th_d, th_dd = pitch_from_velocity(vx, zd, 0.0, zdd, 0.0, zddd)
-        X[SLICES["w_d"]][1] = th_d
-        X[SLICES["wdot_d"]][1] = th_dd
+    if ball.c.attitude == "velocity":
+        for k in range(len(t)):
+            X[SLICES["R_d"], k] = attitude_from_velocity([vx, 0.0, zd[k]]).ravel()
+        if vx > 0:
+            _, th_d, th_dd = pitch_from_velocity(vx, zd, 0.0, zdd, 0.0, zddd)
+            X[SLICES["w_d"]][1] = th_d
+            X[SLICES["wdot_d"]][1] = th_dd
+    elif ball.c.attitude == "velocity_level_in_contact":
+        th, th_d, th_dd = (pitch_from_velocity(vx, zd, 0.0, zdd, 0.0, zddd) if vx > 0
+                           else (np.zeros_like(t),) * 3)
+        S, S_d, S_dd = level_in_contact_weight(z, zd, zdd, ball.c.ball_radius_m, ball.c.level_band_m)
+        pitch = S * th
+        for k in range(len(t)):
+            X[SLICES["R_d"], k] = _pitch_rotation(pitch[k]).ravel()
+        X[SLICES["w_d"]][1] = S_d * th + S * th_d
+        X[SLICES["wdot_d"]][1] = S_dd * th + 2 * S_d * th_d + S * th_dd
+    else:
+        raise ValueError(f"attitude must be one of {ATTITUDES}, got {ball.c.attitude!r}")
     X[SLICES["w_end_d"]] = np.asarray(tip_depth, dtype=float)[:, None]
     return PiecewisePolynomial.FirstOrderHold(t, X)
