@@ -187,8 +187,14 @@ def energy_figure(out: Path) -> None:
     rows = [r for r in read_energy_csv(out / "energy.csv") if r["status"] == "ok"]
     g = [float(r["gravity_fraction"]) for r in rows]
     en = [float(r["energy_normalized"]) for r in rows]
+    base = ""
+    if (out / "sweep.yaml").exists():
+        import yaml
+
+        definition = yaml.safe_load((out / "sweep.yaml").read_text()) or {}
+        base = f" over {definition.get('base_scenario', '?')}"
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.plot(g, en, "o-", color="tab:blue", label="SMORS in Drake (this sweep)")
+    ax.plot(g, en, "o-", color="tab:blue", label=f"SMORS in Drake (this sweep{base})")
     ax.plot([1.0], [PAPER_NORMALIZED_AT_100], "r*", ms=14, label="paper: about 70% at 100% gravity")
     ax.axhline(1.0, color="grey", lw=0.8, ls=":")
     ax.set_xlabel("gravity fraction gamma of the jumping reference (0: pure forward flight)")
