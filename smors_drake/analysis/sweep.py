@@ -22,8 +22,9 @@ from pathlib import Path
 from smors_drake.params import ParameterError, load_yaml_file
 
 PAPER_NORMALIZED_AT_100 = 0.70  # "requiring only 70% energy" at 100% gravity (paper, Fig. 4)
-# "fork" after importing the heavy modules here: the workers inherit pydrake and matplotlib
-# (~2.3 s of imports per process, as long as a short point) instead of importing them again.
+# "fork" after importing the heavy modules here: the workers inherit pydrake, matplotlib and
+# the compiled controller (~2.3 s of imports per process, as long as a short point) instead
+# of importing them again.
 # The parent has built no Drake system and started no threads when it forks.
 _START_METHOD = "fork"
 
@@ -138,6 +139,9 @@ def run_energy_sweep(sweep_file, out, workers: int | None = None, progress=None)
         import smors_drake.analysis.figures  # noqa: F401  (imported once, inherited by the workers)
         import smors_drake.analysis.jump  # noqa: F401
         import smors_drake.jobs  # noqa: F401
+        from smors_drake.model import compiled
+
+        compiled.warm_up()  # the compiled controller too (numba import and cache load, ~1 s per process)
 
         with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(_START_METHOD)) as pool:
             # Longest first (more gravity, more contact, more solver work): balances the workers.

@@ -705,3 +705,19 @@ def reduced_from_plant(layout, plant_x):
 def control_law_from_plant(ints, floats, config, layout, plant_x, ref):
     """``control_law`` at the reduced state of a plant state (one compiled call per step)."""
     return control_law(ints, floats, config, reduced_from_plant(layout, plant_x), ref)
+
+
+def warm_up() -> None:
+    """Compile, or load from numba's cache, the entry points for the argument types the
+    controller passes (C-contiguous 1-D int64/float64 arrays), without calling them.
+
+    A process that forks workers (the energy sweep) calls this first, so that the workers
+    inherit the machine code instead of each importing numba and loading the cache again.
+    """
+    from numba import types
+
+    f1, i1 = types.float64[::1], types.int64[::1]
+    control_law.compile((i1, f1, f1, f1, f1))
+    control_law_from_plant.compile((i1, f1, f1, i1, f1, f1))
+    allocation.compile((i1, f1, f1, f1, f1))
+    reduced_from_plant.compile((i1, f1))

@@ -36,7 +36,7 @@ from pydrake.solvers import MathematicalProgram, Solve
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from smors_drake.model.reduced import N_BODY, N_INPUTS, N_REDUCED, ReducedPccModel, ReducedState, generic_solve
+from smors_drake.model.reduced import N_BODY, N_INPUTS, ReducedPccModel, ReducedState, generic_solve
 from smors_drake.params import VehicleParams
 from smors_drake.systems.references import REFERENCE_SIZE, Reference
 
@@ -115,12 +115,9 @@ class SmorsControlLaw:
             self._compiled = CompiledTree(self.model).packed() + (control_config(
                 self._kp, self._kv, self._kR, self._kw, k_arm, self.tendon_hover, self.u_min, self.u_max,
                 self._weights, g.arm_control == "impedance", allocation == "bounded"),)
-            # compile (first use on a machine, ~25 s) or load the compiled law (~0.1 s) now,
+            # compile (first use on a machine, ~30 s) or load the compiled law (~0.5 s) now,
             # not inside the first simulation step where it would count as simulation time
-            x = np.concatenate([[0, 0, 0, 1, 0, 0, 0], self.model.rest_curvature, np.zeros(N_REDUCED)])
-            ref = np.zeros(REFERENCE_SIZE)
-            ref[9:18] = np.eye(3).ravel()
-            compiled.control_law(*self._compiled, x, ref)
+            compiled.warm_up()
 
     def task_accelerations(self, state: ReducedState, ref: Reference, w, w_dot):
         """The paper's nu = [nu_p, nu_R, nu_arm] (9)."""
