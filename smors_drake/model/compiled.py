@@ -4,7 +4,7 @@ Why a second implementation: the controller runs once per 2 ms plant step, and
 the Drake-evaluated ``ReducedPccModel`` costs ~0.2-0.4 ms per call in numpy and
 pybind11 overhead alone (a 12 x 12 model from ~15 Drake calls and ~100 small
 numpy operations), 2-3 times the whole plant step. Here the same terms are one
-compiled function: ~10 us.
+compiled function: ~10-15 us per law call.
 
 What is computed is exactly ``ReducedPccModel``'s projection, built from the
 same Drake plant: the tree (parents, joint frames and axes, body inertias,
@@ -112,7 +112,8 @@ class CompiledTree:
         self.stiffness = np.asarray(model.stiffness, float)
         self.damping = np.asarray(model.damping, float)
         self.rest_curvature = np.asarray(model.rest_curvature, float)
-        assert len(SOFT_ARMS) == 3 and len(self.lengths) == 6
+        if len(SOFT_ARMS) != 3 or len(self.lengths) != 6:
+            raise ValueError("the compiled model assumes three soft arms of two segments each")
 
     def packed(self):
         """(ints, floats): the tree as two flat arrays (``_unpack`` reads them back as views).
@@ -166,16 +167,6 @@ def _unpack(ints, floats):
 
 
 # ---------------------------------------------------------------- kernels
-@njit(cache=True)
-def _cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-@njit(cache=True)
-def _skew(a):
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-
-
 @njit(cache=True)
 def _sinc_family(x):
     """(sinc, sinc', sinc'') at a scalar x; the Taylor series of ``pcc`` below its threshold."""
