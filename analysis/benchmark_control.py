@@ -28,6 +28,7 @@ from smors_drake.systems.actuation import add_propellers, tendon_force_matrix
 from smors_drake.systems.controller import SmorsControlLaw, reduced_state_to_vector
 
 STEP = Path(__file__).resolve().parents[1] / "diagrams" / "step.yaml"
+H = 0.002  # s: the issues' benchmark step, whatever the scenario's own default (the jump's is 0.25 ms)
 
 
 def _time(diagram, context, duration):
@@ -41,7 +42,7 @@ def _time(diagram, context, duration):
 def closed_loop_rtf(duration, scenario=STEP, constant_law=False):
     """The closed loop; with ``constant_law`` the same diagram whose law returns the hover trim
     (every system, port and logger still runs: the difference to the full loop is the law)."""
-    loaded = load_scenario(scenario, duration_s=duration)
+    loaded = load_scenario(scenario, duration_s=duration, time_step_s=H)
     built = build_diagram(loaded)
     if constant_law:
         u_trim = built.trim.u if built.trim is not None else solve_hover_trim(
@@ -54,7 +55,7 @@ def closed_loop_rtf(duration, scenario=STEP, constant_law=False):
 
 def bare_plant_rtf(duration, scenario=STEP):
     """The scenario's vehicle, hovering on constant trim inputs (no controller, no contact)."""
-    loaded = load_scenario(scenario, duration_s=duration)
+    loaded = load_scenario(scenario, duration_s=duration, time_step_s=H)
     trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
     builder = DiagramBuilder()
     handles = build_plant(builder, loaded.params, time_step_s=loaded.time_step_s)
@@ -114,10 +115,8 @@ def main():
     print(f"  bare plant (trim inputs)   real-time factor {statistics.median(bare):6.2f}  (all: "
           + ", ".join(f"{v:.2f}" for v in bare) + ")")
     print(f"  closed-loop cost / bare-plant cost, per pair: median {statistics.median(ratio):.2f}")
-    h = 2e-3
-
     def us(rtf):
-        return h / statistics.median(rtf) * 1e6
+        return H / statistics.median(rtf) * 1e6
 
     print(f"  per 2 ms step (medians): bare plant {us(bare):.0f} us; closed-loop diagram with a constant law "
           f"{us(infra):.0f} us (+{us(infra) - us(bare):.0f}: rotors, tendons, controller call, loggers); "

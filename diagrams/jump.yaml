@@ -6,7 +6,10 @@ description: "Forward jumping at 30% gravity: the hub tracks a bouncing deformab
 vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file)
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
-time_step_s: 0.0            # the vehicle's 2 ms (the paper's step)
+# s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): the peaks are within 1%
+# of h = 0.125 ms here, while at the paper's 2 ms the peak position error comes out 41% low
+# (0.27 m against 0.46 m; 1 ms: 0.34, 0.5 ms: 0.37). The controller still runs every 2 ms.
+time_step_s: 0.00025
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
   hub_rpy_deg: [0.0, 0.0, 0.0]

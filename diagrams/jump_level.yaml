@@ -10,9 +10,9 @@ description: "Forward jumping at 30% gravity, attitude level in contact (variant
 vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file)
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
-# s: 1 ms, by the step-size rule: at 2 ms the peak position error is 5.9% from the
-# value at 0.5 ms, at 1 ms within 1% (analysis/step_size_study.py)
-time_step_s: 0.001
+# s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): within 5% of
+# h = 0.125 ms (at 1 ms the flight peaks are 7% off, the contact peaks within 1% at every step)
+time_step_s: 0.00025
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
   hub_rpy_deg: [0.0, 0.0, 0.0]

@@ -133,6 +133,7 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
             zoh.set_name("control_zoh")
             builder.Connect(control, zoh.get_input_port())
             control = zoh.get_output_port()
+            systems["control_zoh"] = zoh
         from pydrake.systems.primitives import Demultiplexer
 
         split = builder.AddSystem(Demultiplexer([6, 3]))
@@ -170,7 +171,8 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
 
 
 def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None:
-    """Put the plant on the PCC manifold at ``state`` (or the rigid arms' hub pose)."""
+    """Put the plant on the PCC manifold at ``state`` (or the rigid arms' hub pose), and a
+    control hold (controller period longer than the plant step) at the command for it."""
     handles = built.handles
     plant = handles.plant
     pc = plant.GetMyMutableContextFromRoot(context)
@@ -186,3 +188,10 @@ def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None
         v[fv : fv + 3] = state.R_WB @ state.nu[3:6]
         v[fv + 3 : fv + 6] = state.nu[0:3]
         plant.SetVelocities(pc, v)
+    zoh = built.systems.get("control_zoh")
+    if zoh is not None:
+        # The hold's first discrete update happens at t = 0 together with the plant's first step,
+        # which uses the hold's value from before it: start it at the command for this state
+        # (Drake's default is zero, i.e. no thrust during the first plant step).
+        zc = zoh.GetMyMutableContextFromRoot(context)
+        zc.SetDiscreteState(zoh.get_input_port().Eval(zc))

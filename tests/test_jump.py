@@ -120,7 +120,7 @@ def test_default_jump_metrics(jump_run):
             assert np.isfinite(m[key]), key
     assert len(m["contact_intervals_s"]) >= 3  # it lands on every bounce
     assert sorted(m["first_touch_order"]) == [1, 3, 5]
-    assert m["pcc_residual_max_m"] < 5e-4  # measured 4.8e-4 m at h = 2 ms
+    assert m["pcc_residual_max_m"] < 5e-4  # measured 7e-6 m at the default 0.25 ms, 4.8e-4 m at 2 ms
     assert m["commands_outside_limits_fraction"] == 0.0  # bounded allocation
     assert 0.0 < m["peak_position_error_m_contact"] < 1.0 and m["peak_attitude_error_deg"] < 45
 
@@ -174,17 +174,15 @@ def test_replay_draws_the_arcs():
         np.testing.assert_allclose(steps, steps[0], rtol=1e-12)
 
 
-def test_level_attitude_jump_meets_the_step_size_rule():
-    """diagrams/jump_level.yaml: its default step (1 ms) gives every peak within 5% of h = 0.5 ms
-    (measured 0.5%), with the PCC residual under 5e-4 m and contact on the ground."""
+def test_default_jump_meets_the_step_size_rule(jump_run):
+    """The main job's default step (0.25 ms) gives every peak within 5% of h = 0.125 ms (measured
+    0.9%); at the paper's 2 ms the peak position error is 41% low, so the default is not 2 ms."""
     from smors_drake.analysis.jump import jump_metrics
 
     keys = ("peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
             "peak_attitude_error_deg_contact")
-    default = load_scenario("diagrams/jump_level.yaml")
-    assert default.time_step_s == 0.001
-    m1 = jump_metrics(run(default))
-    m2 = jump_metrics(run(load_scenario("diagrams/jump_level.yaml", time_step_s=0.0005)))
+    assert load_scenario(JUMP).time_step_s == 0.00025
+    default = json.loads((jump_run / "metrics.json").read_text())
+    finest = jump_metrics(run(load_scenario(JUMP, time_step_s=0.000125)))
     for k in keys:
-        assert abs(m1[k] - m2[k]) <= 0.05 * abs(m2[k]), (k, m1[k], m2[k])
-    assert m1["contact_intervals_s"] and m1["pcc_residual_max_m"] < 5e-4
+        assert abs(default[k] - finest[k]) <= 0.05 * abs(finest[k]), (k, default[k], finest[k])
