@@ -6,8 +6,8 @@ description: "Forward jumping at 30% gravity: the hub tracks a bouncing deformab
 vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file)
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
-# s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): the peaks are within 1%
-# of h = 0.125 ms here, while at the paper's 2 ms the peak position error comes out 41% low
+# s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): the peaks are within 3%
+# of h = 0.125 ms here, while at the paper's 2 ms the peak position error comes out 42% low
 # (0.27 m against 0.46 m; 1 ms: 0.34, 0.5 ms: 0.37). The controller still runs every 2 ms.
 time_step_s: 0.00025
 initial:

@@ -2,16 +2,16 @@
 # attitude follows the velocity in flight, as in the paper, but levels out over the
 # last 5 cm before touch-down and stays level in contact, so the legs land and push
 # off level instead of the body swinging its pitch through ~46 deg within each 0.16 s
-# contact. With the paper's attitude that swing saturates the rotors ~70% of the time
-# and the peak metrics move ~5% for a 1 mm/s change of the initial speed; here ~30%
-# and ~0.5% (analysis/step_size_study.py measures both).
+# contact. With the paper's attitude that swing keeps a command at a limit ~73% of the
+# time and the peak position error in contact is 0.41 m; here ~30% and 0.084 m.
 name: jump_level
 description: "Forward jumping at 30% gravity, attitude level in contact (variant of jump.yaml)"
 vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file)
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
-# s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): within 5% of
-# h = 0.125 ms (at 1 ms the flight peaks are 7% off, the contact peaks within 1% at every step)
+# s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): within 0.2% of
+# h = 0.125 ms (at 0.5 ms the flight peaks are 6% off; the contact position peak is within
+# 0.3% at every step from 2 ms down)
 time_step_s: 0.00025
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
