@@ -153,7 +153,7 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
             ("thrust", rotors.GetOutputPort("thrust")),
             ("reference", source.get_output_port()),
         ):
-            loggers[name] = LogVectorOutput(port, builder, publish_period=h)
+            loggers[name] = LogVectorOutput(port, builder, publish_period=loaded.log_period_s)
             loggers[name].set_name(f"{name}_logger")
     if generalized_forces:
         connect_generalized_forces(builder, handles, generalized_forces)
@@ -163,7 +163,7 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
         meshcat = Meshcat()
         MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
         systems["meshcat"] = meshcat
-    logger = LogVectorOutput(plant.get_state_output_port(), builder, publish_period=h)
+    logger = LogVectorOutput(plant.get_state_output_port(), builder, publish_period=loaded.log_period_s)
     logger.set_name("state_logger")
     diagram = builder.Build()
     diagram.set_name(f"smors_{s.name}")

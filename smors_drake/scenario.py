@@ -67,6 +67,10 @@ class Scenario:
     arm_model: str = "pcc"  # "pcc" (soft arms) or "rigid" (arms welded at rest shape)
     duration_s: float = 3.0
     time_step_s: float = 0.0  # plant step h [s]; 0 = the vehicle file's plant.time_step_s
+    # Sample period of the logs (state, commands, thrusts, reference) [s], rounded to a whole
+    # number of plant steps and never below one: every plant step at h >= 1 ms; at h = 0.25 ms
+    # every fourth (a 4 s jump logged at every step writes an 18 MB CSV).
+    log_period_s: float = 0.001
     initial: InitialState = field(default_factory=InitialState)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     # Show the run live in Meshcat (a local web server; its address is logged). Every jump
@@ -85,6 +89,12 @@ class LoadedScenario:
     def time_step_s(self) -> float:
         return self.scenario.time_step_s or self.params.plant.time_step_s
 
+    @property
+    def log_period_s(self) -> float:
+        """The logs' sample period: ``scenario.log_period_s`` in whole plant steps, at least one."""
+        h = self.time_step_s
+        return h * max(1, round(self.scenario.log_period_s / h))
+
 
 def validate_scenario(s: Scenario, filename: str) -> None:
     errors = []
@@ -98,6 +108,8 @@ def validate_scenario(s: Scenario, filename: str) -> None:
         bad("duration_s", s.duration_s, "0 < T <= 600 s")
     if not (s.time_step_s == 0 or 0 < s.time_step_s <= 0.01):
         bad("time_step_s", s.time_step_s, "0 (vehicle default) or 0 < h <= 0.01 s")
+    if not (math.isfinite(s.log_period_s) and 0 < s.log_period_s <= 0.1):
+        bad("log_period_s", s.log_period_s, "0 < period <= 0.1 s")
     init = s.initial
     for key, value, n in (
         ("initial.hub_position_m", init.hub_position_m, 3),

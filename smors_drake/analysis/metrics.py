@@ -45,6 +45,7 @@ def passive_metrics(result) -> dict:
         "arm_model": handles.arm_model,
         "sim_time_s": result.sim_time_s,
         "time_step_s": result.built.time_step_s,
+        "log_period_s": result.loaded.log_period_s,
         "wall_time_s": result.wall_time_s,
         "realtime_factor": result.realtime_factor,
         "hub_height_final_m": float(p[-1, 2]),
