@@ -135,3 +135,11 @@ def test_reference_attitude_mode_is_checked():
     assert "controller.bouncing_ball.attitude" in msg and "velocity_level_in_contact" in msg and "jump.yaml" in msg
     with pytest.raises(ParameterError, match="level_band_m"):
         load_scenario("diagrams/jump_level.yaml", overrides=["controller.bouncing_ball.level_band_m=0.0"])
+
+
+def test_log_period_is_whole_plant_steps_and_checked():
+    assert load_scenario("diagrams/jump.yaml").log_period_s == pytest.approx(0.001)  # 4 steps of 0.25 ms
+    assert load_scenario("diagrams/jump.yaml", time_step_s=0.002).log_period_s == 0.002  # never below h
+    assert load_scenario("diagrams/jump.yaml", time_step_s=0.0003).log_period_s == pytest.approx(0.0009)
+    with pytest.raises(ParameterError, match="log_period_s"):
+        load_scenario("diagrams/jump.yaml", overrides=["log_period_s=0.0"])
