@@ -186,3 +186,16 @@ def test_default_jump_meets_the_step_size_rule(jump_run):
     finest = jump_metrics(run(load_scenario(JUMP, time_step_s=0.000125)))
     for k in keys:
         assert abs(default[k] - finest[k]) <= 0.05 * abs(finest[k]), (k, default[k], finest[k])
+
+
+def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
+    """jump_level.yaml is a copy of jump.yaml; this keeps the copy from drifting."""
+    import dataclasses
+
+    main_job = load_scenario(JUMP).scenario
+    variant = load_scenario("diagrams/jump_level.yaml").scenario
+    assert variant.controller.bouncing_ball.attitude == "velocity_level_in_contact"
+    variant = dataclasses.replace(variant, name=main_job.name, description=main_job.description)
+    variant.controller.bouncing_ball.attitude = main_job.controller.bouncing_ball.attitude
+    variant.controller.bouncing_ball.level_band_m = main_job.controller.bouncing_ball.level_band_m
+    assert dataclasses.asdict(variant) == dataclasses.asdict(main_job)
