@@ -264,3 +264,32 @@ def test_non_finite_state_stops_with_clear_error_and_keeps_log(tmp_path):
     assert " t = " in metrics["error"] or "t <=" in metrics["error"]
     log = np.load(out / "log.npz")
     assert len(log["time_s"]) > 0 and np.all(np.isfinite(log["state"]))
+
+
+def test_forward_acceleration_range_against_a_linear_program(params, trim):
+    """The closed-form interval of feasible a_x equals the LP max / min over (thrusts, a_x)."""
+    from scipy.optimize import linprog
+
+    from smors_drake.analysis.actuation import forward_acceleration_range
+    from smors_drake.model.reduced import N_BODY
+
+    model = ReducedPccModel(params)
+    r = params.rotor
+    for pitch_deg, a_z in ((0.0, 0.0), (15.0, -2.94), (-23.5, -2.94), (30.0, 0.0)):
+        lo, hi = forward_acceleration_range(model, trim.state.q_arms, np.radians(pitch_deg), a_z,
+                                            r.thrust_min_N, r.thrust_max_N)
+        # the model is left at the pitched state: G_b f - B_b[:, 0] a_x = B_b[:, 2] a_z + g_b
+        B, g, G = model.mass_matrix(), model.gravity(), model.input_matrix()
+        A_eq = np.hstack([G[:N_BODY, :6], -B[:N_BODY, [0]]])
+        b_eq = B[:N_BODY, 2] * a_z + g[:N_BODY]
+        bounds = [(r.thrust_min_N, r.thrust_max_N)] * 6 + [(None, None)]
+        for sign, expected in ((1.0, lo), (-1.0, hi)):
+            res = linprog(np.r_[np.zeros(6), sign], A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs")
+            assert res.status == 0
+            assert res.x[6] == pytest.approx(expected, abs=1e-7)
+    # hovering level, holding speed is feasible; nose up at the jump's take-off it is not
+    lo, hi = forward_acceleration_range(model, trim.state.q_arms, 0.0, 0.0, r.thrust_min_N, r.thrust_max_N)
+    assert lo < 0.0 < hi
+    lo, hi = forward_acceleration_range(model, trim.state.q_arms, np.radians(-23.5), -2.94,
+                                        r.thrust_min_N, r.thrust_max_N)
+    assert hi < 0.0

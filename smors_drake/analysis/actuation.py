@@ -77,3 +77,32 @@ def actuation_figure(grid: dict, path, rest=None, singular=()) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def forward_acceleration_range(model: ReducedPccModel, q_arms, pitch_rad: float, a_z: float,
+                               f_min: float, f_max: float) -> tuple[float, float]:
+    """The forward accelerations a_x [m/s^2] the six thrusts can give the pitched body at rest.
+
+    Quasi-static: hub pitched by ``pitch_rad`` about y (roll, yaw 0), arms held at ``q_arms``
+    (the tendons take the arm rows), zero velocity and zero angular acceleration, world
+    acceleration a = [a_x, 0, a_z]. The six body rows of the reduced dynamics then give the
+    thrusts, G_b f = B_b[:, :3] a + g_b, linear in a_x: f = f_0 + a_x d. Returns the interval
+    of a_x with f_min <= f <= f_max ((nan, nan) where none is feasible).
+    """
+    from pydrake.math import RollPitchYaw, RotationMatrix
+
+    quat = RotationMatrix(RollPitchYaw(0.0, pitch_rad, 0.0)).ToQuaternion().wxyz()
+    model.set_state(ReducedState(np.zeros(3), quat, q_arms))
+    B, g, G = model.mass_matrix(), model.gravity(), model.input_matrix()
+    Gb = G[:N_BODY, :6]
+    f0 = np.linalg.solve(Gb, B[:N_BODY, 2] * a_z + g[:N_BODY])
+    d = np.linalg.solve(Gb, B[:N_BODY, 0])
+    lo, hi = -np.inf, np.inf
+    for fk, dk in zip(f0, d, strict=True):
+        if abs(dk) < 1e-15:
+            if not (f_min <= fk <= f_max):
+                return float("nan"), float("nan")
+            continue
+        a, b = (f_min - fk) / dk, (f_max - fk) / dk
+        lo, hi = max(lo, min(a, b)), min(hi, max(a, b))
+    return (float(lo), float(hi)) if lo <= hi else (float("nan"), float("nan"))

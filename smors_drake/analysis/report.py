@@ -63,8 +63,10 @@ def _attitude_paragraph(metrics: dict) -> str:
         "23 deg nose-down before each landing and nose-up after it, at rates the 35 deg rotor tilts cannot "
         "follow while the ball decelerates; the bounded allocation then keeps the commands within limits at "
         "the price of tracking, and most of the peak position error is along-track lag. Pitched nose-down, "
-        "the vehicle lands on its front arm first, unlike the paper's vehicle. diagrams/jump_level.yaml "
-        "levels the attitude in contact instead."
+        "the vehicle lands on its front arm first, unlike the paper's vehicle. Nose-up at take-off the "
+        "thrusts cannot even hold the forward speed (analysis/jump_authority.py computes the feasible "
+        "forward accelerations over the pitch). diagrams/jump_level.yaml levels the attitude in contact "
+        "instead."
     )
 
 
