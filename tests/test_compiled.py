@@ -228,3 +228,13 @@ def test_plant_state_conversion_three_ways(params, trim):
     ad_ctx = ad.CreateDefaultContext()
     ad.GetInputPort("plant_state").FixValue(ad_ctx, plant_x)
     np.testing.assert_allclose(ExtractValue(ad.GetOutputPort("control").Eval(ad_ctx)).ravel(), u, rtol=1e-9, atol=1e-9)
+
+
+def test_small_solve_matches_numpy_and_rejects_singular_matrices():
+    rng = np.random.default_rng(2)
+    for n, m in ((6, 1), (9, 1), (12, 10)):
+        A = rng.normal(size=(n, n))
+        B = rng.normal(size=(n, m))
+        np.testing.assert_allclose(compiled.small_solve(A, B), np.linalg.solve(A, B), rtol=1e-10, atol=1e-12)
+    with pytest.raises(np.linalg.LinAlgError):
+        compiled.small_solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.array([1.0, 1.0]))
