@@ -109,10 +109,9 @@ class SmorsControlLaw:
         self._compiled = None
         if scalar is float:
             from smors_drake.model import compiled
-            from smors_drake.model.compiled import CompiledTree, control_config
 
             k_arm = [g.k_p_arm, g.k_d_arm, g.k_imp_arm_Nm_per_m, g.d_imp_arm_Nms_per_m]
-            self._compiled = CompiledTree(self.model).packed() + (control_config(
+            self._compiled = compiled.CompiledTree(self.model).packed() + (compiled.control_config(
                 self._kp, self._kv, self._kR, self._kw, k_arm, self.tendon_hover, self.u_min, self.u_max,
                 self._weights, g.arm_control == "impedance", allocation == "bounded"),)
             # compile (first use on a machine, ~30 s) or load the compiled law (~0.5 s) now,
@@ -271,7 +270,6 @@ def SmorsController_(T):
             scalar = float if T is float else "autodiff"
             self.law = SmorsControlLaw(params, gains, allocation if scalar is float else "pseudoinverse", scalar,
                                        tendon_hover_Nm)
-            self._default_reference = default_reference
             self._default_vector = default_reference.to_vector()
             self._layout = None if plant_state_layout is None else np.asarray(plant_state_layout, np.int64)
             if self._layout is None:

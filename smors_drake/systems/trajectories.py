@@ -17,6 +17,7 @@ import dataclasses
 import math
 
 import numpy as np
+from pydrake.math import RotationMatrix
 from pydrake.trajectories import PiecewisePolynomial
 
 from smors_drake.systems.references import REFERENCE_SIZE, SLICES, attitude_from_velocity
@@ -190,11 +191,6 @@ def level_in_contact_weight(z, zd, zdd, radius, band):
     return S, dS * ud, ddS * ud * ud + dS * udd
 
 
-def _pitch_rotation(theta):
-    c, s = math.cos(theta), math.sin(theta)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
 def bouncing_ball_reference(ball: BouncingBall, p0, duration: float, tip_depth, sample_dt: float = 1e-3):
     """A ``PiecewisePolynomial`` (first-order hold) of the 33-vector reference.
 
@@ -223,7 +219,7 @@ def bouncing_ball_reference(ball: BouncingBall, p0, duration: float, tip_depth, 
         S, S_d, S_dd = level_in_contact_weight(z, zd, zdd, ball.c.ball_radius_m, ball.c.level_band_m)
         pitch = S * th
         for k in range(len(t)):
-            X[SLICES["R_d"], k] = _pitch_rotation(pitch[k]).ravel()
+            X[SLICES["R_d"], k] = RotationMatrix.MakeYRotation(pitch[k]).matrix().ravel()
         X[SLICES["w_d"]][1] = S_d * th + S * th_d
         X[SLICES["wdot_d"]][1] = S_dd * th + 2 * S_d * th_d + S * th_dd
     else:
