@@ -20,12 +20,13 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from smors_drake.diagram import build_diagram, initial_reduced_state, set_initial_state, setpoint_reference
-from smors_drake.model.plant import add_chord_reference, build_plant, connect_generalized_forces
+from smors_drake.control.law import SmorsControlLaw, reduced_state_to_vector
+from smors_drake.diagram import BuildContext, build_diagram, initial_reduced_state, set_initial_state
+from smors_drake.model.manifold import add_chord_reference, connect_generalized_forces
+from smors_drake.model.plant import build_plant
 from smors_drake.model.trim import solve_hover_trim
 from smors_drake.scenario import load_scenario
 from smors_drake.systems.actuation import add_propellers, tendon_force_matrix
-from smors_drake.systems.controller import SmorsControlLaw, reduced_state_to_vector
 
 STEP = Path(__file__).resolve().parents[1] / "diagrams" / "step.yaml"
 H = 0.002  # s: the issues' benchmark step, whatever the scenario's own default (the jump's is 0.25 ms)
@@ -58,7 +59,7 @@ def bare_plant_rtf(duration, scenario=STEP):
     loaded = load_scenario(scenario, duration_s=duration, time_step_s=H)
     trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
     builder = DiagramBuilder()
-    handles = build_plant(builder, loaded.params, time_step_s=loaded.time_step_s)
+    handles = build_plant(builder, loaded.params, settings=loaded.scenario.plant)
     reaction = add_chord_reference(builder, handles)
     propellers = add_propellers(builder, handles)
     thrust = builder.AddSystem(ConstantVectorSource(trim.u[:6]))
@@ -80,8 +81,9 @@ def controller_cost(n=2000):
     """(compiled, Drake-evaluated) seconds per control-law call, outside the loop."""
     loaded = load_scenario(STEP)
     trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
-    law = SmorsControlLaw(loaded.params, loaded.scenario.controller.gains)
-    ref = setpoint_reference(loaded)
+    law = SmorsControlLaw(loaded.params, loaded.scenario.controller.gains,
+                          gravity_mps2=loaded.scenario.plant.gravity_mps2)
+    ref = loaded.scenario.reference.initial_reference(BuildContext(loaded, None, {}))
     state = trim.state
     state.nu = np.linspace(-0.1, 0.1, 12)
     x, ref_vector = reduced_state_to_vector(state), ref.to_vector()

@@ -11,7 +11,7 @@ import statistics
 import time
 from pathlib import Path
 
-from smors_drake.analysis.linearization import linearize_hover
+from smors_drake.evaluation.linearization import linearize_hover
 from smors_drake.scenario import load_scenario
 
 HOVER = Path(__file__).resolve().parents[1] / "diagrams" / "hover.yaml"

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from smors_drake.diagram import build_passive_diagram, initial_reduced_state, set_initial_state
+from smors_drake.diagram import build_diagram, initial_reduced_state, set_initial_state
 from smors_drake.model.reduced import ReducedPccModel
 from smors_drake.scenario import load_scenario
 
@@ -26,7 +26,7 @@ DROP = Path(__file__).resolve().parents[1] / "diagrams" / "drop.yaml"
 def time_drop(arm_model: str, duration: float) -> float:
     loaded = load_scenario(DROP, duration_s=duration)
     loaded.scenario.arm_model = arm_model
-    built = build_passive_diagram(loaded)
+    built = build_diagram(loaded)  # the drop is passive
     context = built.diagram.CreateDefaultContext()
     set_initial_state(built, context, initial_reduced_state(loaded))
     simulator = Simulator(built.diagram, context)

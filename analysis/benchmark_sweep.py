@@ -13,7 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from smors_drake.analysis.sweep import run_energy_sweep
+from smors_drake.jobs.sweep import run_energy_sweep
 
 JUMP = Path(__file__).resolve().parents[1] / "diagrams" / "jump.yaml"
 
@@ -24,10 +24,10 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     # what the sweep imports and compiles once per parent process, before any timing
-    import smors_drake.jobs  # noqa: F401
-    from smors_drake.model import compiled
+    import smors_drake.jobs.simulate  # noqa: F401
+    from smors_drake.control import compiled_law
 
-    compiled.warm_up()
+    compiled_law.warm_up()
     ratios = []
     for k in range(args.repeats):
         with tempfile.TemporaryDirectory() as tmp:

@@ -7,18 +7,21 @@ Writes full_actuation.png, metrics.json and report.html to the run directory.
 
 import argparse
 
+import matplotlib
 import numpy as np
 
-from smors_drake.analysis.actuation import (
-    actuation_figure,
+matplotlib.use("Agg")  # a batch script: files only
+
+from smors_drake.evaluation.actuation import (  # noqa: E402
     actuation_grid,
     singular_segment1_curvatures,
     wrench_allocation,
 )
-from smors_drake.analysis.report import write_run_report
-from smors_drake.model.reduced import ReducedPccModel
-from smors_drake.params import load_vehicle
-from smors_drake.runs import prepare_run_dir, write_metrics
+from smors_drake.jobs.rundir import prepare_run_dir, write_metrics  # noqa: E402
+from smors_drake.model.reduced import ReducedPccModel  # noqa: E402
+from smors_drake.params import load_vehicle  # noqa: E402
+from smors_drake.plots.actuation import actuation_figure  # noqa: E402
+from smors_drake.reports.html import write_figure_list, write_study_report  # noqa: E402
 
 
 def main() -> None:
@@ -36,7 +39,7 @@ def main() -> None:
     actuation_figure(grid, out / "full_actuation.png", rest=rest, singular=singular)
     inside = np.abs(q) < min(abs(s) for s in singular) - 0.05 if singular else np.ones_like(q, bool)
     metrics = {
-        "scenario": "full_actuation",
+        "job": "study", "scenario": "full_actuation",
         "status": "ok",
         "grid_q_min_rad": float(q[0]),
         "grid_q_max_rad": float(q[-1]),
@@ -47,7 +50,9 @@ def main() -> None:
     }
     write_metrics(out, metrics)
     (out / "scenario.yaml").write_text("# full actuation sweep of the default vehicle\n")
-    write_run_report(out)
+    write_figure_list(out, [(out / "full_actuation.png", "Condition number of the 6 x 6 wrench allocation over "
+                                                         "the arm curvatures (all arms alike); red: det F = 0.")])
+    write_study_report(out)
     print(f"singular segment-1 curvatures (all arms alike): {singular}")
     print(f"wrote {out}")
 

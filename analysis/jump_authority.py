@@ -15,13 +15,13 @@ import math
 
 import numpy as np
 
-from smors_drake.analysis.actuation import forward_acceleration_range
-from smors_drake.analysis.report import write_run_report
+from smors_drake.control.trajectories import DeformableBall
+from smors_drake.evaluation.actuation import forward_acceleration_range
+from smors_drake.jobs.rundir import prepare_run_dir, write_metrics
 from smors_drake.model.reduced import ReducedPccModel
 from smors_drake.model.trim import solve_hover_trim
-from smors_drake.runs import prepare_run_dir, write_metrics
+from smors_drake.reports.html import write_figure_list, write_study_report
 from smors_drake.scenario import load_scenario
-from smors_drake.systems.trajectories import BouncingBall
 
 JUMP = "diagrams/jump.yaml"
 
@@ -34,10 +34,10 @@ def main() -> None:
     out = prepare_run_dir(args.out, args.overwrite)
     loaded = load_scenario(JUMP)
     params = loaded.params
-    model = ReducedPccModel(params)
-    trim = solve_hover_trim(params, [0, 0, 1], [1, 0, 0, 0])
+    model = ReducedPccModel(params, gravity_mps2=loaded.scenario.plant.gravity_mps2)
+    trim = solve_hover_trim(params, [0, 0, 1], [1, 0, 0, 0], model=model)
     r = params.rotor
-    ball = BouncingBall(loaded.scenario.controller.bouncing_ball, params.plant.gravity_mps2)
+    ball = DeformableBall(loaded.scenario.reference, loaded.scenario.plant.gravity_mps2)
     landing_pitch_deg = math.degrees(math.atan2(ball.impact_speed(), ball.c.forward_speed_mps))
     flight_az = -ball.g
     pitches = np.linspace(-35.0, 35.0, 141)
@@ -54,7 +54,7 @@ def main() -> None:
     zero_feasible = ranges["flight"][:, 0] <= 0.0
     zero_feasible &= ranges["flight"][:, 1] >= 0.0
     metrics = {
-        "scenario": "jump_authority",
+        "job": "study", "scenario": "jump_authority",
         "status": "ok",
         "landing_pitch_deg": landing_pitch_deg,
         "flight_vertical_acceleration_mps2": flight_az,
@@ -91,7 +91,10 @@ def main() -> None:
     fig.savefig(out / "jump_authority.png", dpi=110)
     plt.close(fig)
     (out / "scenario.yaml").write_text(f"# forward-acceleration authority over the pitch, vehicle of {JUMP}\n")
-    write_run_report(out)
+    write_figure_list(out, [(out / "jump_authority.png", "Feasible forward accelerations of the pitched vehicle "
+                                                         "at rest, in hover and in the jump's flight; red: the "
+                                                         "paper's pitch at touch-down and take-off.")])
+    write_study_report(out)
     t, d = at["takeoff_nose_up"], at["touchdown_nose_down"]
     print(f"paper attitude at the jump's landings: +-{landing_pitch_deg:.1f} deg")
     print(f"  take-off (nose up):    feasible a_x in [{t['a_x_min_mps2']:.2f}, {t['a_x_max_mps2']:.2f}] m/s^2")

@@ -19,9 +19,9 @@ no step size can make them agree to 5%.
 import argparse
 from pathlib import Path
 
-from smors_drake.analysis.jump import jump_metrics
-from smors_drake.analysis.report import write_run_report
-from smors_drake.runs import prepare_run_dir, write_metrics
+from smors_drake.evaluation.metrics import run_metrics
+from smors_drake.jobs.rundir import prepare_run_dir, write_metrics
+from smors_drake.reports.html import write_figure_list, write_study_report
 from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
 
@@ -54,7 +54,7 @@ def main() -> None:
         result = run(loaded)
         if result.status != "ok":
             raise SystemExit(f"the jump at h = {h} s diverged: {result.error}")
-        m = jump_metrics(result)
+        m = run_metrics(result)
         return {k: m[k] for k in KEYS} | {"realtime_factor": m["realtime_factor"]}
 
     rows = {h: peaks(h) for h in steps}
@@ -75,7 +75,7 @@ def main() -> None:
           f"{steps[-1] * 1e3:g} ms is {100 * worst:.1f}% ({verdict} 5%); a {PERTURBATION_MPS * 1e3:g} mm/s "
           f"initial-speed change moves the peaks by up to {100 * worst_sensitivity:.1f}%")
     metrics = {
-        "scenario": "step_size_study",
+        "job": "study", "scenario": "step_size_study",
         "study_of": scenario.name,
         "status": "ok",
         "default_step_s": default,
@@ -92,7 +92,7 @@ def main() -> None:
     write_metrics(out, metrics)
     import matplotlib
 
-    matplotlib.use("Agg")
+    matplotlib.use("Agg")  # a batch script: files only
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -114,7 +114,10 @@ def main() -> None:
     fig.savefig(out / "step_size.png", dpi=110)
     plt.close(fig)
     (out / "scenario.yaml").write_text(scenario.read_text())
-    write_run_report(out)
+    write_figure_list(out, [(out / "step_size.png", "Change of each peak metric against the finest step, over "
+                                                    "the plant step; dashed: the largest change under a 1 mm/s "
+                                                    "change of the initial speed.")])
+    write_study_report(out)
     print(f"wrote {out}")
 
 

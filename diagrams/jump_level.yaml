@@ -9,17 +9,17 @@ description: "Forward jumping at 30% gravity, attitude level in contact (variant
 vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file)
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
-# s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): within 0.2% of
-# h = 0.125 ms (at 0.5 ms the flight peaks are 6% off; the contact position peak is within
-# 0.3% at every step from 2 ms down)
-time_step_s: 0.00025
+plant:
+  # s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): within 0.2% of
+  # h = 0.125 ms (at 0.5 ms the flight peaks are 6% off; the contact position peak is within
+  # 0.3% at every step from 2 ms down)
+  time_step_s: 0.00025
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
   hub_rpy_deg: [0.0, 0.0, 0.0]
   hub_velocity_mps: [2.5, 0.0, 0.0]  # m/s, already moving with the ball
   start_at_hover_trim: true
-controller:
-  enabled: true
+controller: !PaperController
   # The contacts ask more than the rotors can give; the bounded allocation keeps
   # every command within its limits.
   allocation: bounded
@@ -40,24 +40,21 @@ controller:
     arm_control: impedance
     k_imp_arm_Nm_per_m: 20.0   # N m/m: 1 N m of tendon torque per 5 cm of tip depth error
     d_imp_arm_Nms_per_m: 2.0
-  reference: bouncing_ball
-  setpoint:
-    position_m: [0.0, 0.0, 0.38]
-    rpy_deg: [0.0, 0.0, 0.0]
-    arm_tip_depth_m: []     # held at the rest shape's tip depth
-  bouncing_ball:
-    gravity_fraction: 0.3       # the paper's 30%
-    # m/s: fast enough that the velocity-aligned attitude stays within ~23 deg of
-    # level (impact speed 1.1 m/s), which the 35 deg rotor tilts can hold.
-    forward_speed_mps: 2.5
-    release_height_m: 0.38      # m, hover height of the release: a 0.2 m drop
-    # m: the hub height at which the level vehicle's tips touch the ground
-    # (hover tip depth 0.163 m + pad radius 0.015 m), so ball and legs land together.
-    ball_radius_m: 0.18
-    # rad/s: close to the legs' own landing frequency (~25 rad/s in the drop), so
-    # the ball asks for a compression (0.06 m) that the arms can give.
-    contact_frequency_radps: 20.0
-    damping_ratio: 0.0          # elastic: every bounce returns to the release height
-    start_time_s: 0.0
-    attitude: velocity_level_in_contact
-    level_band_m: 0.05          # m: a quarter of the 0.2 m drop (0.10 and 0.15 m were tried: worse conditioned)
+reference: !BouncingBall
+  gravity_fraction: 0.3       # the paper's 30%
+  # m/s: fast enough that the velocity-aligned attitude stays within ~23 deg of
+  # level (impact speed 1.1 m/s), which the 35 deg rotor tilts can hold.
+  forward_speed_mps: 2.5
+  release_height_m: 0.38      # m, hover height of the release: a 0.2 m drop
+  # m: the hub height at which the level vehicle's tips touch the ground
+  # (hover tip depth 0.163 m + pad radius 0.015 m), so ball and legs land together.
+  ball_radius_m: 0.18
+  # rad/s: close to the legs' own landing frequency (~25 rad/s in the drop), so
+  # the ball asks for a compression (0.06 m) that the arms can give.
+  contact_frequency_radps: 20.0
+  damping_ratio: 0.0          # elastic: every bounce returns to the release height
+  start_time_s: 0.0
+  attitude: velocity_level_in_contact
+  level_band_m: 0.05          # m: a quarter of the 0.2 m drop (0.10 and 0.15 m were tried: worse conditioned)
+  start_xy_m: [0.0, 0.0]      # m, the ball starts above the origin, at release_height_m
+  arm_tip_depth_m: []         # held at the rest shape's tip depth

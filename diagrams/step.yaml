@@ -5,13 +5,13 @@ description: "0.5 m position step together with a 20 deg roll step from hover; f
 vehicle_file: ""
 arm_model: pcc
 duration_s: 6.0
-time_step_s: 0.0            # the vehicle's 2 ms
+plant:
+  time_step_s: 0.002        # s, the paper's 2 ms
 initial:
   hub_position_m: [0.0, 0.0, 1.0]
   hub_rpy_deg: [0.0, 0.0, 0.0]
   start_at_hover_trim: true
-controller:
-  enabled: true
+controller: !PaperController
   allocation: pseudoinverse
   period_s: 0.002           # s, the paper's 2 ms
   # Critically damped: position 1.5 rad/s (a 0.5 m step asks 1.1 m/s^2 at first,
@@ -24,7 +24,7 @@ controller:
     k_w: [12.0, 12.0, 12.0]
     k_p_arm: 400.0
     k_d_arm: 40.0
-  setpoint:
-    position_m: [0.5, 0.0, 1.0]
-    rpy_deg: [20.0, 0.0, 0.0]
-    arm_tip_depth_m: []     # the rest shape's tip depth
+reference: !Setpoint
+  position_m: [0.5, 0.0, 1.0]
+  rpy_deg: [20.0, 0.0, 0.0]
+  arm_tip_depth_m: []     # the rest shape's tip depth

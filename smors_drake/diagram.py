@@ -1,41 +1,76 @@
 """Scenario -> Drake Diagram.
 
-Passive vehicle: MultibodyPlant + SceneGraph (hydroelastic ground contact), the
-PCC chord reference and reaction that hold the soft arms on the manifold, and
-a logger of the plant state at every plant step.
+Every diagram has the MultibodyPlant + SceneGraph (hydroelastic ground contact), the PCC
+chord reference and reaction that hold the soft arms on the manifold, and a logger of the
+plant state. The scenario's variant parts then add themselves (``scenario.Variant``):
 
-Closed loop (``controller.enabled``), all ports connected by name:
+    reference.add_to_builder            -> the 33-vector reference port
+    controller.add_to_builder(reference) -> the 9-vector command port, or None (passive)
 
-    plant state -> controller -> [ZOH] -> rotors -> propellers -> plant
-                                               \\-> tendons -> plant (generalized forces)
-    setpoint_reference -> controller.reference
+and a commanded vehicle gets its actuators, all ports connected by name:
 
-The controller reads the plant state and converts it to the reduced state inside its
-compiled law (``systems.state.plant_state_layout``); ``systems.state.add_reduced_state``
-is the same map as a system, for other uses.
+    command -> [6 | 3] -> rotors -> Drake Propeller -> plant (spatial forces)
+                      \\-> tendons (MatrixGain)      -> plant (generalized forces)
 
-Sampling: the discrete plant evaluates its inputs once per step and holds them
-over the step, so a control period equal to the plant step is a zero-order hold
-with no added delay, and the controller is connected directly. A longer period
-inserts a ZeroOrderHold of that period (which, like any sampled controller,
-then acts one plant step after it samples).
+Sampling: the discrete plant evaluates its inputs once per step and holds them over the
+step, so a control period equal to the plant step needs no hold; a controller with a
+longer period adds a ZeroOrderHold (``BuildContext.holds``), which is started at the
+command of the initial state.
 """
 
 import dataclasses
 
 import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, ZeroOrderHold
+from pydrake.systems.primitives import Demultiplexer, LogVectorOutput
 
-from smors_drake.model.plant import SmorsPlantHandles, add_chord_reference, build_plant, connect_generalized_forces
+from smors_drake.model.manifold import add_chord_reference, connect_generalized_forces
+from smors_drake.model.plant import SmorsPlantHandles, build_plant
 from smors_drake.model.reduced import ReducedState, augmented_positions, velocity_map
-from smors_drake.model.trim import Trim, rest_tip_depths, solve_hover_trim
+from smors_drake.model.trim import Trim, solve_hover_trim
 from smors_drake.scenario import LoadedScenario
+from smors_drake.so3 import quaternion_from_rpy_deg
 from smors_drake.systems.actuation import add_propellers, add_tendons
-from smors_drake.systems.controller import SmorsController
-from smors_drake.systems.references import Reference, add_setpoint_source, setpoint
 from smors_drake.systems.rotors import RotorSystem
+
+
+@dataclasses.dataclass
+class BuildContext:
+    """What a variant part sees while it adds itself to the builder."""
+
+    loaded: LoadedScenario
+    handles: SmorsPlantHandles
+    systems: dict  # name -> system or object, kept in BuiltDiagram.systems
+    initial_reference: object = None  # control.references.Reference at t = 0 (set before the controller)
+    holds: list = dataclasses.field(default_factory=list)  # ZeroOrderHolds to start at the initial command
+    _trims: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def params(self):
+        return self.loaded.params
+
+    @property
+    def time_step_s(self) -> float:
+        return self.loaded.time_step_s
+
+    @property
+    def duration_s(self) -> float:
+        return self.loaded.scenario.duration_s
+
+    @property
+    def gravity_mps2(self) -> float:
+        return self.loaded.scenario.plant.gravity_mps2
+
+    def trim_at(self, p_WB, R_or_quat, tip_depth_m) -> Trim:
+        """The hover trim at a hub pose (rotation matrix or quaternion [w x y z]) and tip depths, solved once."""
+        R_or_quat = np.asarray(R_or_quat, float)
+        quat = RotationMatrix(R_or_quat).ToQuaternion().wxyz() if R_or_quat.shape == (3, 3) else R_or_quat
+        key = (tuple(np.asarray(p_WB, float)), tuple(quat), tuple(np.asarray(tip_depth_m, float)))
+        if key not in self._trims:
+            self._trims[key] = solve_hover_trim(self.params, list(p_WB), quat, tip_depth_m,
+                                                gravity_mps2=self.gravity_mps2)
+        return self._trims[key]
 
 
 @dataclasses.dataclass
@@ -45,18 +80,10 @@ class BuiltDiagram:
     state_logger: object
     time_step_s: float
     loggers: dict = dataclasses.field(default_factory=dict)  # name -> VectorLogSink
-    systems: dict = dataclasses.field(default_factory=dict)  # name -> System
-    reference: Reference | None = None
+    systems: dict = dataclasses.field(default_factory=dict)  # name -> System (or a variant's object)
+    reference: object = None  # the initial Reference of a commanded vehicle
     trim: Trim | None = None
-
-
-def _rotation(rpy_deg) -> np.ndarray:
-    return RotationMatrix(RollPitchYaw(np.radians(rpy_deg))).matrix()
-
-
-def _quaternion(rpy_deg) -> np.ndarray:
-    """[w, x, y, z] of a roll-pitch-yaw given in degrees."""
-    return RotationMatrix(RollPitchYaw(np.radians(rpy_deg))).ToQuaternion().wxyz()
+    holds: list = dataclasses.field(default_factory=list)
 
 
 def initial_reduced_state(loaded: LoadedScenario, trim: Trim | None = None) -> ReducedState:
@@ -67,75 +94,32 @@ def initial_reduced_state(loaded: LoadedScenario, trim: Trim | None = None) -> R
     else:
         q_arms = init.arm_curvature_rad or loaded.params.per_segment("rest_curvature_rad")
     nu = np.concatenate([init.hub_velocity_mps, init.hub_angular_velocity_radps, np.zeros(6)])
-    return ReducedState(init.hub_position_m, _quaternion(init.hub_rpy_deg), q_arms, nu)
+    return ReducedState(init.hub_position_m, quaternion_from_rpy_deg(init.hub_rpy_deg), q_arms, nu)
 
 
-def setpoint_reference(loaded: LoadedScenario) -> Reference:
-    sp = loaded.scenario.controller.setpoint
-    depth = np.asarray(sp.arm_tip_depth_m, float) if sp.arm_tip_depth_m else rest_tip_depths(loaded.params)
-    return setpoint(sp.position_m, _rotation(sp.rpy_deg), depth)
-
-
-def build_passive_diagram(loaded: LoadedScenario) -> BuiltDiagram:
-    """Plant + SceneGraph + chord reference + state logger, no actuation."""
-    return build_diagram(loaded, controlled=False)
-
-
-def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> BuiltDiagram:
-    """The scenario's diagram: passive, or closed loop when its controller is enabled."""
+def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
+    """The scenario's diagram: the plant, then each variant part, then the actuators of a commanded vehicle."""
     s = loaded.scenario
-    controlled = s.controller.enabled if controlled is None else controlled
     builder = DiagramBuilder()
     h = loaded.time_step_s
-    handles = build_plant(builder, loaded.params, s.arm_model, time_step_s=h)
+    handles = build_plant(builder, loaded.params, s.arm_model, settings=s.plant)
     plant = handles.plant
     generalized_forces = []
     if handles.is_soft:
         generalized_forces.append(add_chord_reference(builder, handles).get_output_port())
-    loggers, systems = {}, {}
-    reference = trim = None
-    if controlled:
-        from smors_drake.systems.state import plant_state_layout
-
-        reference = setpoint_reference(loaded)
+    ctx = BuildContext(loaded, handles, systems={})
+    loggers = {}
+    trim = None
+    reference_port = None
+    if s.controller.needs_reference:
+        ctx.initial_reference = s.reference.initial_reference(ctx)
+        reference_port = s.reference.add_to_builder(builder, ctx)
         if s.initial.start_at_hover_trim:
             init = s.initial
-            trim = solve_hover_trim(loaded.params, init.hub_position_m, _quaternion(init.hub_rpy_deg),
-                                    reference.w_end_d)
-        tendon_hover = None
-        if s.controller.gains.arm_control == "impedance":
-            sp = s.controller.setpoint
-            tendon_hover = (trim or solve_hover_trim(loaded.params, sp.position_m, _quaternion(sp.rpy_deg),
-                                                     reference.w_end_d)).u[6:]
-        controller = builder.AddSystem(
-            SmorsController(loaded.params, s.controller.gains, reference, s.controller.allocation, tendon_hover,
-                            plant_state_layout(handles))
-        )
-        controller.set_name("controller")
-        if s.controller.reference == "bouncing_ball":
-            from pydrake.systems.primitives import TrajectorySource
-
-            from smors_drake.systems.trajectories import BouncingBall, bouncing_ball_reference
-
-            ball = BouncingBall(s.controller.bouncing_ball, loaded.params.plant.gravity_mps2)
-            trajectory = bouncing_ball_reference(ball, s.controller.setpoint.position_m, s.duration_s + 0.01,
-                                                 reference.w_end_d)
-            source = builder.AddSystem(TrajectorySource(trajectory))
-            source.set_name("bouncing_ball_reference")
-            systems["ball"] = ball
-        else:
-            source = add_setpoint_source(builder, reference)
-        builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
-        builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
-        control = controller.GetOutputPort("control")
-        if round(s.controller.period_s / h) > 1:
-            zoh = builder.AddSystem(ZeroOrderHold(s.controller.period_s, 9))
-            zoh.set_name("control_zoh")
-            builder.Connect(control, zoh.get_input_port())
-            control = zoh.get_output_port()
-            systems["control_zoh"] = zoh
-        from pydrake.systems.primitives import Demultiplexer
-
+            trim = ctx.trim_at(init.hub_position_m, quaternion_from_rpy_deg(init.hub_rpy_deg),
+                               ctx.initial_reference.w_end_d)
+    control = s.controller.add_to_builder(builder, ctx, reference_port)
+    if control is not None:
         split = builder.AddSystem(Demultiplexer([6, 3]))
         split.set_name("control_split")
         builder.Connect(control, split.get_input_port())
@@ -147,12 +131,11 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
         tendons = add_tendons(builder, handles)
         builder.Connect(split.get_output_port(1), tendons.get_input_port())
         generalized_forces.append(tendons.get_output_port())
-        systems.update(controller=controller, rotors=rotors, propellers=propellers)
-        for name, port in (
-            ("control", control),
-            ("thrust", rotors.GetOutputPort("thrust")),
-            ("reference", source.get_output_port()),
-        ):
+        ctx.systems.update(rotors=rotors, propellers=propellers)
+        logged = [("control", control), ("thrust", rotors.GetOutputPort("thrust"))]
+        if reference_port is not None:
+            logged.append(("reference", reference_port))
+        for name, port in logged:
             loggers[name] = LogVectorOutput(port, builder, publish_period=loaded.log_period_s)
             loggers[name].set_name(f"{name}_logger")
     if generalized_forces:
@@ -162,17 +145,17 @@ def build_diagram(loaded: LoadedScenario, controlled: bool | None = None) -> Bui
 
         meshcat = Meshcat()
         MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
-        systems["meshcat"] = meshcat
+        ctx.systems["meshcat"] = meshcat
     logger = LogVectorOutput(plant.get_state_output_port(), builder, publish_period=loaded.log_period_s)
     logger.set_name("state_logger")
     diagram = builder.Build()
     diagram.set_name(f"smors_{s.name}")
-    return BuiltDiagram(diagram, handles, logger, h, loggers, systems, reference, trim)
+    return BuiltDiagram(diagram, handles, logger, h, loggers, ctx.systems, ctx.initial_reference, trim, ctx.holds)
 
 
 def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None:
-    """Put the plant on the PCC manifold at ``state`` (or the rigid arms' hub pose), and a
-    control hold (controller period longer than the plant step) at the command for it."""
+    """Put the plant on the PCC manifold at ``state`` (or the rigid arms' hub pose), and the
+    control holds (a controller period longer than the plant step) at the command for it."""
     handles = built.handles
     plant = handles.plant
     pc = plant.GetMyMutableContextFromRoot(context)
@@ -188,8 +171,7 @@ def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None
         v[fv : fv + 3] = state.R_WB @ state.nu[3:6]
         v[fv + 3 : fv + 6] = state.nu[0:3]
         plant.SetVelocities(pc, v)
-    zoh = built.systems.get("control_zoh")
-    if zoh is not None:
+    for zoh in built.holds:
         # The hold's first discrete update happens at t = 0 together with the plant's first step,
         # which uses the hold's value from before it: start it at the command for this state
         # (Drake's default is zero, i.e. no thrust during the first plant step).

@@ -4,7 +4,9 @@ Every physical number of the vehicle lives in one file,
 ``smors_drake/data/default_vehicle.yaml``, with its unit and the reason for the
 value beside it. This module holds the schema (dataclasses whose field names
 carry the unit), the loader and the validation that runs before any Drake
-object is built.
+object is built. What is simulated around the vehicle (time step, gravity, the
+numerics of the PCC constraint, contact model) belongs to the scenario
+(``smors_drake.scenario``).
 
 Conventions (used by every other module):
 
@@ -17,16 +19,12 @@ Conventions (used by every other module):
   reason to make them differ); the per-arm index is kept in the model code.
 """
 
-
-import dataclasses
 import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
-import yaml
-from pydrake.common.yaml import yaml_load_typed
+from smors_drake.yaml_io import Checker, ParameterError, load_text, read_document
 
 # Every number of the default vehicle is in DEFAULT_VEHICLE_FILE and nowhere else:
 # the dataclass defaults are NaN, so a value that no file sets fails validation.
@@ -34,9 +32,12 @@ NAN = math.nan
 
 DEFAULT_VEHICLE_FILE = Path(__file__).parent / "data" / "default_vehicle.yaml"
 
+# m/s^2: the paper's g ("g = 30% * 9.81 m/s^2", section Experiments). Not a vehicle number: the
+# default of the scenario's plant.gravity_mps2, and of the models built outside a scenario.
+STANDARD_GRAVITY_MPS2 = 9.81
 
-class ParameterError(ValueError):
-    """A parameter or scenario file is unusable; the message names file and key."""
+__all__ = ["ParameterError", "VehicleParams", "load_vehicle", "validate_vehicle", "DEFAULT_VEHICLE_FILE",
+           "STANDARD_GRAVITY_MPS2"]
 
 
 @dataclass
@@ -102,17 +103,6 @@ class ContactParams:
 
 
 @dataclass
-class PlantParams:
-    """Discrete plant and the way it holds the PCC manifold."""
-
-    time_step_s: float = NAN  # discrete plant step h
-    # Implicit PD actuator per segment that holds the chord relation d = L sin(q/2)/q.
-    chord_stiffness_N_per_m: float = NAN
-    chord_damping_Ns_per_m: float = NAN
-    gravity_mps2: float = NAN
-
-
-@dataclass
 class VehicleParams:
     """Everything that defines one SMORS vehicle."""
 
@@ -120,7 +110,6 @@ class VehicleParams:
     rotor: RotorParams = field(default_factory=RotorParams)
     soft_arm: SoftArmParams = field(default_factory=SoftArmParams)
     contact: ContactParams = field(default_factory=ContactParams)
-    plant: PlantParams = field(default_factory=PlantParams)
 
     @property
     def segments(self) -> tuple[SegmentParams, SegmentParams]:
@@ -131,158 +120,80 @@ class VehicleParams:
         (arm-major, segment-minor: q_11, q_21, q_13, q_23, q_15, q_25)."""
         return [getattr(seg, key) for _ in range(3) for seg in self.segments]
 
+    def soft_arm_mass_kg(self) -> float:
+        """Mass carried by one soft arm [kg]: its two segments, its rotor and its tip pad."""
+        return sum(s.mass_kg for s in self.segments) + self.rotor.mass_kg + self.soft_arm.tip_mass_kg
+
     def total_mass_kg(self) -> float:
+        """Hub, six rotors, and the three soft arms' segments and tip pads [kg]."""
         arm = sum(s.mass_kg for s in self.segments) + self.soft_arm.tip_mass_kg
         return self.hub.mass_kg + 6 * self.rotor.mass_kg + 3 * arm
 
 
-def check_keys(raw: Any, schema: type, filename: str, prefix: str = "") -> None:
-    """Reject keys that the dataclass ``schema`` does not have, naming the full key.
-
-    ``yaml_load_typed`` rejects them too, but without saying where they sit.
-    """
-    if not isinstance(raw, dict):
-        return
-    fields = {f.name: f for f in dataclasses.fields(schema)}
-    for key, value in raw.items():
-        path = f"{prefix}{key}"
-        if key not in fields:
-            raise ParameterError(
-                f"{filename}: unknown key '{path}'; allowed keys here: {', '.join(fields)}"
-            )
-        sub = fields[key].type
-        sub_type = _resolve_type(schema, key, sub)
-        if dataclasses.is_dataclass(sub_type):
-            check_keys(value, sub_type, filename, prefix=path + ".")
-
-
-def _resolve_type(schema: type, name: str, annotated: Any) -> Any:
-    import typing
-
-    hints = typing.get_type_hints(schema)
-    return hints.get(name, annotated)
-
-
-def load_yaml_file(path: str | os.PathLike, schema: type, defaults: Any = None) -> Any:
-    """Load ``path`` into a ``schema`` dataclass, strictly; errors name the file."""
-    path = Path(path)
-    if not path.is_file():
-        raise ParameterError(f"{path}: file not found")
-    text = path.read_text()
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise ParameterError(f"{path}: malformed YAML: {e}") from None
-    if raw is None:
-        raw = {}
-    if not isinstance(raw, dict):
-        raise ParameterError(f"{path}: expected a mapping of keys at the top level")
-    check_keys(raw, schema, str(path))
-    try:
-        return yaml_load_typed(
-            schema=schema, data=text, defaults=defaults if defaults is not None else schema()
-        )
-    except (RuntimeError, ValueError, TypeError) as e:
-        raise ParameterError(f"{path}: {e}") from None
-
-
-def _check(errors: list[str], filename: str, key: str, value: Any, ok: bool, allowed: str) -> None:
-    if not ok:
-        errors.append(f"{filename}: key '{key}' = {value!r} is out of range; allowed: {allowed}")
-
-
 def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
     """Raise ParameterError listing every invalid value (one line each)."""
-    e: list[str] = []
-
-    def positive(key: str, value: float) -> None:
-        _check(e, filename, key, value, math.isfinite(value) and value > 0, "> 0")
-
-    def nonnegative(key: str, value: float) -> None:
-        _check(e, filename, key, value, math.isfinite(value) and value >= 0, ">= 0")
-
-    positive("hub.mass_kg", p.hub.mass_kg)
-    positive("hub.radius_m", p.hub.radius_m)
-    positive("hub.height_m", p.hub.height_m)
+    c = Checker(filename)
+    c.positive("hub.mass_kg", p.hub.mass_kg)
+    c.positive("hub.radius_m", p.hub.radius_m)
+    c.positive("hub.height_m", p.hub.height_m)
     inertia = p.hub.inertia_kgm2
-    if len(inertia) != 3:
-        e.append(f"{filename}: key 'hub.inertia_kgm2' = {inertia!r} must have 3 entries")
-    else:
+    if c.vector("hub.inertia_kgm2", inertia, 3, 0.0, math.inf, "3 positive numbers [Ixx, Iyy, Izz]"):
         for k, v in enumerate(inertia):
-            positive(f"hub.inertia_kgm2[{k}]", v)
-        a, b, c = inertia
-        _check(
-            e,
-            filename,
-            "hub.inertia_kgm2",
-            inertia,
-            a + b >= c and b + c >= a and a + c >= b,
-            "each moment <= the sum of the other two (triangle inequality)",
-        )
+            c.positive(f"hub.inertia_kgm2[{k}]", v)
+        a, b, d = inertia
+        c.require(a + b >= d and b + d >= a and a + d >= b, "hub.inertia_kgm2", inertia,
+                  "each moment <= the sum of the other two (triangle inequality)")
 
     r = p.rotor
-    positive("rotor.rigid_arm_length_m", r.rigid_arm_length_m)
-    _check(e, filename, "rotor.tilt_rad", r.tilt_rad, 0 < r.tilt_rad < math.pi / 2, "0 < alpha < pi/2")
-    positive("rotor.thrust_coefficient_N_s2", r.thrust_coefficient_N_s2)
-    positive("rotor.drag_torque_ratio_m", r.drag_torque_ratio_m)
-    nonnegative("rotor.thrust_min_N", r.thrust_min_N)
-    _check(
-        e,
-        filename,
-        "rotor.thrust_max_N",
-        r.thrust_max_N,
-        r.thrust_max_N > r.thrust_min_N,
-        f"> rotor.thrust_min_N = {r.thrust_min_N}",
-    )
-    positive("rotor.mass_kg", r.mass_kg)
-    positive("rotor.propeller_radius_m", r.propeller_radius_m)
-    _check(e, filename, "rotor.motor_time_constant_s", r.motor_time_constant_s,
-           0 <= r.motor_time_constant_s <= 1, "0 <= tau_m <= 1 s (0 = ideal)")
-    _check(e, filename, "rotor.figure_of_merit", r.figure_of_merit, 0 < r.figure_of_merit <= 1, "0 < FM <= 1")
-    positive("rotor.air_density_kg_m3", r.air_density_kg_m3)
+    c.positive("rotor.rigid_arm_length_m", r.rigid_arm_length_m)
+    c.number("rotor.tilt_rad", r.tilt_rad, 0.0, math.pi / 2, lo_open=True, hi_open=True, allowed="0 < alpha < pi/2")
+    c.positive("rotor.thrust_coefficient_N_s2", r.thrust_coefficient_N_s2)
+    c.positive("rotor.drag_torque_ratio_m", r.drag_torque_ratio_m)
+    c.nonnegative("rotor.thrust_min_N", r.thrust_min_N)
+    c.number("rotor.thrust_max_N", r.thrust_max_N, r.thrust_min_N if math.isfinite(r.thrust_min_N) else 0.0,
+             lo_open=True, allowed=f"finite and > rotor.thrust_min_N = {r.thrust_min_N}")
+    c.positive("rotor.mass_kg", r.mass_kg)
+    c.positive("rotor.propeller_radius_m", r.propeller_radius_m)
+    c.number("rotor.motor_time_constant_s", r.motor_time_constant_s, 0.0, 1.0, allowed="0 <= tau_m <= 1 s (0 = ideal)")
+    c.number("rotor.figure_of_merit", r.figure_of_merit, 0.0, 1.0, lo_open=True, allowed="0 < FM <= 1")
+    c.positive("rotor.air_density_kg_m3", r.air_density_kg_m3)
 
     a = p.soft_arm
-    nonnegative("soft_arm.root_offset_m", a.root_offset_m)
+    c.nonnegative("soft_arm.root_offset_m", a.root_offset_m)
     for name, s in (("segment1", a.segment1), ("segment2", a.segment2)):
         key = f"soft_arm.{name}"
-        positive(f"{key}.length_m", s.length_m)
-        positive(f"{key}.mass_kg", s.mass_kg)
-        positive(f"{key}.bending_stiffness_Nm_per_rad", s.bending_stiffness_Nm_per_rad)
-        nonnegative(f"{key}.bending_damping_Nms_per_rad", s.bending_damping_Nms_per_rad)
-        _check(
-            e,
-            filename,
-            f"{key}.rest_curvature_rad",
-            s.rest_curvature_rad,
-            abs(s.rest_curvature_rad) < math.pi,
-            "-pi < q0 < pi",
-        )
-    positive("soft_arm.tip_mass_kg", a.tip_mass_kg)
-    positive("soft_arm.tip_radius_m", a.tip_radius_m)
-    positive("soft_arm.tendon_torque_max_Nm", a.tendon_torque_max_Nm)
+        c.positive(f"{key}.length_m", s.length_m)
+        c.positive(f"{key}.mass_kg", s.mass_kg)
+        c.positive(f"{key}.bending_stiffness_Nm_per_rad", s.bending_stiffness_Nm_per_rad)
+        c.nonnegative(f"{key}.bending_damping_Nms_per_rad", s.bending_damping_Nms_per_rad)
+        c.number(f"{key}.rest_curvature_rad", s.rest_curvature_rad, -math.pi, math.pi, lo_open=True, hi_open=True,
+                 allowed="-pi < q0 < pi")
+    c.positive("soft_arm.tip_mass_kg", a.tip_mass_kg)
+    c.positive("soft_arm.tip_radius_m", a.tip_radius_m)
+    c.positive("soft_arm.tendon_torque_max_Nm", a.tendon_torque_max_Nm)
 
-    c = p.contact
-    positive("contact.tip_hydroelastic_modulus_Pa", c.tip_hydroelastic_modulus_Pa)
-    positive("contact.body_hydroelastic_modulus_Pa", c.body_hydroelastic_modulus_Pa)
-    nonnegative("contact.hunt_crossley_dissipation_s_per_m", c.hunt_crossley_dissipation_s_per_m)
-    nonnegative("contact.static_friction", c.static_friction)
-    _check(
-        e,
-        filename,
-        "contact.dynamic_friction",
-        c.dynamic_friction,
-        0 <= c.dynamic_friction <= c.static_friction,
-        f"0 <= mu_d <= contact.static_friction = {c.static_friction}",
-    )
+    k = p.contact
+    c.positive("contact.tip_hydroelastic_modulus_Pa", k.tip_hydroelastic_modulus_Pa)
+    c.positive("contact.body_hydroelastic_modulus_Pa", k.body_hydroelastic_modulus_Pa)
+    c.nonnegative("contact.hunt_crossley_dissipation_s_per_m", k.hunt_crossley_dissipation_s_per_m)
+    c.nonnegative("contact.static_friction", k.static_friction)
+    c.number("contact.dynamic_friction", k.dynamic_friction, 0.0,
+             k.static_friction if math.isfinite(k.static_friction) else math.inf,
+             allowed=f"0 <= mu_d <= contact.static_friction = {k.static_friction}")
+    c.raise_if_any()
 
-    pl = p.plant
-    _check(e, filename, "plant.time_step_s", pl.time_step_s, 0 < pl.time_step_s <= 0.01, "0 < h <= 0.01 s")
-    positive("plant.chord_stiffness_N_per_m", pl.chord_stiffness_N_per_m)
-    nonnegative("plant.chord_damping_Ns_per_m", pl.chord_damping_Ns_per_m)
-    nonnegative("plant.gravity_mps2", pl.gravity_mps2)
 
-    if e:
-        raise ParameterError("\n".join(e))
+_MOVED = {"plant": "the scenario's 'plant' section (time step, gravity and the chord constraint belong to what "
+                   "is simulated, not to the vehicle)"}
+
+
+def _load(path: Path, defaults: VehicleParams | None) -> VehicleParams:
+    text, raw = read_document(path)
+    if isinstance(raw, dict):
+        for key, where in _MOVED.items():
+            if key in raw:
+                raise ParameterError(f"{path}: key '{key}' is no longer a vehicle key; it moved to {where}")
+    return load_text(text, raw, VehicleParams, str(path), defaults)
 
 
 def load_vehicle(path: str | os.PathLike | None = None) -> VehicleParams:
@@ -290,8 +201,8 @@ def load_vehicle(path: str | os.PathLike | None = None) -> VehicleParams:
 
     A file may give only some keys; the others keep the packaged defaults.
     """
-    default = load_yaml_file(DEFAULT_VEHICLE_FILE, VehicleParams) if path is not None else None
+    default = _load(DEFAULT_VEHICLE_FILE, None) if path is not None else None
     target = DEFAULT_VEHICLE_FILE if path is None else Path(path)
-    params = load_yaml_file(target, VehicleParams, defaults=default)
+    params = _load(target, default)
     validate_vehicle(params, str(target))
     return params

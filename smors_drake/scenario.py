@@ -1,62 +1,131 @@
-"""Scenario files: what to simulate, as typed strict YAML.
+"""Scenario files: what to simulate, as typed strict YAML with variants.
 
-A scenario names a vehicle file (or the packaged default), the arm model, the
-duration and step, and the initial state. ``load_scenario`` checks every value
-before any Drake object is built; errors name the file, the key and the range.
+A scenario names a vehicle file (or the packaged default), the arm model, the plant and
+simulator settings, the initial state, and two variant parts chosen by YAML tags:
+
+    controller: !PaperController {allocation: bounded, gains: {...}}   # or !Passive {}
+    reference: !BouncingBall {gravity_fraction: 0.3, ...}               # or !Setpoint {...}
+
+A variant is a dataclass registered with ``register_controller`` / ``register_reference``
+(the tag is its class name); it validates itself, adds itself to the diagram, and may
+contribute metrics, figures and a report section (``ControllerVariant``,
+``ReferenceVariant``). The built-in variants are in ``smors_drake.variants``;
+``control/README.md`` shows how to add one. ``load_scenario`` checks every value before
+any Drake object is built; errors name the file, the key and the allowed range.
 """
 
+import copy
+import dataclasses
 import math
-from dataclasses import dataclass, field
+import typing
 from pathlib import Path
 
-from smors_drake.model.plant import ARM_MODELS
-from smors_drake.params import ParameterError, VehicleParams, load_vehicle, load_yaml_file
-from smors_drake.systems.controller import ALLOCATIONS, ControllerGains
-from smors_drake.systems.trajectories import ATTITUDES, BouncingBallConfig
+from pydrake.systems.analysis import SimulatorConfig
+
+from smors_drake.model.plant import ARM_MODELS, CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATIONS, PlantSettings
+from smors_drake.params import VehicleParams, load_vehicle
+from smors_drake.yaml_io import Checker, ParameterError, check_document, finite, load_text, parse_text, read_document
+
+NoneType = type(None)
 
 
-@dataclass
+@dataclasses.dataclass
 class InitialState:
     """Initial state of the vehicle (world frame W, z up)."""
 
-    hub_position_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.5])
-    hub_rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # roll, pitch, yaw
-    hub_velocity_mps: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # in W
-    hub_angular_velocity_radps: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # in B
+    hub_position_m: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.5])
+    hub_rpy_deg: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # roll, pitch, yaw
+    hub_velocity_mps: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # in W
+    hub_angular_velocity_radps: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # in B
     # Six segment curvatures [q_11, q_21, q_13, q_23, q_15, q_25] in rad; empty
     # means each segment at its rest curvature.
-    arm_curvature_rad: list[float] = field(default_factory=list)
-    # Start at the hover trim (arm curvatures that hold the setpoint's tip depths
-    # at rest in the air); overrides arm_curvature_rad. Needs the controller.
+    arm_curvature_rad: list[float] = dataclasses.field(default_factory=list)
+    # Start at the hover trim (arm curvatures that hold the reference's tip depths at rest
+    # in the air); overrides arm_curvature_rad. Needs a controller with a reference.
     start_at_hover_trim: bool = False
 
 
-@dataclass
-class SetpointConfig:
-    """A constant reference: hub pose and soft-arm tip depths."""
+class Variant:
+    """Common base of the scenario's variant parts (a dataclass per kind, its tag its class name)."""
 
-    position_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])  # p_d in W
-    rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # R_d as roll, pitch, yaw
-    # Tip depth of each soft arm below its root [m]; empty = that of the rest shape.
-    arm_tip_depth_m: list[float] = field(default_factory=list)
+    def validate(self, check: Checker, key: str, loaded: "LoadedScenario") -> None:
+        """Add range errors of this part to ``check`` (``key``: where it sits, e.g. 'controller')."""
+
+    def metrics(self, result) -> dict:
+        """Metrics this part adds to a run's metrics.json (computed from ``result``)."""
+        return {}
+
+    def figures(self, result, metrics: dict, out: Path) -> list[tuple[Path, str]]:
+        """Figures this part writes into ``out``: (path, caption) pairs."""
+        return []
+
+    @classmethod
+    def report_section(cls, metrics: dict, run_dir: Path) -> str:
+        """HTML this part adds to a run's report (from the run directory alone)."""
+        return ""
+
+    @classmethod
+    def kind(cls) -> str:
+        return cls.__name__
 
 
-@dataclass
-class ControllerConfig:
-    """The paper's closed-loop controller."""
+class ControllerVariant(Variant):
+    """A controller kind: ``add_to_builder`` returns the 9-vector command port (or None)."""
 
-    enabled: bool = False
-    allocation: str = "pseudoinverse"  # or "bounded" (QP within thrust and tendon limits)
-    period_s: float = 0.002  # sampling period [s], a whole multiple of the plant step
-    gains: ControllerGains = field(default_factory=ControllerGains)
-    # "setpoint" (constant, below) or "bouncing_ball" (the paper's jump, starting at the
-    # setpoint's position and attitude and keeping its arm tip depths).
-    reference: str = "setpoint"
-    setpoint: SetpointConfig = field(default_factory=SetpointConfig)
-    bouncing_ball: BouncingBallConfig = field(default_factory=BouncingBallConfig)
+    needs_reference = True
+
+    def add_to_builder(self, builder, ctx, reference_port):
+        """Add the controller to ``builder``; return its (held) control output port
+        u = [f_1..f_6 (N), tau_1..tau_3 (N m)], or None for an unactuated vehicle."""
+        raise NotImplementedError
 
 
-@dataclass
+class ReferenceVariant(Variant):
+    """A reference kind: ``add_to_builder`` returns a port of the 33-vector ``layout.REFERENCE``."""
+
+    def initial_reference(self, ctx):
+        """The reference at t = 0 (a ``control.references.Reference``): where the vehicle is
+        trimmed and what the arms hold."""
+        raise NotImplementedError
+
+    def add_to_builder(self, builder, ctx):
+        raise NotImplementedError
+
+
+CONTROLLERS: list[type] = []
+REFERENCES: list[type] = []
+
+
+def _update_union(field_name: str, kinds: list[type], optional: bool) -> None:
+    members = tuple(kinds) + ((NoneType,) if optional else ())
+    Scenario.__dataclass_fields__[field_name].type = typing.Union[members]  # noqa: UP007 (built at runtime)
+
+
+def register_controller(cls):
+    """Class decorator: make ``cls`` (a dataclass, ControllerVariant) a ``controller:`` kind."""
+    if cls.__name__ in {c.__name__ for c in CONTROLLERS}:
+        CONTROLLERS[:] = [c for c in CONTROLLERS if c.__name__ != cls.__name__]
+    CONTROLLERS.append(cls)
+    _update_union("controller", CONTROLLERS, optional=False)
+    return cls
+
+
+def register_reference(cls):
+    """Class decorator: make ``cls`` (a dataclass, ReferenceVariant) a ``reference:`` kind."""
+    if cls.__name__ in {c.__name__ for c in REFERENCES}:
+        REFERENCES[:] = [c for c in REFERENCES if c.__name__ != cls.__name__]
+    REFERENCES.append(cls)
+    _update_union("reference", REFERENCES, optional=True)
+    return cls
+
+
+def variant_class(name: str) -> type | None:
+    """The registered variant class called ``name`` (controllers and references)."""
+    _builtin_variants()
+    return next((c for c in CONTROLLERS + REFERENCES if c.__name__ == name), None)
+
+
+@dataclasses.dataclass
 class Scenario:
     """One simulation job."""
 
@@ -66,28 +135,34 @@ class Scenario:
     vehicle_file: str = ""
     arm_model: str = "pcc"  # "pcc" (soft arms) or "rigid" (arms welded at rest shape)
     duration_s: float = 3.0
-    time_step_s: float = 0.0  # plant step h [s]; 0 = the vehicle file's plant.time_step_s
     # Sample period of the logs (state, commands, thrusts, reference) [s], rounded to a whole
     # number of plant steps and never below one: every plant step at h >= 1 ms; at h = 0.25 ms
     # every fourth (a 4 s jump logged at every step writes an 18 MB CSV).
     log_period_s: float = 0.001
-    initial: InitialState = field(default_factory=InitialState)
-    controller: ControllerConfig = field(default_factory=ControllerConfig)
-    # Show the run live in Meshcat (a local web server; its address is logged). Every jump
-    # run also writes an offline replay, replay.html, whatever this says.
+    plant: PlantSettings = dataclasses.field(default_factory=PlantSettings)
+    # Drake's simulator settings; the integrator matters only for continuous states (motor lag).
+    simulator: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
+    initial: InitialState = dataclasses.field(default_factory=InitialState)
+    # What drives the vehicle: a registered controller kind (tag), e.g. !PaperController {...};
+    # !Passive {} for none. Required in a scenario file.
+    controller: typing.Any = None
+    # What the controller tracks: a registered reference kind (tag), e.g. !Setpoint {...}.
+    reference: typing.Any = None
+    # Show the run live in Meshcat (a local web server; its address is logged).
     meshcat: bool = False
-    random_seed: int = 0  # recorded with the run; the drop itself is deterministic
+    random_seed: int = 0  # recorded with the run; the simulation itself is deterministic
 
 
-@dataclass
+@dataclasses.dataclass
 class LoadedScenario:
     scenario: Scenario
     params: VehicleParams
     path: Path | None
+    vehicle_path: Path | None = None  # None: the packaged default vehicle
 
     @property
     def time_step_s(self) -> float:
-        return self.scenario.time_step_s or self.params.plant.time_step_s
+        return self.scenario.plant.time_step_s
 
     @property
     def log_period_s(self) -> float:
@@ -95,139 +170,157 @@ class LoadedScenario:
         h = self.time_step_s
         return h * max(1, round(self.scenario.log_period_s / h))
 
+    @property
+    def controlled(self) -> bool:
+        return self.scenario.controller.needs_reference
 
-def validate_scenario(s: Scenario, filename: str) -> None:
-    errors = []
+    def parts(self) -> list[Variant]:
+        """The scenario's variant parts (controller, then reference if any)."""
+        return [p for p in (self.scenario.controller, self.scenario.reference) if p is not None]
 
-    def bad(key, value, allowed):
-        errors.append(f"{filename}: key '{key}' = {value!r} is out of range; allowed: {allowed}")
 
-    if s.arm_model not in ARM_MODELS:
-        bad("arm_model", s.arm_model, " or ".join(ARM_MODELS))
-    if not (math.isfinite(s.duration_s) and 0 < s.duration_s <= 600):
-        bad("duration_s", s.duration_s, "0 < T <= 600 s")
-    if not (s.time_step_s == 0 or 0 < s.time_step_s <= 0.01):
-        bad("time_step_s", s.time_step_s, "0 (vehicle default) or 0 < h <= 0.01 s")
-    if not (math.isfinite(s.log_period_s) and 0 < s.log_period_s <= 0.1):
-        bad("log_period_s", s.log_period_s, "0 < period <= 0.1 s")
+def _builtin_variants() -> None:
+    """Register the built-in variants (plugin discovery: they live above this module)."""
+    import smors_drake.variants  # noqa: F401
+
+
+def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
+    s = loaded.scenario
+    c = Checker(filename)
+    c.choice("arm_model", s.arm_model, ARM_MODELS)
+    c.number("duration_s", s.duration_s, 0.0, 600.0, lo_open=True, allowed="0 < T <= 600 s")
+    p = s.plant
+    c.number("plant.time_step_s", p.time_step_s, 0.0, 0.01, lo_open=True, allowed="0 < h <= 0.01 s")
+    if finite(p.time_step_s) and finite(s.duration_s) and p.time_step_s > 0 and s.duration_s > 0:
+        c.require(s.duration_s >= p.time_step_s, "duration_s", s.duration_s,
+                  f">= plant.time_step_s = {p.time_step_s} s (at least one plant step)")
+    c.nonnegative("plant.gravity_mps2", p.gravity_mps2)
+    c.number("plant.gravity_mps2", p.gravity_mps2, 0.0, 100.0, allowed="0 <= g <= 100 m/s^2") if finite(
+        p.gravity_mps2) and p.gravity_mps2 >= 0 else None
+    c.choice("plant.contact_model", p.contact_model, CONTACT_MODELS)
+    c.choice("plant.discrete_contact_approximation", p.discrete_contact_approximation,
+             DISCRETE_CONTACT_APPROXIMATIONS)
+    c.positive("plant.chord_stiffness_N_per_m", p.chord_stiffness_N_per_m)
+    c.nonnegative("plant.chord_damping_Ns_per_m", p.chord_damping_Ns_per_m)
+    c.number("log_period_s", s.log_period_s, 0.0, 0.1, lo_open=True, allowed="0 < period <= 0.1 s")
+    if finite(s.log_period_s) and finite(s.duration_s) and s.duration_s > 0:
+        c.require(s.log_period_s <= s.duration_s, "log_period_s", s.log_period_s,
+                  f"<= duration_s = {s.duration_s} s (at least two samples)")
+    from pydrake.systems.analysis import GetIntegrationSchemes
+
+    c.choice("simulator.integration_scheme", s.simulator.integration_scheme, GetIntegrationSchemes())
+    c.positive("simulator.max_step_size", s.simulator.max_step_size)
+    c.number("simulator.accuracy", s.simulator.accuracy, 0.0, 1.0, lo_open=True, allowed="0 < accuracy <= 1")
+    c.number("simulator.start_time", s.simulator.start_time, 0.0, 0.0, allowed="0 (runs start at t = 0)")
+    c.nonnegative("simulator.target_realtime_rate", s.simulator.target_realtime_rate)
     init = s.initial
-    for key, value, n in (
-        ("initial.hub_position_m", init.hub_position_m, 3),
-        ("initial.hub_rpy_deg", init.hub_rpy_deg, 3),
-        ("initial.hub_velocity_mps", init.hub_velocity_mps, 3),
-        ("initial.hub_angular_velocity_radps", init.hub_angular_velocity_radps, 3),
-    ):
-        if len(value) != n or not all(math.isfinite(v) for v in value):
-            bad(key, value, f"{n} finite numbers")
-    if init.arm_curvature_rad and (
-        len(init.arm_curvature_rad) != 6 or not all(abs(v) < math.pi for v in init.arm_curvature_rad)
-    ):
-        bad("initial.arm_curvature_rad", init.arm_curvature_rad, "empty or 6 values in (-pi, pi)")
-    if init.hub_position_m and len(init.hub_position_m) == 3 and init.hub_position_m[2] < 0:
-        bad("initial.hub_position_m[2]", init.hub_position_m[2], ">= 0 m (above the ground)")
-    c = s.controller
-    if c.allocation not in ALLOCATIONS:
-        bad("controller.allocation", c.allocation, " or ".join(ALLOCATIONS))
-    if not (0 < c.period_s <= 0.1):
-        bad("controller.period_s", c.period_s, "0 < T_c <= 0.1 s")
-    for key in ("k_p", "k_v", "k_R", "k_w"):
-        value = getattr(c.gains, key)
-        if len(value) != 3 or not all(math.isfinite(v) and v > 0 for v in value):
-            bad(f"controller.gains.{key}", value, "3 positive numbers")
-    for key in ("k_p_arm", "k_d_arm"):
-        value = getattr(c.gains, key)
-        if not (math.isfinite(value) and value > 0):
-            bad(f"controller.gains.{key}", value, "> 0")
-    w = c.gains.bounded_task_weights
-    if len(w) != 3 or not all(v > 0 for v in w):
-        bad("controller.gains.bounded_task_weights", w, "3 positive numbers")
-    sp = c.setpoint
-    if len(sp.position_m) != 3 or not all(math.isfinite(v) for v in sp.position_m):
-        bad("controller.setpoint.position_m", sp.position_m, "3 finite numbers")
-    if len(sp.rpy_deg) != 3 or not all(math.isfinite(v) for v in sp.rpy_deg):
-        bad("controller.setpoint.rpy_deg", sp.rpy_deg, "3 finite numbers")
-    if sp.arm_tip_depth_m and (len(sp.arm_tip_depth_m) != 3 or not all(-0.3 < v < 0.3 for v in sp.arm_tip_depth_m)):
-        bad("controller.setpoint.arm_tip_depth_m", sp.arm_tip_depth_m, "empty or 3 values in (-0.3, 0.3) m")
-    if c.reference not in ("setpoint", "bouncing_ball"):
-        bad("controller.reference", c.reference, "setpoint or bouncing_ball")
-    b = c.bouncing_ball
-    for key, value, ok, allowed in (
-        ("gravity_fraction", b.gravity_fraction, 0 <= b.gravity_fraction <= 1, "0 <= gamma <= 1"),
-        ("forward_speed_mps", b.forward_speed_mps, 0 <= b.forward_speed_mps <= 10, "0 <= v <= 10 m/s"),
-        ("ball_radius_m", b.ball_radius_m, 0 < b.ball_radius_m < b.release_height_m,
-         f"0 < r < release_height_m = {b.release_height_m}"),
-        ("contact_frequency_radps", b.contact_frequency_radps, 0 < b.contact_frequency_radps <= 200, "0 < w_b <= 200"),
-        ("damping_ratio", b.damping_ratio, 0 <= b.damping_ratio < 1, "0 <= zeta < 1"),
-        ("start_time_s", b.start_time_s, 0 <= b.start_time_s, ">= 0 s"),
-        ("level_band_m", b.level_band_m, 0 < b.level_band_m <= 1, "0 < band <= 1 m"),
-    ):
-        if not (math.isfinite(value) and ok):
-            bad(f"controller.bouncing_ball.{key}", value, allowed)
-    if b.attitude not in ATTITUDES:
-        bad("controller.bouncing_ball.attitude", b.attitude, " or ".join(ATTITUDES))
-    if s.initial.start_at_hover_trim and not c.enabled:
-        bad("initial.start_at_hover_trim", True, "only with controller.enabled: true")
-    if c.enabled and s.arm_model != "pcc":
-        bad("arm_model", s.arm_model, "pcc when controller.enabled is true")
-    if errors:
-        raise ParameterError("\n".join(errors))
-
-
-def check_timing(loaded: "LoadedScenario") -> None:
-    """The control period must be a whole multiple of the plant step."""
-    h, T = loaded.time_step_s, loaded.scenario.controller.period_s
-    n = round(T / h)
-    if loaded.scenario.controller.enabled and (n < 1 or abs(n * h - T) > 1e-12):
-        raise ParameterError(
-            f"{loaded.path}: key 'controller.period_s' = {T!r} is out of range; allowed: a whole multiple of "
-            f"the plant step {h!r} s"
-        )
+    for key, value in (("initial.hub_position_m", init.hub_position_m), ("initial.hub_rpy_deg", init.hub_rpy_deg),
+                       ("initial.hub_velocity_mps", init.hub_velocity_mps),
+                       ("initial.hub_angular_velocity_radps", init.hub_angular_velocity_radps)):
+        c.vector(key, value, 3)
+    if init.arm_curvature_rad:
+        c.vector("initial.arm_curvature_rad", init.arm_curvature_rad, 6, -math.pi, math.pi,
+                 "empty or 6 values in (-pi, pi) rad")
+    c.require(s.controller is not None, "controller", s.controller,
+              "a controller kind: " + ", ".join(f"!{k.__name__}" for k in CONTROLLERS))
+    if s.controller is not None:
+        if s.controller.needs_reference:
+            c.require(s.reference is not None, "reference", s.reference,
+                      "a reference kind for the controller: " + ", ".join(f"!{k.__name__}" for k in REFERENCES))
+        elif init.start_at_hover_trim:
+            c.require(False, "initial.start_at_hover_trim", True, "false without a controller (!Passive)")
+    for key, part in (("controller", s.controller), ("reference", s.reference)):
+        if part is not None:
+            part.validate(c, key, loaded)
+    c.raise_if_any()
 
 
 def apply_overrides(scenario: Scenario, overrides, filename: str) -> None:
-    """Apply command-line ``key.path=value`` overrides (value in YAML) to a loaded scenario."""
-    import dataclasses
+    """Apply command-line ``key.path=value`` overrides to a scenario.
 
-    import yaml
+    The value is YAML (variant tags included, e.g. ``reference=!Setpoint {position_m: [0, 0, 1]}``)
+    and is checked and converted exactly as the same key in a file would be.
+    """
+    from smors_drake.yaml_io import _fields, is_section
 
     for item in overrides or ():
         if "=" not in item:
-            raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. controller.gains.k_p_arm=200")
+            raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. reference.gravity_fraction=0.5")
         key, text = item.split("=", 1)
-        parts = key.strip().split(".")
+        key = key.strip()
+        parts = key.split(".")
         target = scenario
         for name in parts[:-1]:
-            if not dataclasses.is_dataclass(target) or not hasattr(target, name):
+            fields = _fields(type(target))
+            if name not in fields or not is_section(type(getattr(target, name))):
                 raise ParameterError(f"{filename}: --set: unknown key '{key}'")
             target = getattr(target, name)
         leaf = parts[-1]
-        if not dataclasses.is_dataclass(target) or leaf not in {f.name for f in dataclasses.fields(target)}:
-            raise ParameterError(f"{filename}: --set: unknown key '{key}'")
-        old = getattr(target, leaf)
-        try:
-            value = yaml.safe_load(text)
-        except yaml.YAMLError as e:
-            raise ParameterError(f"{filename}: --set {key}: malformed value {text!r}: {e}") from None
-        if isinstance(old, float) and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if dataclasses.is_dataclass(old) or type(value) is not type(old):
-            raise ParameterError(f"{filename}: --set {key}={text}: expected a {type(old).__name__}, got {value!r}")
-        setattr(target, leaf, value)
+        fields = _fields(type(target))
+        if leaf not in fields:
+            raise ParameterError(f"{filename}: --set: unknown key '{key}'; allowed here: {', '.join(fields)}")
+        document = f"value: {text}"
+        raw = parse_text(document, f"{filename}: --set {key}")
+        holder = dataclasses.make_dataclass("Override", [("value", fields[leaf], dataclasses.field(
+            default_factory=lambda target=target, leaf=leaf: copy.deepcopy(getattr(target, leaf))))])
+        errors = check_document(raw, holder, f"{filename}: --set")
+        if errors:
+            raise ParameterError("\n".join(e.replace("key 'value", f"key '{key}") for e in errors))
+        setattr(target, leaf, load_text(document, raw, holder, f"{filename}: --set {key}").value)
+
+
+def _vehicle_path(scenario: Scenario, path: Path) -> Path | None:
+    return (path.parent / scenario.vehicle_file) if scenario.vehicle_file else None
 
 
 def load_scenario(path, duration_s: float | None = None, time_step_s: float | None = None,
                   overrides=None) -> LoadedScenario:
     """Load, override (command line: duration, step, ``key=value`` pairs) and validate a scenario."""
+    _builtin_variants()
     path = Path(path)
-    scenario = load_yaml_file(path, Scenario)
+    text, raw = read_document(path)
+    if isinstance(raw, dict):
+        _check_moved_keys(raw, path)
+        if "controller" not in raw and "_tag" not in raw:
+            raise ParameterError(
+                f"{path}: key 'controller' is required: a controller kind such as !PaperController {{...}}, or "
+                "!Passive {} for an unactuated vehicle")
+    scenario = load_text(text, raw, Scenario, str(path))
     apply_overrides(scenario, overrides, str(path))
     if duration_s is not None:
         scenario.duration_s = duration_s
     if time_step_s is not None:
-        scenario.time_step_s = time_step_s
-    validate_scenario(scenario, str(path))
-    vehicle = (path.parent / scenario.vehicle_file) if scenario.vehicle_file else None
-    params = load_vehicle(vehicle)
-    loaded = LoadedScenario(scenario, params, path)
-    check_timing(loaded)
+        scenario.plant.time_step_s = time_step_s
+    vehicle_path = _vehicle_path(scenario, path)
+    params = load_vehicle(vehicle_path)
+    loaded = LoadedScenario(scenario, params, path, vehicle_path)
+    validate_scenario(loaded, str(path))
     return loaded
+
+
+def _check_moved_keys(raw: dict, path: Path) -> None:
+    """Clear errors for the keys of the earlier scenario format."""
+    moved = {"time_step_s": "plant.time_step_s"}
+    for key, new in moved.items():
+        if key in raw:
+            raise ParameterError(f"{path}: key '{key}' moved to '{new}'")
+    ctrl = raw.get("controller")
+    if isinstance(ctrl, dict) and "_tag" not in ctrl and ("enabled" in ctrl or "reference" in ctrl):
+        raise ParameterError(
+            f"{path}: key 'controller' uses the earlier format (enabled/reference/setpoint/bouncing_ball); write "
+            "'controller: !PaperController {allocation, period_s, gains}' and a top-level "
+            "'reference: !Setpoint {...}' or '!BouncingBall {...}' (see diagrams/*.yaml)")
+
+
+def scenario_yaml(scenario: Scenario) -> str:
+    """The scenario as YAML (every key, variant tags included): loads back to an equal scenario."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return yaml_dump_typed(scenario)
+
+
+def vehicle_yaml(params: VehicleParams) -> str:
+    """Every vehicle parameter as YAML (loads back to equal parameters)."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return yaml_dump_typed(params)

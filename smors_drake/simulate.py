@@ -4,7 +4,7 @@ import dataclasses
 import time
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from smors_drake.diagram import BuiltDiagram, build_diagram, initial_reduced_state, set_initial_state
 from smors_drake.scenario import LoadedScenario
@@ -44,6 +44,7 @@ def run(loaded: LoadedScenario, built: BuiltDiagram | None = None) -> SimResult:
     context = diagram.CreateDefaultContext()
     set_initial_state(built, context, initial_reduced_state(loaded, built.trim))
     simulator = Simulator(diagram, context)
+    ApplySimulatorConfig(loaded.scenario.simulator, simulator)
     simulator.Initialize()
     plant = built.handles.plant
     plant_context = plant.GetMyContextFromRoot(context)

@@ -67,13 +67,9 @@ def integrate_reduced(model, state, u, T, f_tips=None):
 
 def reduced_from_plant(handles, plant_context):
     """(q_arms, nu) of a PCC plant state: q = theta_1 + theta_4, w_B = R^T w_W."""
-    from smors_drake.model.reduced import quaternion_to_rotation
+    from smors_drake.layout import REDUCED_STATE
+    from smors_drake.systems.state import plant_state_layout
+    from smors_drake.systems.state import reduced_from_plant as reduced
 
-    plant = handles.plant
-    q, v = plant.GetPositions(plant_context), plant.GetVelocities(plant_context)
-    fq, fv = handles.floating_joint.position_start(), handles.floating_joint.velocity_start()
-    R = quaternion_to_rotation(q[fq : fq + 4])
-    qi, vi = handles.segment_q_indices, handles.segment_v_indices
-    q_arms = q[qi[:, 0]] + q[qi[:, 3]]
-    nu = np.concatenate([v[fv + 3 : fv + 6], R.T @ v[fv : fv + 3], v[vi[:, 0]] + v[vi[:, 3]]])
-    return q_arms, nu
+    x = reduced(plant_state_layout(handles), handles.plant.GetPositionsAndVelocities(plant_context))
+    return REDUCED_STATE.get(x, "q_arms"), x[REDUCED_STATE.start("v_WB"):]

@@ -13,11 +13,14 @@ import pytest
 from helpers import random_state
 from pydrake.solvers import MathematicalProgram, Solve
 
+from smors_drake.control import compiled_law
+from smors_drake.control.gains import ControllerGains
+from smors_drake.control.law import SmorsControlLaw, reduced_state_to_vector
+from smors_drake.control.references import Reference, setpoint
 from smors_drake.model import compiled
+from smors_drake.model.compiled_tree import CompiledTree
 from smors_drake.model.reduced import ReducedPccModel, ReducedState
 from smors_drake.model.trim import solve_hover_trim
-from smors_drake.systems.controller import ControllerGains, SmorsControlLaw, reduced_state_to_vector
-from smors_drake.systems.references import Reference, setpoint
 
 REL = 1e-11
 
@@ -29,7 +32,7 @@ def model(params):
 
 @pytest.fixture(scope="module")
 def packed(model):
-    return compiled.CompiledTree(model).packed()
+    return CompiledTree(model).packed()
 
 
 @pytest.fixture(scope="module")
@@ -129,7 +132,7 @@ def test_compiled_bounded_allocation_is_the_qp_optimum(params, trim, arm_control
         if not used_compiled:
             continue
         used += 1
-        A, c, target, _ = compiled.allocation(*law._compiled, x, ref)
+        A, c, target, _ = compiled_law.allocation(*law._compiled, x, ref)
         n = len(target)
         w, lo, hi = law._weights[:n], law.u_min[:n], law.u_max[:n]
         u_mp = law._bounded(A, c, target, w, lo, hi)
@@ -151,7 +154,7 @@ def test_box_qp_against_clarabel():
         H = A.T * rng.uniform(0.5, 100, n) @ A
         g = 10 * rng.normal(size=n)
         lo, hi = -rng.uniform(0.1, 1, n), rng.uniform(0.1, 1, n)
-        u, ok = compiled.box_qp(H, g, lo, hi)
+        u, ok = compiled_law.box_qp(H, g, lo, hi)
         assert ok
         assert np.all(u >= lo) and np.all(u <= hi)
         prog = MathematicalProgram()
@@ -166,7 +169,7 @@ def test_box_qp_against_clarabel():
         assert f(u) <= f(ref) + 1e-12 * (1 + abs(f(ref)))
     # an interior optimum is the unconstrained solve itself
     H, g = np.diag([2.0, 3.0]), np.array([0.1, -0.2])
-    u, ok = compiled.box_qp(H, g, np.array([-1.0, -1.0]), np.array([1.0, 1.0]))
+    u, ok = compiled_law.box_qp(H, g, np.array([-1.0, -1.0]), np.array([1.0, 1.0]))
     assert ok
     np.testing.assert_allclose(u, np.linalg.solve(H, -g), rtol=1e-15)
 
@@ -177,13 +180,13 @@ def test_failed_compiled_qp_falls_back_to_mathematical_program(params, trim, mon
     x = reduced_state_to_vector(trim.state)
     ref = setpoint([3.0, 0, 1], np.eye(3), trim.tip_depth_m).to_vector()
     u_ok = law.evaluate(x, ref)
-    real = compiled.control_law
+    real = compiled_law.control_law
 
     def failing(*args):
         u, _ = real(*args)
-        return np.zeros_like(u), compiled.QP_FAILED
+        return np.zeros_like(u), compiled_law.QP_FAILED
 
-    monkeypatch.setattr(compiled, "control_law", failing)
+    monkeypatch.setattr(compiled_law, "control_law", failing)
     u_fallback = law.evaluate(x, ref)
     assert law.last_qp_used
     np.testing.assert_allclose(u_fallback, u_ok, atol=1e-4)  # Clarabel's accuracy
@@ -195,13 +198,13 @@ def test_plant_state_conversion_three_ways(params, trim):
     from pydrake.autodiffutils import ExtractValue
     from pydrake.systems.framework import DiagramBuilder
 
-    from smors_drake.model.plant import build_plant
+    from smors_drake.control.controller import SmorsController
+    from smors_drake.model.plant import PlantSettings, build_plant
     from smors_drake.model.reduced import augmented_positions, velocity_map
-    from smors_drake.systems.controller import SmorsController
     from smors_drake.systems.state import add_reduced_state, plant_state_layout, reduced_from_plant
 
     builder = DiagramBuilder()
-    handles = build_plant(builder, params, time_step_s=0.002)
+    handles = build_plant(builder, params, settings=PlantSettings(time_step_s=0.002))
     symbolic = add_reduced_state(builder, handles)
     layout = plant_state_layout(handles)
     sym_ctx = symbolic.CreateDefaultContext()
@@ -235,6 +238,6 @@ def test_small_solve_matches_numpy_and_rejects_singular_matrices():
     for n, m in ((6, 1), (9, 1), (12, 10)):
         A = rng.normal(size=(n, n))
         B = rng.normal(size=(n, m))
-        np.testing.assert_allclose(compiled.small_solve(A, B), np.linalg.solve(A, B), rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(compiled_law.small_solve(A, B), np.linalg.solve(A, B), rtol=1e-10, atol=1e-12)
     with pytest.raises(np.linalg.LinAlgError):
-        compiled.small_solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.array([1.0, 1.0]))
+        compiled_law.small_solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.array([1.0, 1.0]))

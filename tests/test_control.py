@@ -7,15 +7,17 @@ import pytest
 from helpers import random_state
 from scipy.integrate import solve_ivp
 
-from smors_drake.analysis.actuation import actuation_grid, singular_segment1_curvatures, wrench_allocation
-from smors_drake.analysis.metrics import closed_loop_metrics, hub_position, tracking_errors
+from smors_drake.control.controller import SmorsController
+from smors_drake.control.gains import ControllerGains
+from smors_drake.control.law import SmorsControlLaw
+from smors_drake.control.references import REFERENCE_SIZE, attitude_from_velocity, setpoint
+from smors_drake.evaluation.actuation import actuation_grid, singular_segment1_curvatures, wrench_allocation
+from smors_drake.evaluation.metrics import closed_loop_metrics, hub_position, tracking_errors
 from smors_drake.model.reduced import ReducedPccModel, ReducedState, configuration_rate
 from smors_drake.model.trim import solve_hover_trim, tip_depths
 from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
 from smors_drake.systems.actuation import tendon_force_matrix
-from smors_drake.systems.controller import ControllerGains, SmorsControlLaw, SmorsController
-from smors_drake.systems.references import REFERENCE_SIZE, attitude_from_velocity, setpoint
 from smors_drake.systems.rotors import RotorSystem, hover_power_W
 
 HOVER = "diagrams/hover.yaml"
@@ -99,9 +101,9 @@ def test_exact_model_error_follows_second_order_ode(params, trim):
     e_sim = ref.p_d - sol.y[0:3].T
     np.testing.assert_allclose(e_sim, e_ode, atol=1e-7)
     # attitude: roll error angle against (1 + 6 t) exp(-6 t) * 2 deg
-    from smors_drake.model.reduced import quaternion_to_rotation
+    from smors_drake.so3 import rotation_from_quaternion
 
-    ang = [np.degrees(np.arccos(np.clip((np.trace(R_d.T @ quaternion_to_rotation(q)) - 1) / 2, -1, 1)))
+    ang = [np.degrees(np.arccos(np.clip((np.trace(R_d.T @ rotation_from_quaternion(q)) - 1) / 2, -1, 1)))
            for q in sol.y[3:7].T]
     np.testing.assert_allclose(ang, 2.0 * (1 + 6 * t) * np.exp(-6 * t), atol=0.02 * 2.0)
 
@@ -128,7 +130,7 @@ def test_plant_step_response_matches_ode_and_is_decoupled():
 
 def test_pure_roll_step_does_not_translate():
     loaded = load_scenario(STEP, duration_s=3.0)
-    loaded.scenario.controller.setpoint.position_m = [0.0, 0.0, 1.0]
+    loaded.scenario.reference.position_m = [0.0, 0.0, 1.0]
     r = run(loaded)
     assert r.status == "ok"
     p = hub_position(r.built.handles, r.states)
@@ -138,7 +140,7 @@ def test_pure_roll_step_does_not_translate():
 
 def test_unreachable_setpoint_gives_bounded_commands_and_a_warning():
     loaded = load_scenario(STEP, duration_s=1.0)
-    loaded.scenario.controller.setpoint.position_m = [3.0, 0.0, 1.0]
+    loaded.scenario.reference.position_m = [3.0, 0.0, 1.0]
     loaded.scenario.controller.gains.k_p = [16.0] * 3
     loaded.scenario.controller.gains.k_v = [8.0] * 3
     loaded.scenario.controller.allocation = "bounded"
@@ -203,7 +205,7 @@ def test_systems_convert_to_autodiff_and_optional_input_may_be_unconnected(param
     ref = setpoint([0, 0, 1], np.eye(3), trim.tip_depth_m)
     controller = SmorsController(params, ControllerGains(), ref)
     ctx = controller.CreateDefaultContext()
-    from smors_drake.systems.controller import reduced_state_to_vector
+    from smors_drake.control.law import reduced_state_to_vector
 
     controller.GetInputPort("state").FixValue(ctx, reduced_state_to_vector(trim.state))
     # the reference input is left unconnected: the construction-time setpoint is held
@@ -270,7 +272,7 @@ def test_forward_acceleration_range_against_a_linear_program(params, trim):
     """The closed-form interval of feasible a_x equals the LP max / min over (thrusts, a_x)."""
     from scipy.optimize import linprog
 
-    from smors_drake.analysis.actuation import forward_acceleration_range
+    from smors_drake.evaluation.actuation import forward_acceleration_range
     from smors_drake.model.reduced import N_BODY
 
     model = ReducedPccModel(params)

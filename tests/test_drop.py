@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from smors_drake.analysis.metrics import passive_metrics
 from smors_drake.cli import main
+from smors_drake.evaluation.metrics import passive_metrics
 from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
 
@@ -53,7 +53,7 @@ def test_drop_rests_on_exactly_the_three_tips(drop_result):
 
 def test_drop_is_three_fold_symmetric(drop_result):
     """The default vehicle and drop are symmetric under 120 deg yaw: the arms stay alike."""
-    from smors_drake.analysis.metrics import segment_series
+    from smors_drake.evaluation.metrics import segment_series
 
     q = segment_series(drop_result.built.handles, drop_result.states)["curvature"]
     np.testing.assert_allclose(q[:, [2, 4]], q[:, [0, 0]], atol=1e-6)

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from smors_drake.cli import main
-from smors_drake.scenario import load_scenario
+from smors_drake.control.trajectories import BouncingBallConfig, DeformableBall, bouncing_ball_reference
+from smors_drake.layout import REFERENCE
+from smors_drake.scenario import load_scenario, scenario_yaml
 from smors_drake.simulate import run
-from smors_drake.systems.references import SLICES
-from smors_drake.systems.trajectories import BouncingBall, BouncingBallConfig, bouncing_ball_reference
 
 JUMP = "diagrams/jump.yaml"
 DOCUMENTED_KEYS = (
@@ -22,7 +22,7 @@ DOCUMENTED_KEYS = (
 
 
 def test_ball_apex_period_and_energy_match_closed_forms():
-    ball = BouncingBall(BouncingBallConfig())
+    ball = DeformableBall(BouncingBallConfig())
     dt = 1e-5
     t = np.arange(0.0, 4.0, dt)
     z, zd, zdd, _ = ball.vertical(t)
@@ -46,7 +46,7 @@ def test_ball_apex_period_and_energy_match_closed_forms():
 
 
 def test_closed_form_matches_integrated_ball():
-    ball = BouncingBall(BouncingBallConfig())
+    ball = DeformableBall(BouncingBallConfig())
     t = np.linspace(0, 3, 3001)
     z_c, zd_c, _, _ = ball.vertical(t)
     z_i, zd_i, _, _ = ball._vertical_integrated(t)
@@ -56,35 +56,35 @@ def test_closed_form_matches_integrated_ball():
 
 @pytest.mark.parametrize("gamma", [0.0, 0.3, 1.0])
 def test_reference_attitude_is_a_proper_rotation_at_every_sample(gamma):
-    ball = BouncingBall(BouncingBallConfig(gravity_fraction=gamma))
+    ball = DeformableBall(BouncingBallConfig(gravity_fraction=gamma))
     pp = bouncing_ball_reference(ball, [0, 0, 0.38], 3.0, [0.16] * 3, sample_dt=0.01)
     for t in np.arange(0.0, 3.0, 0.01):
-        R = pp.value(t)[SLICES["R_d"]].reshape(3, 3)
+        R = pp.value(t)[REFERENCE.slice("R_d")].reshape(3, 3)
         np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-9)  # FOH between samples: ~1e-5, samples exact
         assert np.linalg.det(R) > 0
     for t in pp.get_segment_times():
-        R = pp.value(t)[SLICES["R_d"]].reshape(3, 3)
+        R = pp.value(t)[REFERENCE.slice("R_d")].reshape(3, 3)
         np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
         assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
     if gamma == 0.0:
         vals = np.array([pp.value(t).ravel() for t in (0.0, 1.0, 2.0)])
-        np.testing.assert_allclose(vals[:, SLICES["p_d"]][:, 2], 0.38)  # pure forward translation
-        np.testing.assert_allclose(vals[:, SLICES["R_d"]], np.tile(np.eye(3).ravel(), (3, 1)), atol=1e-15)
+        np.testing.assert_allclose(vals[:, REFERENCE.slice("p_d")][:, 2], 0.38)  # pure forward translation
+        np.testing.assert_allclose(vals[:, REFERENCE.slice("R_d")], np.tile(np.eye(3).ravel(), (3, 1)), atol=1e-15)
 
 
 def test_level_in_contact_attitude():
     """R_d proper everywhere, level in contact, the paper's above the band, w_d = d(pitch)/dt."""
-    from smors_drake.systems.references import attitude_from_velocity
+    from smors_drake.control.references import attitude_from_velocity
 
     cfg = BouncingBallConfig(release_height_m=0.38, ball_radius_m=0.18, contact_frequency_radps=20.0,
                              attitude="velocity_level_in_contact", level_band_m=0.05)
-    ball = BouncingBall(cfg)
+    ball = DeformableBall(cfg)
     dt = 1e-4
     pp = bouncing_ball_reference(ball, [0, 0, 0.38], 2.0, [0.16] * 3, sample_dt=dt)
     t = pp.get_segment_times()
     X = np.array([pp.value(tk).ravel() for tk in t])
     z, zd, _, _ = ball.vertical(np.asarray(t))
-    R = X[:, SLICES["R_d"]].reshape(-1, 3, 3)
+    R = X[:, REFERENCE.slice("R_d")].reshape(-1, 3, 3)
     np.testing.assert_allclose(np.einsum("nji,njk->nik", R, R), np.tile(np.eye(3), (len(t), 1, 1)), atol=1e-12)
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
     contact = z < cfg.ball_radius_m
@@ -95,7 +95,7 @@ def test_level_in_contact_attitude():
         np.testing.assert_allclose(R[k], attitude_from_velocity([cfg.forward_speed_mps, 0.0, zd[k]]), atol=1e-12)
     # the body rate and acceleration are the derivatives of the pitch (R_d = R_y(pitch)), also in the band
     pitch = np.arctan2(R[:, 0, 2], R[:, 0, 0])
-    w_y, wdot_y = X[:, SLICES["w_d"]][:, 1], X[:, SLICES["wdot_d"]][:, 1]
+    w_y, wdot_y = X[:, REFERENCE.slice("w_d")][:, 1], X[:, REFERENCE.slice("wdot_d")][:, 1]
     np.testing.assert_allclose(np.gradient(pitch, dt)[5:-5], w_y[5:-5], atol=2e-3)  # rad/s; peak ~5 rad/s
     # a central difference is good to the local change of the derivative: wdot is continuous but
     # steep where the pitch starts to return on leaving contact (~20 rad/s^2 within one sample)
@@ -154,7 +154,7 @@ def test_contact_is_stable_for_step_sizes(h):
     v = r.states[:, r.built.handles.plant.num_positions():]
     fv = r.built.handles.floating_joint.velocity_start()
     assert np.abs(v[:, fv + 3 : fv + 6]).max() < 5.0  # hub speed stays near the 2.5 m/s forward speed
-    from smors_drake.analysis.jump import contact_masks
+    from smors_drake.evaluation.contact import contact_masks
 
     assert contact_masks(r).any()  # it did land
 
@@ -162,7 +162,7 @@ def test_contact_is_stable_for_step_sizes(h):
 def test_replay_draws_the_arcs():
     """The replay's bead chain of each segment ends where eq. armKinematics puts the segment end."""
     from smors_drake import pcc
-    from smors_drake.analysis.replay import arc_points
+    from smors_drake.reports.replay import arc_points
 
     for q in (0.0, 1e-7, 0.5, -1.2, 2.5):
         P = arc_points(q, 0.15)
@@ -177,7 +177,7 @@ def test_replay_draws_the_arcs():
 def test_default_jump_meets_the_step_size_rule(jump_run):
     """The main job's default step (0.25 ms) gives every peak within 5% of h = 0.125 ms (measured
     0.9%); at the paper's 2 ms the peak position error is 41% low, so the default is not 2 ms."""
-    from smors_drake.analysis.jump import jump_metrics
+    from smors_drake.evaluation.metrics import run_metrics as jump_metrics
 
     keys = ("peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
             "peak_attitude_error_deg_contact")
@@ -194,8 +194,8 @@ def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
 
     main_job = load_scenario(JUMP).scenario
     variant = load_scenario("diagrams/jump_level.yaml").scenario
-    assert variant.controller.bouncing_ball.attitude == "velocity_level_in_contact"
+    assert variant.reference.attitude == "velocity_level_in_contact"
     variant = dataclasses.replace(variant, name=main_job.name, description=main_job.description)
-    variant.controller.bouncing_ball.attitude = main_job.controller.bouncing_ball.attitude
-    variant.controller.bouncing_ball.level_band_m = main_job.controller.bouncing_ball.level_band_m
-    assert dataclasses.asdict(variant) == dataclasses.asdict(main_job)
+    variant.reference.attitude = main_job.reference.attitude
+    variant.reference.level_band_m = main_job.reference.level_band_m
+    assert scenario_yaml(variant) == scenario_yaml(main_job)

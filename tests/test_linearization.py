@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from smors_drake.analysis import linearization as L
+from smors_drake.evaluation import linearization as L
 from smors_drake.model.reduced_system import N_STATES, SmorsReducedSystem
 from smors_drake.scenario import load_scenario
 
@@ -82,7 +82,7 @@ def test_rigid_limit_is_the_hovering_hexarotor(loaded):
     A22_inv = np.linalg.inv(A[np.ix_(fast, fast)])
     A_s = A[np.ix_(slow, slow)] - A[np.ix_(slow, fast)] @ A22_inv @ A[np.ix_(fast, slow)]
     B_s = B[slow] - A[np.ix_(slow, fast)] @ A22_inv @ B[fast]
-    g = p.plant.gravity_mps2
+    g = lin.gravity_mps2
     A_ref = np.zeros((12, 12))
     A_ref[0:3, 6:9] = np.eye(3)  # p' = v
     A_ref[3:6, 9:12] = np.eye(3)  # rpy' = w at level hover

@@ -96,7 +96,8 @@ def test_wrong_type(tmp_path):
 
 
 def test_scenario_errors_name_file_and_key(tmp_path):
-    path = _write(tmp_path, "name: x\nduration_s: -2.0\ninitial: {hub_position_m: [0, 0]}\n", "s.yaml")
+    text = "name: x\nduration_s: -2.0\ninitial: {hub_position_m: [0, 0]}\ncontroller: !Passive {}\n"
+    path = _write(tmp_path, text, "s.yaml")
     with pytest.raises(ParameterError) as e:
         load_scenario(path)
     msg = str(e.value)
@@ -105,7 +106,7 @@ def test_scenario_errors_name_file_and_key(tmp_path):
 
 def test_scenario_vehicle_file_is_resolved_relative_to_scenario(tmp_path):
     _write(tmp_path, "hub: {mass_kg: 1.4}\n")
-    path = _write(tmp_path, "name: x\nvehicle_file: vehicle.yaml\n", "s.yaml")
+    path = _write(tmp_path, "name: x\nvehicle_file: vehicle.yaml\ncontroller: !Passive {}\n", "s.yaml")
     assert load_scenario(path).params.hub.mass_kg == 1.4
 
 
@@ -116,13 +117,13 @@ def test_packaged_default_file_exists():
 def test_command_line_overrides(tmp_path):
     from smors_drake.scenario import load_scenario
 
-    loaded = load_scenario("diagrams/jump.yaml", overrides=["controller.bouncing_ball.gravity_fraction=0.5",
+    loaded = load_scenario("diagrams/jump.yaml", overrides=["reference.gravity_fraction=0.5",
                                                             "duration_s=1"])
-    assert loaded.scenario.controller.bouncing_ball.gravity_fraction == 0.5
+    assert loaded.scenario.reference.gravity_fraction == 0.5
     assert loaded.scenario.duration_s == 1.0
-    with pytest.raises(ParameterError, match="unknown key 'controller.bouncing_ball.gravity'"):
-        load_scenario("diagrams/jump.yaml", overrides=["controller.bouncing_ball.gravity=0.5"])
-    with pytest.raises(ParameterError, match="expected a float"):
+    with pytest.raises(ParameterError, match="unknown key 'reference.gravity'"):
+        load_scenario("diagrams/jump.yaml", overrides=["reference.gravity=0.5"])
+    with pytest.raises(ParameterError, match="expected a number"):
         load_scenario("diagrams/jump.yaml", overrides=["duration_s=long"])
     with pytest.raises(ParameterError, match="duration_s"):  # validated after overriding
         load_scenario("diagrams/jump.yaml", overrides=["duration_s=-1"])
@@ -130,11 +131,11 @@ def test_command_line_overrides(tmp_path):
 
 def test_reference_attitude_mode_is_checked():
     with pytest.raises(ParameterError) as e:
-        load_scenario("diagrams/jump.yaml", overrides=["controller.bouncing_ball.attitude=nose_up"])
+        load_scenario("diagrams/jump.yaml", overrides=["reference.attitude=nose_up"])
     msg = str(e.value)
-    assert "controller.bouncing_ball.attitude" in msg and "velocity_level_in_contact" in msg and "jump.yaml" in msg
+    assert "reference.attitude" in msg and "velocity_level_in_contact" in msg and "jump.yaml" in msg
     with pytest.raises(ParameterError, match="level_band_m"):
-        load_scenario("diagrams/jump_level.yaml", overrides=["controller.bouncing_ball.level_band_m=0.0"])
+        load_scenario("diagrams/jump_level.yaml", overrides=["reference.level_band_m=0.0"])
 
 
 def test_log_period_is_whole_plant_steps_and_checked():

@@ -5,7 +5,8 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from smors_drake import pcc
-from smors_drake.model.plant import RIGID_ARMS, SOFT_ARMS, add_chord_reference, build_plant
+from smors_drake.model.manifold import add_chord_reference
+from smors_drake.model.plant import RIGID_ARMS, SOFT_ARMS, PlantSettings, build_plant
 from smors_drake.model.reduced import ReducedState, augmented_positions
 
 SPECIAL = [0.0, 1e-6, -1e-6]
@@ -26,7 +27,7 @@ def test_structure(discrete, params):
     assert plant.num_positions() == 31 and plant.num_velocities() == 30
     assert plant.num_actuators() == 6  # one chord PD actuator per segment
     assert plant.num_constraints() == 12  # two couplers per segment
-    assert plant.time_step() == params.plant.time_step_s
+    assert plant.time_step() == PlantSettings().time_step_s
     assert set(handles.propeller_frames) == set(range(1, 7))
 
 

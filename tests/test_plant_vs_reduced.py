@@ -21,7 +21,8 @@ from helpers import integrate_reduced, random_state, reduced_from_plant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from smors_drake.model.plant import add_chord_reference, build_plant, connect_generalized_forces
+from smors_drake.model.manifold import add_chord_reference, connect_generalized_forces
+from smors_drake.model.plant import PlantSettings, build_plant
 from smors_drake.model.reduced import ReducedPccModel, augmented_positions, velocity_map
 from smors_drake.systems.actuation import add_propellers, tendon_force_matrix
 
@@ -31,7 +32,7 @@ U = np.array([4.0, 3.0, 2.0, 3.5, 2.5, 3.0, 0.8, -0.5, 1.2])  # N x 6, N m x 3
 
 def _plant_run(params, state, h):
     builder = DiagramBuilder()
-    handles = build_plant(builder, params, time_step_s=h, ground=False)
+    handles = build_plant(builder, params, settings=PlantSettings(time_step_s=h), ground=False)
     reaction = add_chord_reference(builder, handles)
     propellers = add_propellers(builder, handles)
     from pydrake.systems.primitives import ConstantVectorSource

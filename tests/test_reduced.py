@@ -146,10 +146,9 @@ def test_passive_free_flight_conserves_energy_and_momentum(params):
     from scipy.integrate import solve_ivp
 
     p = copy.deepcopy(params)
-    p.plant.gravity_mps2 = 0.0
     for seg in p.segments:
         seg.bending_damping_Nms_per_rad = 0.0
-    model = ReducedPccModel(p)
+    model = ReducedPccModel(p, gravity_mps2=0.0)
     rng = np.random.default_rng(5)
     st0 = random_state(rng, q_scale=0.8, v_scale=1.0)
 

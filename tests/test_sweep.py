@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from smors_drake.analysis import sweep as S
-from smors_drake.analysis.metrics import propeller_energy_J, rotor_power_W
 from smors_drake.cli import main
+from smors_drake.evaluation.metrics import propeller_energy_J, rotor_power_W
+from smors_drake.jobs import sweep as S
 from smors_drake.model.trim import solve_hover_trim
 from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
@@ -24,7 +24,7 @@ def test_hover_energy_is_hover_power_times_time():
     # ~264 W for the 2 kg vehicle (133 W/kg): more than six even shares of m g / cos(alpha)
     # (240 W) since the soft-arm rotors are tilted further by the arms' curvature.
     p = loaded.params
-    f_even = p.total_mass_kg() * p.plant.gravity_mps2 / (6 * np.cos(p.rotor.tilt_rad))
+    f_even = p.total_mass_kg() * loaded.scenario.plant.gravity_mps2 / (6 * np.cos(p.rotor.tilt_rad))
     assert 6 * hover_power_W(f_even, p) < P < 1.2 * 6 * hover_power_W(f_even, p)
 
 

@@ -78,13 +78,3 @@ contact:
   static_friction: 0.8   # rubber on concrete
   dynamic_friction: 0.8  # equal to static: keeps the SAP friction model regular
 
-plant:
-  time_step_s: 0.002   # s, the paper's Simscape step
-  # N/m and N s/m: implicit PD actuator that holds the chord d = L sin(q/2)/q on
-  # one prismatic per segment. At 1e8 N/m the chord mode (~60 kHz) is far above
-  # the fastest bending mode (~110 Hz) and SAP treats it as near-rigid; the
-  # 1e6 N/m of DRAKE-NOTES left the plant 1.2% off the exactly constrained
-  # dynamics at any step. Damping ~ critical for the ~30 g chord mass.
-  chord_stiffness_N_per_m: 1.0e8
-  chord_damping_Ns_per_m: 3000.0
-  gravity_mps2: 9.81   # m/s^2, standard gravity

@@ -1,10 +1,10 @@
-"""The reduced SMORS model and the paper's control law, compiled (numba).
+"""The reduced SMORS model, compiled (numba): the controller's hot path.
 
 Why a second implementation: the controller runs once per 2 ms plant step, and
-the Drake-evaluated ``ReducedPccModel`` costs ~0.2-0.4 ms per call in numpy and
+the Drake-evaluated ``ReducedPccModel`` costs ~0.2 ms per call in numpy and
 pybind11 overhead alone (a 12 x 12 model from ~15 Drake calls and ~100 small
-numpy operations), 2-3 times the whole plant step. Here the same terms are one
-compiled function: ~10-15 us per law call.
+numpy operations), about the whole plant step. Here the same terms are one
+compiled function (~10 us).
 
 What is computed is exactly ``ReducedPccModel``'s projection, built from the
 same Drake plant: the tree (parents, joint frames and axes, body inertias,
@@ -21,113 +21,37 @@ Jacobian with respect to nu and its velocity-product acceleration (nu' = 0), and
 reduced model). Tests compare every term with ``ReducedPccModel`` (Drake's
 multibody algorithms) on random states, so the two implementations check
 each other. AutoDiffXd (linearisation) keeps using ``ReducedPccModel``.
+The control law built on these terms is ``control.compiled_law``.
 
-The bounded allocation is a box-constrained QP; here it is solved by a
-primal active-set method (exact, finite for the strictly convex QPs of a fully
-actuated vehicle); if it does not reach a KKT point the caller falls back to
-Drake's MathematicalProgram.
+Offsets into the reduced state come from ``layout.REDUCED_STATE`` and the
+sinc series from ``pcc``: numba freezes such globals into its cached machine code,
+so ``LAYOUT_SIGNATURE`` records them and ``control.compiled_law.warm_up`` recompiles
+a cache built for another layout.
 """
+
+import zlib
 
 import numpy as np
 from numba import njit
 
-from smors_drake.model.plant import SOFT_ARMS
-from smors_drake.pcc import SERIES_THRESHOLD, propeller_spin_sign
+from smors_drake.layout import REDUCED_STATE
+from smors_drake.model.compiled_tree import REVOLUTE
+from smors_drake.pcc import _SINC, _SINC_D1, _SINC_D2, SERIES_THRESHOLD
 
-REVOLUTE, PRISMATIC = 1, 2
-QP_EXACT, QP_SOLVED, QP_FAILED = 0, 1, 2
-CONFIG_SIZE = 48  # control_law's config vector
-
-
-def control_config(kp, kv, kR, kw, k_arm, tendon_hover, u_min, u_max, weights, impedance, bounded) -> np.ndarray:
-    """The config vector of ``control_law`` (layout in ``allocation``)."""
-    config = np.concatenate([kp, kv, kR, kw, k_arm, tendon_hover, u_min, u_max, weights,
-                             [float(impedance), float(bounded)]]).astype(float)
-    assert config.shape == (CONFIG_SIZE,)
-    return config
+_P, _QUAT, _Q_ARMS = REDUCED_STATE.start("p_WB"), REDUCED_STATE.start("quat_WB"), REDUCED_STATE.start("q_arms")
+_V, _W, _QDOT = REDUCED_STATE.start("v_WB"), REDUCED_STATE.start("w_B"), REDUCED_STATE.start("qdot_arms")
+_NU = _V  # nu = [v_WB, w_B, qdot_arms], contiguous
+_STATE_SIZE = REDUCED_STATE.size
+assert (_W, _QDOT, _STATE_SIZE) == (_NU + 3, _NU + 6, _NU + 12), "nu must be the contiguous tail of the state"
+# what the compiled model bakes in besides its own source (checked before use)
+LAYOUT_SIGNATURE = zlib.crc32(repr((REDUCED_STATE.signature(), _SINC, _SINC_D1, _SINC_D2, SERIES_THRESHOLD))
+                              .encode())
 
 
-class CompiledTree:
-    """The reduced model's multibody tree as flat arrays (read once from its Drake plant)."""
-
-    def __init__(self, model):
-        """``model``: a float ``ReducedPccModel`` (its plant, handles and parameters)."""
-        from pydrake.multibody.tree import BodyIndex, JointIndex
-
-        plant, handles = model.plant, model.handles
-        nb = plant.num_bodies() - 1  # without the world; tree body k = Drake body k + 1
-        hub_index = int(handles.hub.index())
-        if hub_index != 1:
-            raise ValueError("expected the hub to be the first body after the world")
-        seg_v = handles.segment_v_indices  # (6, 4) velocity index of each segment's four joints
-        slot_of_v = {int(v): (s, j) for s in range(seg_v.shape[0]) for j, v in enumerate(seg_v[s])}
-        self.parent = np.full(nb, -1, dtype=np.int64)
-        self.jtype = np.zeros(nb, dtype=np.int64)
-        self.segment = np.zeros(nb, dtype=np.int64)
-        self.slot = np.zeros(nb, dtype=np.int64)
-        self.axis = np.zeros((nb, 3))
-        self.R_PF = np.tile(np.eye(3), (nb, 1, 1))
-        self.p_PF = np.zeros((nb, 3))
-        self.R_MB = np.tile(np.eye(3), (nb, 1, 1))
-        self.p_MB = np.zeros((nb, 3))
-        for j in range(plant.num_joints()):
-            joint = plant.get_joint(JointIndex(j))
-            b = int(joint.child_body().index()) - 1
-            if joint is handles.floating_joint or joint.type_name() == "quaternion_floating":
-                continue
-            self.parent[b] = int(joint.parent_body().index()) - 1
-            X_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame()
-            X_BM = joint.frame_on_child().GetFixedPoseInBodyFrame()
-            X_MB = X_BM.inverse()
-            self.R_PF[b], self.p_PF[b] = X_PF.rotation().matrix(), X_PF.translation()
-            self.R_MB[b], self.p_MB[b] = X_MB.rotation().matrix(), X_MB.translation()
-            if joint.type_name() == "revolute":
-                self.jtype[b], self.axis[b] = REVOLUTE, joint.revolute_axis()
-            elif joint.type_name() == "prismatic":
-                self.jtype[b], self.axis[b] = PRISMATIC, joint.translation_axis()
-            else:
-                raise ValueError(f"unexpected joint type {joint.type_name()} of {joint.name()}")
-            self.segment[b], self.slot[b] = slot_of_v[joint.velocity_start()]
-        if np.any(self.parent[1:] >= np.arange(1, nb)) or np.any(self.parent[1:] < 0):
-            raise ValueError("the tree must list parents before children")
-        self.mass = np.zeros(nb)
-        self.com = np.zeros((nb, 3))
-        self.inertia_com = np.zeros((nb, 3, 3))
-        for b in range(nb):
-            M = plant.get_body(BodyIndex(b + 1)).default_spatial_inertia()
-            self.mass[b] = M.get_mass()
-            self.com[b] = M.get_com()
-            self.inertia_com[b] = M.Shift(M.get_com()).CalcRotationalInertia().CopyToFullMatrix3()
-        self.prop_body = np.zeros(6, dtype=np.int64)
-        self.R_BP = np.zeros((6, 3, 3))
-        self.p_BP = np.zeros((6, 3))
-        for i, frame in enumerate(model._propeller_frames):
-            X = frame.GetFixedPoseInBodyFrame()
-            self.prop_body[i] = int(frame.body().index()) - 1
-            self.R_BP[i], self.p_BP[i] = X.rotation().matrix(), X.translation()
-        self.spin = np.array([propeller_spin_sign(i) for i in range(1, 7)])
-        self.drag_ratio = float(model.drag_ratio)
-        self.gravity = np.asarray(plant.gravity_field().gravity_vector(), float)
-        self.lengths = np.asarray(handles.segment_lengths, float)
-        self.stiffness = np.asarray(model.stiffness, float)
-        self.damping = np.asarray(model.damping, float)
-        self.rest_curvature = np.asarray(model.rest_curvature, float)
-        if len(SOFT_ARMS) != 3 or len(self.lengths) != 6:
-            raise ValueError("the compiled model assumes three soft arms of two segments each")
-
-    def packed(self):
-        """(ints, floats): the tree as two flat arrays (``_unpack`` reads them back as views).
-
-        Two arguments instead of twenty-two: numba unboxes every array argument on
-        every call (~0.3 us each), which at one call per plant step is worth saving.
-        """
-        ints = np.concatenate([[len(self.parent)], self.parent, self.jtype, self.segment, self.slot,
-                               self.prop_body]).astype(np.int64)
-        floats = np.concatenate([np.ravel(a) for a in (
-            self.axis, self.R_PF, self.p_PF, self.R_MB, self.p_MB, self.mass, self.com, self.inertia_com,
-            self.R_BP[:, :, 2], self.p_BP, self.spin, [self.drag_ratio], self.gravity, self.lengths,
-            self.stiffness, self.damping, self.rest_curvature)]).astype(float)
-        return ints, floats
+@njit(cache=True)
+def compiled_layout_signature():
+    """LAYOUT_SIGNATURE as it was when this machine code was compiled."""
+    return LAYOUT_SIGNATURE
 
 
 @njit(cache=True)
@@ -168,14 +92,20 @@ def _unpack(ints, floats):
 
 # ---------------------------------------------------------------- kernels
 @njit(cache=True)
+def _horner(coeffs, x2):
+    """sum_k coeffs[k] x2^k in ``pcc._horner``'s order (the same rounding)."""
+    acc = coeffs[len(coeffs) - 1]
+    for k in range(len(coeffs) - 2, -1, -1):
+        acc = acc * x2 + coeffs[k]
+    return acc
+
+
+@njit(cache=True)
 def _sinc_family(x):
-    """(sinc, sinc', sinc'') at a scalar x; the Taylor series of ``pcc`` below its threshold."""
+    """(sinc, sinc', sinc'') at a scalar x; ``pcc``'s Taylor series below its threshold."""
     if abs(x) < SERIES_THRESHOLD:
         x2 = x * x
-        s0 = 1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 / 362880)))
-        s1 = x * (-1.0 / 3 + x2 * (1.0 / 30 + x2 * (-1.0 / 840 + x2 * (1.0 / 45360 - x2 / 3991680))))
-        s2 = -1.0 / 3 + x2 * (1.0 / 10 + x2 * (-1.0 / 168 + x2 * (1.0 / 6480 - x2 / 443520)))
-        return s0, s1, s2
+        return _horner(_SINC, x2), x * _horner(_SINC_D1, x2), _horner(_SINC_D2, x2)
     s, c = np.sin(x), np.cos(x)
     x2 = x * x
     return s / x, (x * c - s) / x2, (2.0 * s - 2.0 * x * c - x2 * s) / (x2 * x)
@@ -229,9 +159,9 @@ def model_terms(ints, floats, x):
     (parent, jtype, segment, slot, axis, R_PF, p_PF, R_MB, p_MB, mass, com, inertia_com, prop_body, z_BP, p_BP,
      spin, drag_ratio, gravity, lengths, stiffness, damping, rest) = _unpack(ints, floats)
     nb = parent.shape[0]
-    R_WB = quaternion_rotation(x[3:7])
-    q = x[7:13]
-    nu = x[13:25]
+    R_WB = quaternion_rotation(x[_QUAT:_QUAT + 4])
+    q = x[_Q_ARMS:_Q_ARMS + 6]
+    nu = x[_NU:_NU + 12]
     qd = nu[6:12]
     # joint value, d(joint)/d(q_s) and bias rate of every segment slot (eq. augmentation)
     half = np.empty(6)
@@ -259,7 +189,7 @@ def model_terms(ints, floats, x):
     al = np.zeros((nb, 3))
     ac = np.zeros((nb, 3))
     R[0] = R_WB
-    P[0] = x[0:3]
+    P[0] = x[_P:_P + 3]
     for k in range(3):
         for i in range(3):
             Jw[0, i, 3 + k] = R_WB[i, k]
@@ -465,250 +395,25 @@ def _tip_depth_task(x, s0, s1, s2, L, qd):
 
 
 @njit(cache=True)
-def task_accelerations(x, ref, R_WB, w, w_dot, kp, kv, kR, kw, k_arm):
-    """The paper's nu = [nu_p, nu_R, nu_arm] (``SmorsControlLaw.task_accelerations``)."""
-    R_d = ref[9:18].copy().reshape(3, 3)
-    RtRd = np.ascontiguousarray(R_WB.T) @ R_d
-    S = RtRd - RtRd.T
-    e_R = 0.5 * np.array([S[2, 1], S[0, 2], S[1, 0]])
-    e_w = RtRd @ ref[18:21] - x[16:19]
-    out = np.empty(9)
-    out[0:3] = kp * (ref[0:3] - x[0:3]) + kv * (ref[3:6] - x[13:16]) + ref[6:9]
-    out[3:6] = kR * e_R + kw * e_w + ref[21:24]
-    out[6:9] = k_arm[0] * (ref[24:27] - w) + k_arm[1] * (ref[27:30] - w_dot) + ref[30:33]
-    return out
-
-
-@njit(cache=True)
-def small_solve(A, B):
-    """X = A^-1 B by Gaussian elimination with partial pivoting (small n, no LAPACK call).
-
-    B is (n,) or (n, m). Raises np.linalg.LinAlgError where a pivot vanishes
-    (A singular to working precision), like np.linalg.solve.
-    """
-    n = A.shape[0]
-    M = A.copy()
-    X = B.copy().reshape(n, -1)
-    m = X.shape[1]
-    scale = np.max(np.abs(M))
-    for k in range(n):
-        p = k
-        for i in range(k + 1, n):
-            if abs(M[i, k]) > abs(M[p, k]):
-                p = i
-        if abs(M[p, k]) <= 1e-14 * scale:
-            raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
-        if p != k:
-            for j in range(n):
-                M[k, j], M[p, j] = M[p, j], M[k, j]
-            for j in range(m):
-                X[k, j], X[p, j] = X[p, j], X[k, j]
-        inv = 1.0 / M[k, k]
-        for i in range(k + 1, n):
-            f = M[i, k] * inv
-            if f != 0.0:
-                for j in range(k + 1, n):
-                    M[i, j] -= f * M[k, j]
-                for j in range(m):
-                    X[i, j] -= f * X[k, j]
-    for k in range(n - 1, -1, -1):
-        inv = 1.0 / M[k, k]
-        for j in range(m):
-            acc = X[k, j]
-            for i in range(k + 1, n):
-                acc -= M[k, i] * X[i, j]
-            X[k, j] = acc * inv
-    return X
-
-
-@njit(cache=True)
-def _solve_free(H, g, u, fixed):
-    """u with its free entries minimising 1/2 u'Hu + g'u, the fixed ones held."""
-    n = g.shape[0]
-    free = np.where(~fixed)[0]
-    nf = free.shape[0]
-    out = u.copy()
-    if nf == 0:
-        return out
-    Hff = np.empty((nf, nf))
-    rhs = np.empty(nf)
-    for a in range(nf):
-        rhs[a] = -g[free[a]]
-        for k in range(n):
-            if fixed[k]:
-                rhs[a] -= H[free[a], k] * u[k]
-        for b in range(nf):
-            Hff[a, b] = H[free[a], free[b]]
-    uf = small_solve(Hff, rhs)[:, 0]
-    for a in range(nf):
-        out[free[a]] = uf[a]
-    return out
-
-
-@njit(cache=True)
-def box_qp(H, g, lo, hi):
-    """min 1/2 u'Hu + g'u on lo <= u <= hi (H SPD): primal active-set method.
-
-    From the clipped unconstrained minimiser, each iteration solves for the free
-    entries with the working set held at its bounds, steps as far as feasibility
-    allows (adding the blocking bound), and at a stationary point releases the
-    bound whose multiplier has the wrong sign. Finite for strictly convex H.
-    Returns (u, ok); ok is False if no KKT point was reached in 10 n iterations.
-    """
-    n = g.shape[0]
-    u = small_solve(H, -g)[:, 0].copy()
-    fixed = np.zeros(n, dtype=np.bool_)
-    for i in range(n):
-        if u[i] <= lo[i]:
-            u[i], fixed[i] = lo[i], True
-        elif u[i] >= hi[i]:
-            u[i], fixed[i] = hi[i], True
-    tol = 1e-10 * (1.0 + np.max(np.abs(g)) + np.max(np.abs(H)) * np.max(np.abs(u)))
-    for _ in range(10 * n + 10):
-        target = _solve_free(H, g, u, fixed)
-        step = target - u
-        if np.max(np.abs(step)) <= 1e-13 * (1.0 + np.max(np.abs(u))):
-            grad = H @ u + g
-            worst, release = tol, -1
-            for i in range(n):
-                if fixed[i]:
-                    # at a lower bound the gradient must be >= 0, at an upper bound <= 0
-                    wrong = -grad[i] if u[i] <= lo[i] else grad[i]
-                    if wrong > worst:
-                        worst, release = wrong, i
-            if release < 0:
-                return u, True
-            fixed[release] = False
-            continue
-        alpha, block = 1.0, -1
-        for i in range(n):
-            if not fixed[i]:
-                if step[i] < 0.0 and u[i] + step[i] < lo[i]:
-                    a = (lo[i] - u[i]) / step[i]
-                    if a < alpha:
-                        alpha, block = a, i
-                elif step[i] > 0.0 and u[i] + step[i] > hi[i]:
-                    a = (hi[i] - u[i]) / step[i]
-                    if a < alpha:
-                        alpha, block = a, i
-        u = u + alpha * step
-        if block >= 0:
-            u[block] = lo[block] if step[block] < 0.0 else hi[block]
-            fixed[block] = True
-    return u, False
-
-
-@njit(cache=True)
-def allocation(ints, floats, config, x, ref):
-    """(A, c, a_task, tau): the achieved task accelerations are A u' + c (``SmorsControlLaw``).
-
-    config (``CONFIG_SIZE``): k_p, k_v, k_R, k_w (3 each), [k_p_arm, k_d_arm, k_imp, d_imp],
-    the impedance arm's hover tendon torques (3), u_min, u_max, the QP task weights (9 each),
-    then the flags impedance and bounded (1.0 or 0.0). PFL arms: u' = u (9 x 9 system);
-    impedance arms: u' = the six thrusts, and tau are the impedance tendon torques.
-    """
-    kp, kv, kR, kw = config[0:3], config[3:6], config[6:9], config[9:12]
-    k_arm, tendon_hover = config[12:16], config[16:19]
-    u_min, u_max = config[19:28], config[28:37]
-    B, h, G, w, J_w, bias_w, R_WB = model_terms(ints, floats, x)
-    w_dot = J_w @ x[13:25]
-    a_task = task_accelerations(x, ref, R_WB, w, w_dot, kp, kv, kR, kw, k_arm)
-    tau = np.zeros(3)
-    if config[46] != 0.0:
-        for k in range(3):
-            t = tendon_hover[k] + k_arm[2] * (ref[24 + k] - w[k]) + k_arm[3] * (ref[27 + k] - w_dot[k])
-            tau[k] = min(max(t, u_min[6 + k]), u_max[6 + k])
-        rhs = np.ascontiguousarray(G[:, 6:]) @ tau - h
-        # arm rows: nu_a' = B_aa^-1 (G_af f + rhs_a - B_ab nu_b'); the body rows then give nu_b'(f)
-        X = small_solve(np.ascontiguousarray(B[6:, 6:]),
-                            np.hstack((B[6:, :6], G[6:, :6], rhs[6:].copy().reshape(6, 1))))
-        Bba = np.ascontiguousarray(B[:6, 6:])
-        S = B[:6, :6] - Bba @ np.ascontiguousarray(X[:, 0:6])
-        Gf = G[:6, :6] - Bba @ np.ascontiguousarray(X[:, 6:12])
-        r = rhs[:6] - Bba @ np.ascontiguousarray(X[:, 12])
-        sol = small_solve(S, np.hstack((Gf, r.reshape(6, 1))))
-        return np.ascontiguousarray(sol[:, :6]), np.ascontiguousarray(sol[:, 6]), a_task[:6].copy(), tau
-    sol = small_solve(B, np.hstack((G, h.reshape(12, 1))))
-    Binv_G = np.ascontiguousarray(sol[:, :9])
-    Binv_h = np.ascontiguousarray(sol[:, 9])
-    A = np.vstack((Binv_G[:6], J_w @ Binv_G))
-    c = np.concatenate((-Binv_h[:6], bias_w - J_w @ Binv_h))
-    return A, c, a_task, tau
-
-
-@njit(cache=True)
-def control_law(ints, floats, config, x, ref):
-    """(u (9), status): ``SmorsControlLaw`` with the status QP_EXACT, QP_SOLVED or QP_FAILED.
-
-    QP_FAILED (the active-set QP reached no KKT point) leaves the clipped exact solution
-    in u; the caller then solves the QP another way from ``allocation``.
-    """
-    A, c, target, tau = allocation(ints, floats, config, x, ref)
-    n = target.shape[0]
-    lo, hi, weights = config[19:19 + n], config[28:28 + n], config[37:37 + n]
-    u = np.empty(9)
-    u[6:] = tau
-    exact = small_solve(A, target - c)[:, 0]
-    status = QP_EXACT
-    if config[47] != 0.0:
-        outside = False
-        for i in range(n):
-            if exact[i] < lo[i] - 1e-12 or exact[i] > hi[i] + 1e-12:
-                outside = True
-        if outside:
-            # the weighted task error |W^(1/2) (A u + c - a)|^2 = u'Hu + 2 g'u + const
-            H = np.zeros((n, n))
-            g = np.zeros(n)
-            for k in range(A.shape[0]):
-                for i in range(n):
-                    wa = weights[k] * A[k, i]
-                    g[i] += wa * (c[k] - target[k])
-                    for j in range(n):
-                        H[i, j] += wa * A[k, j]
-            exact, ok = box_qp(H, g, lo, hi)
-            status = QP_SOLVED if ok else QP_FAILED
-    u[:n] = exact
-    return u, status
-
-
-@njit(cache=True)
 def reduced_from_plant(layout, plant_x):
-    """The reduced state (25) of a plant state [q; v] (``systems.state.plant_state_layout``).
+    """The reduced state (``REDUCED_STATE``) of a plant state [q; v] (``systems.state.plant_state_layout``).
 
-    [p_WB, quat_WB, q_arms = theta_1 + theta_4, v_B (world), w_B = R_WB^T w_WB, qdot_arms].
+    [p_WB, quat_WB, q_arms = theta_1 + theta_4, v_WB (world), w_B = R_WB^T w_WB, qdot_arms].
     """
     nq, fq, fv = layout[0], layout[2], layout[3]
-    x = np.empty(25)
+    x = np.empty(_STATE_SIZE)
     q, v = plant_x[:nq], plant_x[nq:]
-    x[0:3] = q[fq + 4:fq + 7]
-    x[3:7] = q[fq:fq + 4]
+    x[_P:_P + 3] = q[fq + 4:fq + 7]
+    x[_QUAT:_QUAT + 4] = q[fq:fq + 4]
     R = quaternion_rotation(q[fq:fq + 4])
     for s in range(6):
-        x[7 + s] = q[layout[4 + s]] + q[layout[10 + s]]
-        x[19 + s] = v[layout[16 + s]] + v[layout[22 + s]]
-    x[13:16] = v[fv + 3:fv + 6]
+        x[_Q_ARMS + s] = q[layout[4 + s]] + q[layout[10 + s]]
+        x[_QDOT + s] = v[layout[16 + s]] + v[layout[22 + s]]
+    x[_V:_V + 3] = v[fv + 3:fv + 6]
     for k in range(3):
-        x[16 + k] = R[0, k] * v[fv] + R[1, k] * v[fv + 1] + R[2, k] * v[fv + 2]
+        x[_W + k] = R[0, k] * v[fv] + R[1, k] * v[fv + 1] + R[2, k] * v[fv + 2]
     return x
 
 
-@njit(cache=True)
-def control_law_from_plant(ints, floats, config, layout, plant_x, ref):
-    """``control_law`` at the reduced state of a plant state (one compiled call per step)."""
-    return control_law(ints, floats, config, reduced_from_plant(layout, plant_x), ref)
-
-
-def warm_up() -> None:
-    """Compile, or load from numba's cache, the entry points for the argument types the
-    controller passes (C-contiguous 1-D int64/float64 arrays), without calling them.
-
-    A process that forks workers (the energy sweep) calls this first, so that the workers
-    inherit the machine code instead of each importing numba and loading the cache again.
-    """
-    from numba import types
-
-    f1, i1 = types.float64[::1], types.int64[::1]
-    control_law.compile((i1, f1, f1, f1, f1))
-    control_law_from_plant.compile((i1, f1, f1, i1, f1, f1))
-    allocation.compile((i1, f1, f1, f1, f1))
-    reduced_from_plant.compile((i1, f1))
+KERNELS = ("compiled_layout_signature", "_unpack", "_horner", "_sinc_family", "quaternion_rotation", "_mm", "_mv",
+           "_cx", "model_terms", "_tip_depth_task", "reduced_from_plant")

@@ -33,7 +33,8 @@ from pydrake.multibody.tree import JacobianWrtVariable
 
 from smors_drake import pcc
 from smors_drake.model.plant import SOFT_ARMS, SmorsPlantHandles, add_smors, finalize
-from smors_drake.params import VehicleParams
+from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
+from smors_drake.so3 import rotation_from_quaternion
 
 N_BODY = 6
 N_ARM = 6
@@ -87,19 +88,6 @@ def _padded_gradient(M, nd, extract):
     return extract(padded)
 
 
-def quaternion_to_rotation(quat_wxyz) -> np.ndarray:
-    """R_WB of a (not necessarily normalised) quaternion [w, x, y, z]."""
-    quat = np.asarray(quat_wxyz)
-    w, x, y, z = quat / np.sqrt(quat @ quat)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
 def quaternion_rate(quat_wxyz, w_B) -> np.ndarray:
     """d/dt quat = 1/2 quat (x) [0, w_B] for a body-frame angular velocity."""
     w, x, y, z = quat_wxyz
@@ -123,7 +111,7 @@ class ReducedState:
 
     @property
     def R_WB(self) -> np.ndarray:
-        return quaternion_to_rotation(self.quat_WB)
+        return rotation_from_quaternion(self.quat_WB)
 
 
 def augmented_positions(handles: SmorsPlantHandles, state: ReducedState) -> np.ndarray:
@@ -164,13 +152,15 @@ class ReducedPccModel:
     numpy products).
     """
 
-    def __init__(self, params: VehicleParams, scalar=float):
-        """``scalar``: float, or "autodiff" for AutoDiffXd derivatives (e.g. linearisation)."""
+    def __init__(self, params: VehicleParams, scalar=float, gravity_mps2: float = STANDARD_GRAVITY_MPS2):
+        """``scalar``: float, or "autodiff" for AutoDiffXd derivatives (e.g. linearisation);
+        ``gravity_mps2``: the scenario's gravity (along -z_W)."""
         if scalar not in (float, "autodiff"):
             raise ValueError(f"scalar must be float or 'autodiff', got {scalar!r}")
         self.params = params
+        self.gravity_mps2 = gravity_mps2
         plant = MultibodyPlant(0.0)
-        plant.mutable_gravity_field().set_gravity_vector([0, 0, -params.plant.gravity_mps2])
+        plant.mutable_gravity_field().set_gravity_vector([0, 0, -gravity_mps2])
         self.handles = finalize(add_smors(plant, params, "pcc"))
         if scalar is not float:
             plant = plant.ToAutoDiffXd()
@@ -181,7 +171,6 @@ class ReducedPccModel:
         self._propeller_frames = [plant.get_frame(h.propeller_frames[i].index()) for i in range(1, 7)]
         self._tip_frames = [plant.get_frame(h.tip_frames[i].index()) for i in SOFT_ARMS]
         self._hub_frame = plant.get_frame(h.hub.body_frame().index())
-        self._q_buf = None
         self.stiffness = np.array(params.per_segment("bending_stiffness_Nm_per_rad"))
         self.damping = np.array(params.per_segment("bending_damping_Nms_per_rad"))
         self.rest_curvature = np.array(params.per_segment("rest_curvature_rad"))
@@ -196,46 +185,10 @@ class ReducedPccModel:
     # ------------------------------------------------------------------ state
     def set_state(self, state: ReducedState) -> None:
         self.state = state
-        if self.scalar is float and state.nu.dtype != object and state.q_arms.dtype != object:
-            self._set_state_float(state)
-        else:
-            self._J, self._Jdot_nu = velocity_map(self.handles, state)
-            self.plant.SetPositions(self.context, augmented_positions(self.handles, state))
-            self.plant.SetVelocities(self.context, self._J @ state.nu)
-        self._mass = None
-
-    def _set_state_float(self, state: ReducedState) -> None:
-        """set_state for floats with preallocated arrays: the controller's hot path."""
-        h = self.handles
-        if self._q_buf is None:
-            self._q_buf = np.zeros(self.plant.num_positions())
-            self._Jbuf = np.zeros((self.plant.num_velocities(), N_REDUCED))
-            fv = h.floating_joint.velocity_start()
-            self._Jbuf[fv + 3 : fv + 6, 0:3] = np.eye(3)
-            self._Jbuf[h.segment_v_indices[:, 0], N_BODY + np.arange(N_ARM)] = 0.5
-            self._Jbuf[h.segment_v_indices[:, 3], N_BODY + np.arange(N_ARM)] = 0.5
-        q, J = self._q_buf, self._Jbuf
-        fq, fv = h.floating_joint.position_start(), h.floating_joint.velocity_start()
-        quat = state.quat_WB / np.sqrt(state.quat_WB @ state.quat_WB)
-        q[fq : fq + 4] = quat
-        q[fq + 4 : fq + 7] = state.p_WB
-        half = 0.5 * state.q_arms
-        s0, s1, s2 = pcc.sinc_family(half)
-        self._half_sinc = (half, s0, s1, s2)  # reused by the arm tip task
-        L = h.segment_lengths
-        qi, vi = h.segment_q_indices, h.segment_v_indices
-        q[qi[:, 0]] = half
-        q[qi[:, 3]] = half
-        q[qi[:, 1]] = q[qi[:, 2]] = 0.5 * L * s0
-        cols = N_BODY + np.arange(N_ARM)
-        J[vi[:, 1], cols] = J[vi[:, 2], cols] = 0.25 * L * s1
-        J[fv : fv + 3, 3:6] = quaternion_to_rotation(quat)
-        qdot = state.nu[N_BODY:]
-        Jdot_nu = np.zeros(J.shape[0])
-        Jdot_nu[vi[:, 1]] = Jdot_nu[vi[:, 2]] = 0.125 * L * s2 * qdot * qdot
-        self._J, self._Jdot_nu = J.copy(), Jdot_nu
-        self.plant.SetPositions(self.context, q)
+        self._J, self._Jdot_nu = velocity_map(self.handles, state)
+        self.plant.SetPositions(self.context, augmented_positions(self.handles, state))
         self.plant.SetVelocities(self.context, self._J @ state.nu)
+        self._mass = None
 
     @property
     def J(self) -> np.ndarray:
@@ -322,13 +275,8 @@ class ReducedPccModel:
     def arm_tip_depth_task(self):
         """(w, J_w, bias): depth of each soft-arm tip below its root in its bending
         plane, w_i = -z_B of the tip [m] (the "second component" of eq. endeffpos),
-        its Jacobian w.r.t. nu (3 x 12) and the bias w'' - J_w nu' (3).
-
-        Floats use a closed form on the sinc values of ``set_state``;
-        other scalars ask the plant (tip Jacobian and bias relative to the hub).
-        """
-        if self.scalar is float and self.state.q_arms.dtype != object:
-            return self._arm_tip_depth_task_float()
+        its Jacobian w.r.t. nu (3 x 12) and the bias w'' - J_w nu' (3), from the plant
+        (tip Jacobian and bias relative to the hub)."""
         plant, ctx, hub = self.plant, self.context, self._hub_frame
         w, rows, bias = [], [], []
         for frame in self._tip_frames:
@@ -338,40 +286,6 @@ class ReducedPccModel:
             rows.append(-Jt[2] @ self._J)
             bias.append(-(a[2, 0] if np.ndim(a) == 2 else a[2]) - Jt[2] @ self._Jdot_nu)
         return np.array(w), np.vstack(rows), np.array(bias)
-
-    def _arm_tip_depth_task_float(self):
-        """The tip task from the sinc values that set_state computed (no new trigonometry).
-
-        A segment's planar endpoint is its chord, P = L sinc(x) [cos x, sin x] with x = q/2, so
-        dP/dq = (L/2) [s' c - s sn, s' sn + s c] and
-        d2P/dq2 = (L/4) [s'' c - 2 s' sn - s c, s'' sn + 2 s' c - s sn] (s = sinc(x), c, sn = cos x, sin x).
-        With P = P_1(q_1) + R(q_1) P_2(q_2) the tip depth w is its second component.
-        """
-        x, s0, s1, s2 = self._half_sinc
-        L = self.handles.segment_lengths
-        c, sn = np.cos(x), np.sin(x)
-        Pu, Pw = L * s0 * c, L * s0 * sn
-        dPu, dPw = 0.5 * L * (s1 * c - s0 * sn), 0.5 * L * (s1 * sn + s0 * c)
-        ddPu = 0.25 * L * (s2 * c - 2.0 * s1 * sn - s0 * c)
-        ddPw = 0.25 * L * (s2 * sn + 2.0 * s1 * c - s0 * sn)
-        # segment 1 entries at 0::2, segment 2 at 1::2; R(q_1) with cos q_1 = c^2 - sn^2, sin q_1 = 2 sn c
-        c1, s1x = (c * c - sn * sn)[0::2], (2.0 * sn * c)[0::2]
-        p2u, p2w, d2u, d2w, dd2u, dd2w = Pu[1::2], Pw[1::2], dPu[1::2], dPw[1::2], ddPu[1::2], ddPw[1::2]
-        rot_p2 = s1x * p2u + c1 * p2w
-        w = Pw[0::2] + rot_p2
-        g1 = dPw[0::2] + c1 * p2u - s1x * p2w
-        g2 = s1x * d2u + c1 * d2w
-        h11 = ddPw[0::2] - rot_p2
-        h12 = c1 * d2u - s1x * d2w
-        h22 = s1x * dd2u + c1 * dd2w
-        J_w = np.zeros((3, N_REDUCED))
-        k = np.arange(3)
-        J_w[k, N_BODY + 2 * k] = g1
-        J_w[k, N_BODY + 2 * k + 1] = g2
-        qd = self.state.nu[N_BODY:]
-        qd1, qd2 = qd[0::2], qd[1::2]
-        bias = h11 * qd1 * qd1 + 2.0 * h12 * qd1 * qd2 + h22 * qd2 * qd2
-        return w, J_w, bias
 
     def forward_dynamics(self, u=None, f_tips=None) -> np.ndarray:
         """nu' for inputs u (9) and world tip forces f_tips (9), at the set state."""

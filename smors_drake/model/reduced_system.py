@@ -17,7 +17,8 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from smors_drake.model.reduced import ARM_COORDINATE_NAMES, N_INPUTS, ReducedPccModel, ReducedState
-from smors_drake.params import VehicleParams
+from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
+from smors_drake.so3 import quaternion_from_rpy, rpy_rate
 
 N_STATES = 24
 STATE_NAMES = tuple(
@@ -25,29 +26,6 @@ STATE_NAMES = tuple(
     + ["v_x", "v_y", "v_z", "w_x", "w_y", "w_z"] + [f"{n}_dot" for n in ARM_COORDINATE_NAMES]
 )
 INPUT_NAMES = ("f_1", "f_2", "f_3", "f_4", "f_5", "f_6", "tau_1", "tau_2", "tau_3")
-
-
-def quaternion_from_rpy(rpy):
-    """[w, x, y, z] of R = R_z(yaw) R_y(pitch) R_x(roll), any scalar type."""
-    r, p, y = rpy[0] * 0.5, rpy[1] * 0.5, rpy[2] * 0.5
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.array([
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    ])
-
-
-def rpy_rate(rpy, w_B):
-    """rpy' from the body angular velocity (singular at cos(pitch) = 0)."""
-    r, p = rpy[0], rpy[1]
-    sr, cr, cp, tp = np.sin(r), np.cos(r), np.cos(p), np.tan(p)
-    return np.array([
-        w_B[0] + sr * tp * w_B[1] + cr * tp * w_B[2],
-        cr * w_B[1] - sr * w_B[2],
-        (sr * w_B[1] + cr * w_B[2]) / cp,
-    ])
 
 
 def state_to_reduced(x) -> ReducedState:
@@ -67,10 +45,10 @@ def SmorsReducedSystem_(T):
             reduced_state (25): [p_B, quat_WB, q_arms, nu], the controller's input.
         """
 
-        def _construct(self, params: VehicleParams, converter=None):
+        def _construct(self, params: VehicleParams, gravity_mps2: float = STANDARD_GRAVITY_MPS2, converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._params = params
-            self.model = ReducedPccModel(params, float if T is float else "autodiff")
+            self._params, self._gravity = params, gravity_mps2
+            self.model = ReducedPccModel(params, float if T is float else "autodiff", gravity_mps2)
             self._u_port = self.DeclareVectorInputPort("u", N_INPUTS)
             self.DeclareContinuousState(BasicVector_[T](np.zeros(N_STATES)), 12, 12, 0)
             self.DeclareVectorOutputPort("state", N_STATES, self._calc_state, prerequisites_of_calc={self.xc_ticket()})
@@ -78,7 +56,7 @@ def SmorsReducedSystem_(T):
                                          prerequisites_of_calc={self.xc_ticket()})
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._params, converter=converter)
+            Impl._construct(self, other._params, other._gravity, converter=converter)
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             x = context.get_continuous_state_vector().CopyToVector()

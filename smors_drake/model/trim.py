@@ -7,7 +7,7 @@ from scipy.optimize import least_squares
 
 from smors_drake import pcc
 from smors_drake.model.reduced import N_BODY, ReducedPccModel, ReducedState
-from smors_drake.params import VehicleParams
+from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
 
 
 @dataclasses.dataclass
@@ -34,17 +34,21 @@ def rest_tip_depths(params: VehicleParams) -> np.ndarray:
 
 
 def solve_hover_trim(params: VehicleParams, p_WB, quat_WB, tip_depth_m=None, model: ReducedPccModel | None = None,
-                     tol: float = 1e-12) -> Trim:
+                     tol: float = 1e-12, gravity_mps2: float | None = None) -> Trim:
     """Arm curvatures q and inputs u with h(q) = G(q) u at rest and the tips at ``tip_depth_m``.
 
     15 unknowns (6 curvatures, 9 inputs), 15 equations (12 equations of motion
     with nu = nu' = 0, 3 tip depths); default tip depths: those of the rest shape.
+    Gravity: that of ``model``, else ``gravity_mps2`` (default: standard gravity).
     Solved by Levenberg-Marquardt from the rest shape and the static hover thrust.
     """
-    model = model or ReducedPccModel(params)
+    if model is None:
+        model = ReducedPccModel(params, gravity_mps2=STANDARD_GRAVITY_MPS2 if gravity_mps2 is None else gravity_mps2)
+    elif gravity_mps2 is not None and gravity_mps2 != model.gravity_mps2:
+        raise ValueError(f"gravity_mps2 = {gravity_mps2} differs from the given model's {model.gravity_mps2}")
     q0 = np.array(params.per_segment("rest_curvature_rad"))
     target = rest_tip_depths(params) if tip_depth_m is None else np.asarray(tip_depth_m, float)
-    f_hover = params.total_mass_kg() * params.plant.gravity_mps2 / (6 * np.cos(params.rotor.tilt_rad))
+    f_hover = params.total_mass_kg() * model.gravity_mps2 / (6 * np.cos(params.rotor.tilt_rad))
     x0 = np.concatenate([q0, np.full(6, f_hover), np.zeros(3)])
     scale = np.concatenate([np.full(N_BODY, 1.0), np.full(6, 1.0), np.full(3, 10.0)])
 

@@ -1,13 +1,12 @@
-"""Figures of simulation results (matplotlib, Agg backend)."""
+"""Figures of a run: the passive response (hub height, curvatures, PCC residuals) and closed-loop tracking."""
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from smors_drake.analysis.metrics import hub_position, segment_series  # noqa: E402
-from smors_drake.model.reduced import ARM_COORDINATE_NAMES  # noqa: E402
+from smors_drake.evaluation.metrics import hub_position, hub_rotations, segment_series, tracking_errors
+from smors_drake.layout import REFERENCE
+from smors_drake.model.reduced import ARM_COORDINATE_NAMES
+from smors_drake.so3 import rpy_from_rotation
 
 
 def passive_run_figure(result, path) -> None:
@@ -43,17 +42,12 @@ def passive_run_figure(result, path) -> None:
 
 def closed_loop_figure(result, path) -> None:
     """Tracking (position, attitude, errors) and actuation (thrusts, tendons, curvatures)."""
-    from pydrake.math import RollPitchYaw, RotationMatrix
-
-    from smors_drake.analysis.metrics import hub_rotations, tracking_errors
-    from smors_drake.systems.references import SLICES
-
     handles = result.built.handles
     t, x = result.times, result.states
     ref = result.signals["reference"]
     p = hub_position(handles, x)
-    rpy = np.degrees([RollPitchYaw(RotationMatrix(R)).vector() for R in hub_rotations(handles, x)])
-    rpy_d = np.degrees([RollPitchYaw(RotationMatrix(R.reshape(3, 3))).vector() for R in ref[:, SLICES["R_d"]]])
+    rpy = np.degrees([rpy_from_rotation(R) for R in hub_rotations(handles, x)])
+    rpy_d = np.degrees([rpy_from_rotation(R.reshape(3, 3)) for R in REFERENCE.get(ref, "R_d")])
     err = tracking_errors(result)
     u = result.signals["control"]
     thrust = result.signals["thrust"]
@@ -61,7 +55,7 @@ def closed_loop_figure(result, path) -> None:
     colors = ["tab:red", "tab:green", "tab:blue"]
     for k, axis in enumerate("xyz"):
         axes[0, 0].plot(t, p[:, k], color=colors[k], label=f"{axis}")
-        axes[0, 0].plot(t, ref[:, SLICES["p_d"]][:, k], color=colors[k], ls="--", lw=1)
+        axes[0, 0].plot(t, REFERENCE.get(ref, "p_d")[:, k], color=colors[k], ls="--", lw=1)
         axes[0, 1].plot(t, rpy[:, k], color=colors[k], label=["roll", "pitch", "yaw"][k])
         axes[0, 1].plot(t, rpy_d[:, k], color=colors[k], ls="--", lw=1)
     axes[0, 0].set_ylabel("hub position [m]\n(dashed: desired)")

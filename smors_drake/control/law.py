@@ -1,4 +1,4 @@
-"""The paper's closed-loop controller (section Control), made well posed.
+"""The paper's closed-loop control law (section Control), made well posed.
 
 Body errors (eqs. positionError .. attVelError) and the task accelerations
 
@@ -26,58 +26,30 @@ depth) are the zero dynamics; the arms' elasticity and damping keep them stable.
 [f_min, f_max]^6 x [-tau_max, tau_max]^3, a QP (Drake MathematicalProgram)
 minimises the weighted task error |W^(1/2) (A u + c - a_task)|^2 within the
 limits. When no limit is active it returns the pseudo-inverse solution itself.
+
+Two implementations of one law: ``SmorsControlLaw.__call__`` evaluates the model
+through Drake (``ReducedPccModel``, any scalar: AutoDiffXd for linearisation), the
+reference implementation; ``evaluate`` runs the same law compiled
+(``control.compiled_law``), the hot path of the controller system.
 """
 
-import dataclasses
-
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd
 from pydrake.solvers import MathematicalProgram, Solve
-from pydrake.systems.framework import LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
+from smors_drake.control.gains import ALLOCATIONS, ARM_CONTROLS, ControllerGains
+from smors_drake.control.references import Reference
+from smors_drake.layout import CONTROL_CONFIG, REDUCED_STATE
 from smors_drake.model.reduced import N_BODY, N_INPUTS, ReducedPccModel, ReducedState, generic_solve
-from smors_drake.params import VehicleParams
-from smors_drake.systems.references import REFERENCE_SIZE, Reference
+from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
+from smors_drake.so3 import attitude_error
 
-REDUCED_STATE_SIZE = 25  # p_WB (3), quat_WB (4), q_arms (6), nu (12)
-ALLOCATIONS = ("pseudoinverse", "bounded")
-ARM_CONTROLS = ("pfl", "impedance")
-
-
-@dataclasses.dataclass
-class ControllerGains:
-    """Diagonal gains of the paper's controller (per axis where a list)."""
-
-    k_p: list[float] = dataclasses.field(default_factory=lambda: [16.0, 16.0, 16.0])  # 1/s^2
-    k_v: list[float] = dataclasses.field(default_factory=lambda: [8.0, 8.0, 8.0])  # 1/s
-    k_R: list[float] = dataclasses.field(default_factory=lambda: [100.0, 100.0, 100.0])  # 1/s^2
-    k_w: list[float] = dataclasses.field(default_factory=lambda: [20.0, 20.0, 20.0])  # 1/s
-    k_p_arm: float = 400.0  # 1/s^2
-    k_d_arm: float = 40.0  # 1/s
-    # "pfl": the arm tip depths are tasks of the feedback linearisation (9 tasks, above).
-    # "impedance": each tendon is a spring-damper on its tip depth about the hover torque,
-    #   tau_i = tau_hover + k_imp (w_d - w) + d_imp (w_d' - w'), and the six thrusts alone
-    #   linearise the body with the arm accelerations left free (12 x 12 solve). In ground
-    #   contact the tip cannot follow a task; a PFL arm then inverts a tip pinned to the
-    #   ground and chatters between the tendon limits, an impedance arm just yields.
-    arm_control: str = "pfl"
-    k_imp_arm_Nm_per_m: float = 20.0  # N m per m of tip depth error
-    d_imp_arm_Nms_per_m: float = 2.0  # N m s per m
-    # Task weights of the bounded allocation: [position, attitude, arm]. Attitude and arm tips
-    # before position: a saturated multirotor that keeps its attitude keeps its thrust where
-    # it is needed, and with a light arm weight (0.01 or 10 were tried) the QP spent the
-    # tendons as reaction wheels for the hub, the arms swung and the vehicle flipped.
-    bounded_task_weights: list[float] = dataclasses.field(default_factory=lambda: [1.0, 100.0, 100.0])
-
-
-def vee(S):
-    return np.array([S[2, 1], S[0, 2], S[1, 0]])
+REDUCED_STATE_SIZE = REDUCED_STATE.size
 
 
 def reduced_state_from_vector(x) -> ReducedState:
     x = np.asarray(x)
-    return ReducedState(x[0:3], x[3:7], x[7:13], x[13:25])  # views, no copies
+    p, quat, q_arms = (REDUCED_STATE.get(x, k) for k in ("p_WB", "quat_WB", "q_arms"))
+    return ReducedState(p, quat, q_arms, x[REDUCED_STATE.start("v_WB"):])
 
 
 def reduced_state_to_vector(state: ReducedState) -> np.ndarray:
@@ -88,7 +60,7 @@ class SmorsControlLaw:
     """The control law as a function (state, reference) -> u; float or AutoDiffXd."""
 
     def __init__(self, params: VehicleParams, gains: ControllerGains, allocation: str = "pseudoinverse",
-                 scalar=float, tendon_hover_Nm=None):
+                 scalar=float, tendon_hover_Nm=None, gravity_mps2: float = STANDARD_GRAVITY_MPS2):
         if allocation not in ALLOCATIONS:
             raise ValueError(f"allocation must be one of {ALLOCATIONS}, got {allocation!r}")
         if gains.arm_control not in ARM_CONTROLS:
@@ -96,7 +68,7 @@ class SmorsControlLaw:
         # feedforward of the impedance arm: the hover-trim tendon torques
         self.tendon_hover = np.zeros(3) if tendon_hover_Nm is None else np.asarray(tendon_hover_Nm, float)
         self.params, self.gains, self.allocation = params, gains, allocation
-        self.model = ReducedPccModel(params, scalar)
+        self.model = ReducedPccModel(params, scalar, gravity_mps2=gravity_mps2)
         r, a = params.rotor, params.soft_arm
         self.u_min = np.array([r.thrust_min_N] * 6 + [-a.tendon_torque_max_Nm] * 3)
         self.u_max = np.array([r.thrust_max_N] * 6 + [a.tendon_torque_max_Nm] * 3)
@@ -108,15 +80,22 @@ class SmorsControlLaw:
         self.last_qp_used = False
         self._compiled = None
         if scalar is float:
-            from smors_drake.model import compiled
+            from smors_drake.control import compiled_law
+            from smors_drake.model.compiled_tree import CompiledTree
 
-            k_arm = [g.k_p_arm, g.k_d_arm, g.k_imp_arm_Nm_per_m, g.d_imp_arm_Nms_per_m]
-            self._compiled = compiled.CompiledTree(self.model).packed() + (compiled.control_config(
-                self._kp, self._kv, self._kR, self._kw, k_arm, self.tendon_hover, self.u_min, self.u_max,
-                self._weights, g.arm_control == "impedance", allocation == "bounded"),)
+            self._compiled = CompiledTree(self.model).packed() + (self.config_vector(),)
             # compile (first use on a machine, ~30 s) or load the compiled law (~0.5 s) now,
             # not inside the first simulation step where it would count as simulation time
-            compiled.warm_up()
+            compiled_law.warm_up()
+
+    def config_vector(self) -> np.ndarray:
+        """The compiled law's configuration (``layout.CONTROL_CONFIG``)."""
+        g = self.gains
+        return CONTROL_CONFIG.pack(
+            k_p=self._kp, k_v=self._kv, k_R=self._kR, k_w=self._kw, k_p_arm=g.k_p_arm, k_d_arm=g.k_d_arm,
+            k_imp_arm=g.k_imp_arm_Nm_per_m, d_imp_arm=g.d_imp_arm_Nms_per_m, tendon_hover=self.tendon_hover,
+            u_min=self.u_min, u_max=self.u_max, weights=self._weights,
+            impedance=float(g.arm_control == "impedance"), bounded=float(self.allocation == "bounded"))
 
     def task_accelerations(self, state: ReducedState, ref: Reference, w, w_dot):
         """The paper's nu = [nu_p, nu_R, nu_arm] (9)."""
@@ -124,9 +103,8 @@ class SmorsControlLaw:
         v, w_B = state.nu[0:3], state.nu[3:6]
         e_p = ref.p_d - state.p_WB
         e_v = ref.v_d - v
-        RtRd = R.T @ ref.R_d
-        e_R = 0.5 * vee(RtRd - RtRd.T)
-        e_w = RtRd @ ref.w_d - w_B
+        e_R = attitude_error(R, ref.R_d)
+        e_w = (R.T @ ref.R_d) @ ref.w_d - w_B
         nu_p = self._kp * e_p + self._kv * e_v + ref.a_d
         nu_R = self._kR * e_R + self._kw * e_w + ref.wdot_d
         g = self.gains
@@ -199,7 +177,7 @@ class SmorsControlLaw:
         where its active-set QP does not converge this falls back to MathematicalProgram,
         and where the allocation is singular to the pseudo-inverse of ``__call__``.
         """
-        from smors_drake.model import compiled
+        from smors_drake.control import compiled_law as compiled
 
         if layout is not None:
             try:
@@ -243,61 +221,3 @@ class SmorsControlLaw:
         if not result.is_success():
             raise RuntimeError(f"bounded allocation QP failed: {result.get_solution_result()}")
         return np.clip(result.GetSolution(u), u_min, u_max)
-
-
-@TemplateSystem.define("SmorsController_", T_list=(float, AutoDiffXd))
-def SmorsController_(T):
-    class Impl(LeafSystem_[T]):
-        """The paper's controller with partial feedback linearisation.
-
-        Input ports:
-            state (25): reduced state [p_WB (m, W), quat_WB (w x y z), q_arms (rad),
-                v_B (m/s, W), w_B (rad/s, B), qdot_arms (rad/s)]; or, when constructed
-                with ``plant_state_layout``, plant_state (nq + nv) instead: the PCC
-                plant's state, converted inside the compiled law (saves a system and a
-                port evaluation per step).
-            reference (33, optional): ``references`` layout; unconnected = hold
-                the setpoint given at construction.
-        Output ports:
-            control (9): u = [f_1..f_6 (N), tau_1..tau_3 (N m)], direct feedthrough.
-        """
-
-        def _construct(self, params: VehicleParams, gains: ControllerGains, default_reference: Reference,
-                       allocation: str = "pseudoinverse", tendon_hover_Nm=None, plant_state_layout=None,
-                       converter=None):
-            LeafSystem_[T].__init__(self, converter)
-            self._args = (params, gains, default_reference, allocation, tendon_hover_Nm, plant_state_layout)
-            scalar = float if T is float else "autodiff"
-            self.law = SmorsControlLaw(params, gains, allocation if scalar is float else "pseudoinverse", scalar,
-                                       tendon_hover_Nm)
-            self._default_vector = default_reference.to_vector()
-            self._layout = None if plant_state_layout is None else np.asarray(plant_state_layout, np.int64)
-            if self._layout is None:
-                self._state_port = self.DeclareVectorInputPort("state", REDUCED_STATE_SIZE)
-            else:
-                self._state_port = self.DeclareVectorInputPort("plant_state", int(self._layout[0] + self._layout[1]))
-            self._reference_port = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
-            self.DeclareVectorOutputPort("control", N_INPUTS, self._calc_control)
-
-        def _construct_copy(self, other, converter=None):
-            Impl._construct(self, *other._args, converter=converter)
-
-        def _calc_control(self, context, output):
-            x = self._state_port.Eval(context)
-            if self._reference_port.HasValue(context):
-                ref = self._reference_port.Eval(context)
-            else:
-                ref = self._default_vector
-            if T is float:
-                output.SetFromVector(self.law.evaluate(x, ref, self._layout))
-                return
-            if self._layout is not None:
-                from smors_drake.systems.state import reduced_from_plant
-
-                x = reduced_from_plant(self._layout, x)
-            output.SetFromVector(self.law(reduced_state_from_vector(x), Reference.from_vector(ref)))
-
-    return Impl
-
-
-SmorsController = SmorsController_[None]

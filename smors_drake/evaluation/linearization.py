@@ -14,12 +14,13 @@ from pydrake.systems.framework import DiagramBuilder, InputPortSelection, Output
 from pydrake.systems.primitives import ConstantVectorSource, Linearize
 from scipy.linalg import expm
 
-from smors_drake.analysis.actuation import wrench_allocation
+from smors_drake.control.controller import SmorsController
+from smors_drake.control.gains import ControllerGains
+from smors_drake.control.references import Reference, setpoint
+from smors_drake.evaluation.actuation import wrench_allocation
 from smors_drake.model.reduced_system import INPUT_NAMES, N_STATES, STATE_NAMES, SmorsReducedSystem
 from smors_drake.model.trim import Trim, solve_hover_trim
-from smors_drake.params import ParameterError, VehicleParams
-from smors_drake.systems.controller import ControllerGains, SmorsController
-from smors_drake.systems.references import Reference, setpoint
+from smors_drake.params import STANDARD_GRAVITY_MPS2, ParameterError, VehicleParams
 
 EQUILIBRIUM_TOLERANCE = 1e-6  # max |xdot| accepted as an equilibrium by Linearize
 
@@ -39,6 +40,7 @@ class HoverLinearization:
     trim: Trim
     reference: Reference
     params: VehicleParams
+    gravity_mps2: float = STANDARD_GRAVITY_MPS2
 
     @property
     def eig_open_loop(self):
@@ -80,14 +82,14 @@ def hover_state(trim: Trim) -> np.ndarray:
 
 
 def linearize_hover(params: VehicleParams, gains: ControllerGains, p_WB=(0.0, 0.0, 1.0), tip_depth_m=None,
-                    x_offset=None) -> HoverLinearization:
+                    x_offset=None, gravity_mps2: float = STANDARD_GRAVITY_MPS2) -> HoverLinearization:
     """Trim, then open- and closed-loop linear models at hover (level, at rest)."""
-    trim = solve_hover_trim(params, list(p_WB), [1.0, 0.0, 0.0, 0.0], tip_depth_m)
+    trim = solve_hover_trim(params, list(p_WB), [1.0, 0.0, 0.0, 0.0], tip_depth_m, gravity_mps2=gravity_mps2)
     x0 = hover_state(trim)
     if x_offset is not None:
         x0 = x0 + x_offset
     u0 = trim.u
-    plant = SmorsReducedSystem(params)
+    plant = SmorsReducedSystem(params, gravity_mps2)
     ctx = plant.CreateDefaultContext()
     ctx.SetContinuousState(x0)
     plant.get_input_port(0).FixValue(ctx, u0)
@@ -95,8 +97,8 @@ def linearize_hover(params: VehicleParams, gains: ControllerGains, p_WB=(0.0, 0.
     ref = setpoint(list(p_WB), np.eye(3), trim.tip_depth_m)
     # closed loop
     builder = DiagramBuilder()
-    sys_cl = builder.AddSystem(SmorsReducedSystem(params))
-    controller = builder.AddSystem(SmorsController(params, gains, ref, "pseudoinverse"))
+    sys_cl = builder.AddSystem(SmorsReducedSystem(params, gravity_mps2))
+    controller = builder.AddSystem(SmorsController(params, gains, ref, "pseudoinverse", gravity_mps2=gravity_mps2))
     source = builder.AddSystem(ConstantVectorSource(ref.to_vector()))
     builder.Connect(sys_cl.GetOutputPort("reduced_state"), controller.GetInputPort("state"))
     builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
@@ -120,7 +122,7 @@ def linearize_hover(params: VehicleParams, gains: ControllerGains, p_WB=(0.0, 0.
                         output_port_index=plant.GetOutputPort("reduced_state").get_index(),
                         equilibrium_check_tolerance=EQUILIBRIUM_TOLERANCE)
     K = lin_c.D() @ lin_out.C()
-    return HoverLinearization(open_loop.A(), open_loop.B(), closed.A(), K, x0, u0, trim, ref, params)
+    return HoverLinearization(open_loop.A(), open_loop.B(), closed.A(), K, x0, u0, trim, ref, params, gravity_mps2)
 
 
 # ----------------------------------------------------------------------------- analyses
@@ -195,14 +197,16 @@ def lqr(lin: HoverLinearization):
 def allocation_condition_number(lin: HoverLinearization) -> float:
     from smors_drake.model.reduced import ReducedPccModel
 
-    return float(np.linalg.cond(wrench_allocation(ReducedPccModel(lin.params), lin.trim.state.q_arms)))
+    model = ReducedPccModel(lin.params, gravity_mps2=lin.gravity_mps2)
+    return float(np.linalg.cond(wrench_allocation(model, lin.trim.state.q_arms)))
 
 
 def names():
     return np.array(STATE_NAMES), np.array(INPUT_NAMES)
 
 
-def sweep(params: VehicleParams, gains: ControllerGains, rest_curvatures, tilts) -> dict:
+def sweep(params: VehicleParams, gains: ControllerGains, rest_curvatures, tilts,
+          gravity_mps2: float = STANDARD_GRAVITY_MPS2) -> dict:
     """Closed-loop max Re(lambda) and allocation condition number over segment-1 rest
     curvature (it sets the trim shape) and rotor tilt alpha."""
     import copy
@@ -215,77 +219,10 @@ def sweep(params: VehicleParams, gains: ControllerGains, rest_curvatures, tilts)
             p.soft_arm.segment1.rest_curvature_rad = float(q0)
             p.rotor.tilt_rad = float(alpha)
             try:
-                lin = linearize_hover(p, gains)
+                lin = linearize_hover(p, gains, gravity_mps2=gravity_mps2)
             except (RuntimeError, ParameterError):
                 continue  # no trim there: left blank (NaN) in the maps
             re[a, b] = lin.eig_closed_loop.real.max()
             cond[a, b] = allocation_condition_number(lin)
     return {"rest_curvature_rad": np.asarray(rest_curvatures), "tilt_rad": np.asarray(tilts),
             "max_real_closed_loop": re, "allocation_condition_number": cond}
-
-
-def pole_map_figure(lin: HoverLinearization, lqr_eigs, z_sampled, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5))
-    ol, cl = lin.eig_open_loop, lin.eig_closed_loop
-    ax.plot(ol.real, ol.imag, "x", color="grey", label="open loop (trim inputs held)")
-    ax.plot(cl.real, cl.imag, "o", mfc="none", color="tab:blue", label="paper's controller (PFL)")
-    ax.plot(lqr_eigs.real, lqr_eigs.imag, "+", color="tab:green", label="LQR comparison")
-    ax.axvline(0, color="k", lw=0.8)
-    ax.set_xscale("symlog", linthresh=1.0)
-    ax.set_xlabel("Re(lambda) [1/s] (symlog)")
-    ax.set_ylabel("Im(lambda) [rad/s]")
-    ax.set_title("Continuous poles at hover", fontsize=9)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    th = np.linspace(0, 2 * np.pi, 400)
-    ax2.plot(np.cos(th), np.sin(th), "k", lw=0.8)
-    ax2.plot(z_sampled.real, z_sampled.imag, "o", mfc="none", color="tab:red")
-    ax2.set_aspect("equal")
-    zmax = np.abs(z_sampled).max()
-    ax2.set_title(f"Sampled closed loop (ZOH, 2 ms): max |z| = {zmax:.4f}", fontsize=9)
-    ax2.set_xlabel("Re(z)")
-    ax2.set_ylabel("Im(z)")
-    ax2.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def sweep_figure(result: dict, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
-    x = np.degrees(result["tilt_rad"])
-    y = result["rest_curvature_rad"]
-    for ax, key, title, cmap in (
-        (axes[0], "max_real_closed_loop", "closed-loop max Re(lambda) [1/s] (symlog; red: unstable)", "coolwarm"),
-        (axes[1], "allocation_condition_number", "log10 condition number of the wrench allocation", "viridis"),
-    ):
-        data = result[key] if key == "max_real_closed_loop" else np.log10(result[key])
-        if key == "max_real_closed_loop":
-            from matplotlib.colors import SymLogNorm
-
-            lim = max(np.nanmax(np.abs(data)), 10.0)
-            im = ax.pcolormesh(x, y, data, shading="auto", cmap=cmap,
-                               norm=SymLogNorm(linthresh=1.0, vmin=-lim, vmax=lim))
-            for a, yy in enumerate(y):
-                for b, xx in enumerate(x):
-                    if np.isfinite(data[a, b]):
-                        ax.text(xx, yy, f"{data[a, b]:.3g}", ha="center", va="center", fontsize=6)
-        else:
-            im = ax.pcolormesh(x, y, data, shading="auto", cmap=cmap)
-        fig.colorbar(im, ax=ax)
-        ax.set_xlabel("rotor tilt alpha [deg]")
-        ax.set_ylabel("segment-1 rest curvature q0_1 [rad]")
-        ax.set_title(title + "\n(blank: no hover trim)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -19,9 +19,9 @@ import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from smors_drake.params import ParameterError, load_yaml_file
+from smors_drake.reports.sweep import PAPER_NORMALIZED_AT_100
+from smors_drake.yaml_io import ParameterError, load_typed
 
-PAPER_NORMALIZED_AT_100 = 0.70  # "requiring only 70% energy" at 100% gravity (paper, Fig. 4)
 # "fork" after importing the heavy modules here: the workers inherit pydrake, matplotlib and
 # the compiled controller (~2.3 s of imports per process, as long as a short point) instead
 # of importing them again.
@@ -42,7 +42,7 @@ class EnergySweepConfig:
 
 def load_sweep(path) -> tuple[EnergySweepConfig, Path]:
     path = Path(path)
-    cfg = load_yaml_file(path, EnergySweepConfig)
+    cfg = load_typed(path, EnergySweepConfig)
     errors = []
     if not cfg.gravity_fractions or not all(0.0 <= g <= 1.0 for g in cfg.gravity_fractions):
         errors.append(f"{path}: key 'gravity_fractions' = {cfg.gravity_fractions!r} is out of range; allowed: "
@@ -68,7 +68,9 @@ def _point_loaded(base: Path, gamma: float, distance: float):
     from smors_drake.scenario import load_scenario
 
     loaded = load_scenario(base)
-    ball = loaded.scenario.controller.bouncing_ball
+    ball = loaded.scenario.reference
+    if not hasattr(ball, "gravity_fraction"):
+        raise ParameterError(f"{base}: the energy sweep needs a !BouncingBall reference")
     if ball.forward_speed_mps <= 0:
         raise ParameterError(f"{base}: the energy sweep needs controller.bouncing_ball.forward_speed_mps > 0")
     loaded.scenario.duration_s = distance / ball.forward_speed_mps
@@ -79,13 +81,13 @@ def _point_loaded(base: Path, gamma: float, distance: float):
 
 def run_point(base: str, gamma: float, distance: float, out: str, replay: bool) -> dict:
     """One sweep point in this process: the jump at gamma into its run directory."""
-    from smors_drake.jobs import simulate_to_dir
+    from smors_drake.jobs.simulate import simulate_to_dir
 
     target = point_dir(Path(out), gamma)
     start = time.perf_counter()
     try:
         loaded = _point_loaded(Path(base), gamma, distance)
-        text = Path(base).read_text() + (f"\n# energy sweep point: controller.bouncing_ball.gravity_fraction = "
+        text = Path(base).read_text() + (f"\n# energy sweep point: reference.gravity_fraction = "
                                          f"{gamma}, duration_s = {loaded.scenario.duration_s}\n")
         metrics = simulate_to_dir(loaded, target, overwrite=True, replay=replay, scenario_text=text, console=False)
         row = _row(gamma, metrics, time.perf_counter() - start)
@@ -136,12 +138,12 @@ def run_energy_sweep(sweep_file, out, workers: int | None = None, progress=None)
     if todo:
         import multiprocessing
 
-        import smors_drake.analysis.figures  # noqa: F401  (imported once, inherited by the workers)
-        import smors_drake.analysis.jump  # noqa: F401
-        import smors_drake.jobs  # noqa: F401
-        from smors_drake.model import compiled
+        import smors_drake.jobs.simulate  # noqa: F401  (imported once, inherited by the workers)
+        import smors_drake.plots.jump  # noqa: F401
+        import smors_drake.plots.run  # noqa: F401
+        from smors_drake.control import compiled_law
 
-        compiled.warm_up()  # the compiled controller too (numba import and cache load, ~1 s per process)
+        compiled_law.warm_up()  # the compiled controller too (numba import and cache load, ~1 s per process)
 
         with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(_START_METHOD)) as pool:
             # Longest first (more gravity, more contact, more solver work): balances the workers.
@@ -182,41 +184,12 @@ def read_energy_csv(path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def energy_figure(out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    rows = [r for r in read_energy_csv(out / "energy.csv") if r["status"] == "ok"]
-    g = [float(r["gravity_fraction"]) for r in rows]
-    en = [float(r["energy_normalized"]) for r in rows]
-    base = ""
-    if (out / "sweep.yaml").exists():
-        import yaml
-
-        definition = yaml.safe_load((out / "sweep.yaml").read_text()) or {}
-        base = f" over {definition.get('base_scenario', '?')}"
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.plot(g, en, "o-", color="tab:blue", label=f"SMORS in Drake (this sweep{base})")
-    ax.plot([1.0], [PAPER_NORMALIZED_AT_100], "r*", ms=14, label="paper: about 70% at 100% gravity")
-    ax.axhline(1.0, color="grey", lw=0.8, ls=":")
-    ax.set_xlabel("gravity fraction gamma of the jumping reference (0: pure forward flight)")
-    ax.set_ylabel("propeller energy / energy at gamma = 0")
-    ax.set_title("Energy of jumping versus flying over the same distance (paper, Fig. 4)", fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "energy.png", dpi=110)
-    plt.close(fig)
-
-
 def sweep_metrics(out: Path, rows: list[dict]) -> dict:
     ok = [r for r in rows if r["status"] == "ok"]
     ref = next((r for r in ok if r["gravity_fraction"] == 0.0), None)
     at1 = next((r for r in ok if r["gravity_fraction"] == 1.0), None)
     return {
-        "scenario": "energy_sweep", "status": "ok" if len(ok) == len(rows) else "incomplete",
+        "job": "sweep", "scenario": "energy_sweep", "status": "ok" if len(ok) == len(rows) else "incomplete",
         "error": "; ".join(f"gamma {r['gravity_fraction']}: {r['error']}" for r in rows if r["status"] != "ok"),
         "points": len(rows), "points_ok": len(ok),
         "energy_gamma0_J": ref["energy_J"] if ref else None,
@@ -224,3 +197,21 @@ def sweep_metrics(out: Path, rows: list[dict]) -> dict:
         "paper_energy_normalized_at_gamma1": PAPER_NORMALIZED_AT_100,
         "min_energy_normalized": min(r["energy_J"] for r in ok) / ref["energy_J"] if ref else None,
     }
+
+
+def write_sweep_outputs(out: Path, rows: list[dict]) -> dict:
+    """energy.png, metrics.json and report.html of a finished (or partial) sweep; returns its metrics."""
+    from smors_drake.jobs.rundir import write_metrics
+    from smors_drake.plots.sweep import energy_figure
+    from smors_drake.reports.html import write_figure_list
+    from smors_drake.reports.sweep import write_sweep_report
+
+    cfg = load_typed(out / "sweep.yaml", EnergySweepConfig)
+    energy_figure(read_energy_csv(out / "energy.csv"), out / "energy.png", cfg.base_scenario)
+    write_figure_list(out, [(out / "energy.png", "Propeller energy of each point over the same forward distance, "
+                                                 "normalised by the pure forward flight (gravity fraction 0); the "
+                                                 "star is the paper's 70% at full gravity.")])
+    metrics = sweep_metrics(out, rows)
+    write_metrics(out, metrics)
+    write_sweep_report(out)
+    return metrics

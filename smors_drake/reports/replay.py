@@ -29,7 +29,7 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     loaded = result.loaded
     builder = DiagramBuilder()
     soft = loaded.scenario.arm_model == "pcc"
-    handles = build_plant(builder, loaded.params, loaded.scenario.arm_model, time_step_s=result.built.time_step_s,
+    handles = build_plant(builder, loaded.params, loaded.scenario.arm_model, settings=loaded.scenario.plant,
                           chord_visuals=not soft)
     meshcat = Meshcat()
     params = MeshcatVisualizerParams()

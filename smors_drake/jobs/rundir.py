@@ -47,6 +47,7 @@ def close_run_log(logger: logging.Logger) -> None:
 
 
 def write_metrics(out: Path, metrics: dict) -> None:
+    """``metrics.json`` (sorted keys)."""
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
 
 
@@ -79,9 +80,9 @@ def write_csv_log(out: Path, result) -> None:
     units = {"control": ["N"] * 6 + ["N m"] * 3, "thrust": ["N"] * 6}
     for key, values in result.signals.items():
         if key == "reference":
-            from smors_drake.systems.references import REFERENCE_NAMES
+            from smors_drake.layout import REFERENCE
 
-            header += [f"reference.{n}" for n in REFERENCE_NAMES]
+            header += [f"reference.{n}" for n in REFERENCE.names()]
         else:
             u = units.get(key, [""] * values.shape[1])
             header += [f"{key}[{k}] [{u[k]}]" for k in range(values.shape[1])]

@@ -20,7 +20,9 @@ import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.trajectories import PiecewisePolynomial
 
-from smors_drake.systems.references import REFERENCE_SIZE, SLICES, attitude_from_velocity
+from smors_drake.control.references import REFERENCE_SIZE, attitude_from_velocity
+from smors_drake.layout import REFERENCE
+from smors_drake.params import STANDARD_GRAVITY_MPS2
 
 
 @dataclasses.dataclass
@@ -45,10 +47,10 @@ class BouncingBallConfig:
 ATTITUDES = ("velocity", "velocity_level_in_contact")
 
 
-class BouncingBall:
+class DeformableBall:
     """Closed-form (zeta = 0) or integrated (zeta > 0) vertical motion of the ball."""
 
-    def __init__(self, config: BouncingBallConfig, g: float = 9.81):
+    def __init__(self, config: BouncingBallConfig, g: float = STANDARD_GRAVITY_MPS2):
         self.c = config
         self.g = config.gravity_fraction * g
 
@@ -146,10 +148,11 @@ class BouncingBall:
 
     def contact_intervals(self, duration: float, dt: float = 1e-4) -> list[tuple[float, float]]:
         t = np.arange(0.0, duration + dt / 2, dt)
-        return _intervals(t, self.in_contact(t))
+        return intervals(t, self.in_contact(t))
 
 
-def _intervals(t, mask) -> list[tuple[float, float]]:
+def intervals(t, mask) -> list[tuple[float, float]]:
+    """[(start, end)] of the runs of True in ``mask`` sampled at times ``t``."""
     out, start = [], None
     for ti, m in zip(t, mask, strict=True):
         if m and start is None:
@@ -191,7 +194,7 @@ def level_in_contact_weight(z, zd, zdd, radius, band):
     return S, dS * ud, ddS * ud * ud + dS * udd
 
 
-def bouncing_ball_reference(ball: BouncingBall, p0, duration: float, tip_depth, sample_dt: float = 1e-3):
+def bouncing_ball_reference(ball: DeformableBall, p0, duration: float, tip_depth, sample_dt: float = 1e-3):
     """A ``PiecewisePolynomial`` (first-order hold) of the 33-vector reference.
 
     p_d = p0 + [v t, 0, z(t) - z0]; R_d follows v_d (paper; a proper rotation), or with
@@ -203,26 +206,26 @@ def bouncing_ball_reference(ball: BouncingBall, p0, duration: float, tip_depth, 
     vx = ball.c.forward_speed_mps
     p0 = np.asarray(p0, dtype=float)
     X = np.zeros((REFERENCE_SIZE, len(t)))
-    X[SLICES["p_d"]] = np.vstack([p0[0] + vx * t, np.full_like(t, p0[1]), p0[2] + z - ball.c.release_height_m])
-    X[SLICES["v_d"]] = np.vstack([np.full_like(t, vx), np.zeros_like(t), zd])
-    X[SLICES["a_d"]] = np.vstack([np.zeros_like(t), np.zeros_like(t), zdd])
+    X[REFERENCE.slice("p_d")] = np.vstack([p0[0] + vx * t, np.full_like(t, p0[1]), p0[2] + z - ball.c.release_height_m])
+    X[REFERENCE.slice("v_d")] = np.vstack([np.full_like(t, vx), np.zeros_like(t), zd])
+    X[REFERENCE.slice("a_d")] = np.vstack([np.zeros_like(t), np.zeros_like(t), zdd])
     if ball.c.attitude == "velocity":
         for k in range(len(t)):
-            X[SLICES["R_d"], k] = attitude_from_velocity([vx, 0.0, zd[k]]).ravel()
+            X[REFERENCE.slice("R_d"), k] = attitude_from_velocity([vx, 0.0, zd[k]]).ravel()
         if vx > 0:
             _, th_d, th_dd = pitch_from_velocity(vx, zd, 0.0, zdd, 0.0, zddd)
-            X[SLICES["w_d"]][1] = th_d
-            X[SLICES["wdot_d"]][1] = th_dd
+            X[REFERENCE.slice("w_d")][1] = th_d
+            X[REFERENCE.slice("wdot_d")][1] = th_dd
     elif ball.c.attitude == "velocity_level_in_contact":
         th, th_d, th_dd = (pitch_from_velocity(vx, zd, 0.0, zdd, 0.0, zddd) if vx > 0
                            else (np.zeros_like(t),) * 3)
         S, S_d, S_dd = level_in_contact_weight(z, zd, zdd, ball.c.ball_radius_m, ball.c.level_band_m)
         pitch = S * th
         for k in range(len(t)):
-            X[SLICES["R_d"], k] = RotationMatrix.MakeYRotation(pitch[k]).matrix().ravel()
-        X[SLICES["w_d"]][1] = S_d * th + S * th_d
-        X[SLICES["wdot_d"]][1] = S_dd * th + 2 * S_d * th_d + S * th_dd
+            X[REFERENCE.slice("R_d"), k] = RotationMatrix.MakeYRotation(pitch[k]).matrix().ravel()
+        X[REFERENCE.slice("w_d")][1] = S_d * th + S * th_d
+        X[REFERENCE.slice("wdot_d")][1] = S_dd * th + 2 * S_d * th_d + S * th_dd
     else:
         raise ValueError(f"attitude must be one of {ATTITUDES}, got {ball.c.attitude!r}")
-    X[SLICES["w_end_d"]] = np.asarray(tip_depth, dtype=float)[:, None]
+    X[REFERENCE.slice("w_end_d")] = np.asarray(tip_depth, dtype=float)[:, None]
     return PiecewisePolynomial.FirstOrderHold(t, X)

@@ -1,9 +1,16 @@
-"""Metrics of a passive-plant run, computed from the logged plant state."""
+"""Metrics of a run, computed from its logs: the plant, tracking, actuation, energy, contact.
+
+``run_metrics`` gives what every run's metrics.json holds; the scenario's variant parts add
+their own (``scenario.Variant.metrics``).
+"""
 
 import numpy as np
 
 from smors_drake import pcc
+from smors_drake.layout import REFERENCE
 from smors_drake.model.plant import SmorsPlantHandles
+from smors_drake.so3 import rotation_angle_deg, rotations_from_quaternions
+from smors_drake.systems.rotors import hover_power_W
 
 
 def segment_series(handles: SmorsPlantHandles, states: np.ndarray) -> dict:
@@ -66,25 +73,19 @@ def passive_metrics(result) -> dict:
 
 def hub_rotations(handles: SmorsPlantHandles, states: np.ndarray) -> np.ndarray:
     """(N, 3, 3) R_WB from the logged quaternions."""
-    from smors_drake.model.reduced import quaternion_to_rotation
-
     fq = handles.floating_joint.position_start()
-    return np.array([quaternion_to_rotation(q) for q in states[:, fq : fq + 4]])
+    return rotations_from_quaternions(states[:, fq : fq + 4])
 
 
 def tracking_errors(result) -> dict:
     """Position error norm [m] and attitude error angle [deg] at every sample."""
-    from smors_drake.systems.references import SLICES
-
     handles = result.built.handles
     ref = result.signals["reference"]
     p = hub_position(handles, result.states)
-    e_p = np.linalg.norm(ref[:, SLICES["p_d"]] - p, axis=1)
+    e_p = np.linalg.norm(REFERENCE.get(ref, "p_d") - p, axis=1)
     R = hub_rotations(handles, result.states)
-    R_d = ref[:, SLICES["R_d"]].reshape(-1, 3, 3)
-    cos = (np.einsum("nij,nij->n", R_d, R) - 1.0) / 2.0  # trace(R_d^T R)
-    e_R = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    return {"position_error_m": e_p, "attitude_error_deg": e_R}
+    R_d = REFERENCE.get(ref, "R_d").reshape(-1, 3, 3)
+    return {"position_error_m": e_p, "attitude_error_deg": rotation_angle_deg(R, R_d)}
 
 
 def rotor_power_W(result) -> np.ndarray:
@@ -93,8 +94,6 @@ def rotor_power_W(result) -> np.ndarray:
     The same model as the rotor system's power output (``hover_power_W``), evaluated
     after the run rather than by a Python output port at every step.
     """
-    from smors_drake.systems.rotors import hover_power_W
-
     return hover_power_W(result.signals["thrust"], result.loaded.params).sum(axis=1)
 
 
@@ -104,14 +103,22 @@ def propeller_energy_J(result) -> float:
 
 
 def closed_loop_metrics(result) -> dict:
-    """passive_metrics plus tracking, actuation and energy of a controlled run."""
+    """passive_metrics plus tracking, actuation and energy of a commanded run."""
     m = passive_metrics(result)
+    m.update(actuation_metrics(result))
+    if "reference" in result.signals:
+        err = tracking_errors(result)
+        m["final_position_error_m"] = float(err["position_error_m"][-1])
+        m["final_attitude_error_deg"] = float(err["attitude_error_deg"][-1])
+        m["peak_position_error_m"] = float(err["position_error_m"].max())
+        m["peak_attitude_error_deg"] = float(err["attitude_error_deg"].max())
+    return m
+
+
+def actuation_metrics(result) -> dict:
+    """Commands against their limits, applied thrust range, tendon torques, rotor energy."""
+    m = {}
     params = result.loaded.params
-    err = tracking_errors(result)
-    m["final_position_error_m"] = float(err["position_error_m"][-1])
-    m["final_attitude_error_deg"] = float(err["attitude_error_deg"][-1])
-    m["peak_position_error_m"] = float(err["position_error_m"].max())
-    m["peak_attitude_error_deg"] = float(err["attitude_error_deg"].max())
     u = result.signals["control"]
     f_min, f_max = params.rotor.thrust_min_N, params.rotor.thrust_max_N
     tau_max = params.soft_arm.tendon_torque_max_Nm
@@ -137,4 +144,41 @@ def closed_loop_metrics(result) -> dict:
     elif at_limit.any():
         warnings.append(f"inputs at their limits in {100 * at_limit.mean():.1f}% of samples (bounded allocation)")
     m["warnings"] = warnings
+    return m
+
+
+def parameter_hash(loaded) -> str:
+    """sha256 of the effective scenario and vehicle (their YAML, overrides applied)."""
+    import hashlib
+
+    from smors_drake.scenario import scenario_yaml, vehicle_yaml
+
+    return hashlib.sha256((scenario_yaml(loaded.scenario) + vehicle_yaml(loaded.params)).encode()).hexdigest()
+
+
+def scenario_definition(scenario) -> dict:
+    """The scenario as plain data (variant kinds as ``_tag``), for metrics.json."""
+    from pydrake.common.yaml import yaml_load_data
+
+    from smors_drake.scenario import scenario_yaml
+
+    return yaml_load_data(scenario_yaml(scenario))
+
+
+def run_metrics(result) -> dict:
+    """Everything a run's metrics.json holds: the plant, the commands and tracking of a commanded
+    run, ground contact, the scenario, and what its variant parts add."""
+    from smors_drake.evaluation.contact import contact_metrics
+
+    commanded = "control" in result.signals
+    m = closed_loop_metrics(result) if commanded else passive_metrics(result)
+    errors = tracking_errors(result) if "reference" in result.signals else None
+    m.update(contact_metrics(result, errors))
+    loaded = result.loaded
+    for part in loaded.parts():
+        m.update(part.metrics(result))
+    m["controller_kind"] = loaded.scenario.controller.kind()
+    m["reference_kind"] = loaded.scenario.reference.kind() if loaded.scenario.reference is not None else ""
+    m["parameter_hash"] = parameter_hash(loaded)
+    m["scenario_definition"] = scenario_definition(loaded.scenario)
     return m

@@ -1,13 +1,10 @@
-"""References for the controller: layout of the reference vector and sources.
+"""References for the controller: one sample of the reference vector and constant sources.
 
-The reference vector (size ``REFERENCE_SIZE``) carries, in this order:
-
-    p_d (3, m, world), v_d (3, m/s, world), a_d (3, m/s^2, world),
-    R_d (9, row-major rotation matrix world <- desired),
-    w_d (3, rad/s, desired body frame), wdot_d (3, rad/s^2),
-    w_end_d (3, m), w_end_dot_d (3, m/s), w_end_ddot_d (3, m/s^2):
-        the arm end-effector targets: the tip depth of each soft arm below its
-        root, in its bending plane (the "second component" of eq. endeffpos).
+The reference vector has the layout ``layout.REFERENCE`` (33): p_d, v_d, a_d
+(m, m/s, m/s^2, world), R_d (row-major rotation world <- desired), w_d and wdot_d (rad/s,
+rad/s^2, desired body frame) and the soft-arm tip-depth targets w_end_d, w_end_dot_d,
+w_end_ddot_d (m, m/s, m/s^2; the depth of each tip below its arm root, the "second
+component" of eq. endeffpos).
 """
 
 import dataclasses
@@ -15,17 +12,11 @@ import dataclasses
 import numpy as np
 from pydrake.systems.primitives import ConstantVectorSource
 
-_FIELDS = (
-    ("p_d", 3), ("v_d", 3), ("a_d", 3), ("R_d", 9), ("w_d", 3), ("wdot_d", 3),
-    ("w_end_d", 3), ("w_end_dot_d", 3), ("w_end_ddot_d", 3),
-)
-SLICES = {}
-_start = 0
-for _name, _n in _FIELDS:
-    SLICES[_name] = slice(_start, _start + _n)
-    _start += _n
-REFERENCE_SIZE = _start
-REFERENCE_NAMES = tuple(f"{name}[{k}]" for name, n in _FIELDS for k in range(n))
+from smors_drake.layout import REFERENCE
+
+REFERENCE_SIZE = REFERENCE.size
+REFERENCE_NAMES = REFERENCE.names()
+_FIELDS = REFERENCE.fields
 
 
 @dataclasses.dataclass
@@ -45,7 +36,7 @@ class Reference:
     @staticmethod
     def from_vector(x) -> "Reference":
         x = np.asarray(x)
-        parts = {name: x[SLICES[name]] for name, _ in _FIELDS}
+        parts = {name: x[REFERENCE.slice(name)] for name, _ in _FIELDS}
         parts["R_d"] = parts["R_d"].reshape(3, 3)
         return Reference(**parts)
 
@@ -58,9 +49,9 @@ def setpoint(p_d, R_d, w_end_d) -> Reference:
     return Reference(np.asarray(p_d, float), z, z, np.asarray(R_d, float), z, z, np.asarray(w_end_d, float), z, z)
 
 
-def add_setpoint_source(builder, reference: Reference):
+def add_setpoint_source(builder, reference: Reference, name: str = "setpoint_reference"):
     source = builder.AddSystem(ConstantVectorSource(reference.to_vector()))
-    source.set_name("setpoint_reference")
+    source.set_name(name)
     return source
 
 

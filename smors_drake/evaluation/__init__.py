@@ -1,0 +1,1 @@
+"""Computations on results (metrics, contact, actuation, linearisation): numbers only, no plotting."""

@@ -1,0 +1,123 @@
+"""Self-contained HTML reports of run directories (figures embedded, no network).
+
+A run directory holds ``metrics.json`` (with ``job`` and, for simulations, the
+scenario's ``controller_kind`` and ``reference_kind``), its definition file and
+``figures.json`` (figure files and their captions). ``write_run_report`` turns that into
+``report.html``; each variant part of the scenario adds its own section
+(``scenario.Variant.report_section``), found by its kind, never by sniffing keys.
+"""
+
+import base64
+import html
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+FIGURES_FILE = "figures.json"
+
+
+def table(metrics: dict) -> str:
+    rows = []
+    for key in sorted(metrics):
+        value = metrics[key]
+        if isinstance(value, float):
+            text = f"{value:.6g}"
+        elif isinstance(value, list):
+            text = ", ".join(f"{v:.4g}" if isinstance(v, float) else
+                             ("[" + ", ".join(f"{x:.4g}" for x in v) + "]" if isinstance(v, list) else str(v))
+                             for v in value)
+        else:
+            text = str(value)
+        rows.append(f"<tr><td><code>{html.escape(key)}</code></td><td>{html.escape(text)}</td></tr>")
+    return "<table>" + "".join(rows) + "</table>"
+
+
+def write_figure_list(run_dir: Path, figures) -> None:
+    """Record (path, caption) pairs of a run's figures in ``figures.json``."""
+    entries = [{"file": Path(p).name, "caption": caption} for p, caption in figures]
+    (Path(run_dir) / FIGURES_FILE).write_text(json.dumps(entries, indent=1) + "\n")
+
+
+def figures_html(run_dir: Path) -> str:
+    """Every PNG of the run directory, embedded, with its caption from ``figures.json``."""
+    captions = {}
+    listing = run_dir / FIGURES_FILE
+    if listing.exists():
+        captions = {e["file"]: e["caption"] for e in json.loads(listing.read_text())}
+    out = []
+    for png in sorted(run_dir.glob("*.png")):
+        data = base64.b64encode(png.read_bytes()).decode("ascii")
+        caption = captions.get(png.name, "")
+        text = f"<b>{html.escape(png.name)}</b>" + (f": {html.escape(caption)}" if caption else "")
+        out.append(f'<figure><img src="data:image/png;base64,{data}" alt="{png.name}">'
+                   f"<figcaption>{text}</figcaption></figure>")
+    return "".join(out)
+
+
+def diagram_section(run_dir: Path) -> str:
+    dot_file = run_dir / "diagram.dot"
+    if not dot_file.exists():
+        return ""
+    dot = shutil.which("dot")
+    if dot is None:
+        return ("<h2>Diagram</h2><p><b>Graphviz 'dot' was not found</b>, so the diagram picture is missing "
+                "(install it, e.g. <code>apt-get install graphviz</code>, and run <code>smors report</code> "
+                "again). Its DOT source is in <code>diagram.dot</code>.</p>")
+    svg = subprocess.run([dot, "-Tsvg", str(dot_file)], capture_output=True, check=True, timeout=60).stdout
+    data = base64.b64encode(svg).decode("ascii")
+    return ("<h2>Diagram</h2><p>The simulated Drake Diagram (<code>GetGraphvizString</code>, depth 1).</p>"
+            f'<img src="data:image/svg+xml;base64,{data}" alt="diagram">')
+
+
+def write_page(run_dir: Path, title: str, body: str) -> Path:
+    style = ("body{font-family:sans-serif;max-width:60em;margin:2em auto}"
+             "td{padding:2px 10px;border-bottom:1px solid #ddd}img{max-width:100%}")
+    page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+            f"<style>{style}</style></head><body>{body}</body></html>")
+    out = Path(run_dir) / "report.html"
+    out.write_text(page)
+    return out
+
+
+def write_report(run_dir, title: str, sections: list[str], definition_file: str | None = None) -> Path:
+    """``run_dir/report.html``: title, status, ``sections``, metrics, figures, diagram, definition."""
+    run_dir = Path(run_dir)
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    definition = run_dir / definition_file if definition_file else None
+    text = definition.read_text() if definition is not None and definition.exists() else ""
+    shown = {k: v for k, v in metrics.items() if k != "scenario_definition"}
+    replay = ""
+    if (run_dir / "replay.html").exists():
+        replay = ('<p>3-D replay: <a href="replay.html">replay.html</a> (Meshcat, self-contained, opens '
+                  "offline in a browser).</p>")
+    body = (
+        f"<h1>{html.escape(title)}</h1>"
+        f"<p>Status: <b>{html.escape(str(metrics.get('status', '')))}</b> "
+        f"{html.escape(str(metrics.get('error', '')))}</p>" + replay + "".join(sections)
+        + "<h2>Metrics</h2>" + table(shown) + "<h2>Figures</h2>" + figures_html(run_dir)
+        + diagram_section(run_dir)
+        + (f"<h2>Definition ({html.escape(definition_file)})</h2><pre>" + html.escape(text) + "</pre>" if text else "")
+    )
+    return write_page(run_dir, title, body)
+
+
+def write_run_report(run_dir) -> Path:
+    """The report of a simulation run: each of its variant parts adds its section."""
+    from smors_drake.scenario import variant_class
+
+    run_dir = Path(run_dir)
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    sections = []
+    for key in ("controller_kind", "reference_kind"):
+        cls = variant_class(metrics.get(key) or "")
+        if cls is not None:
+            sections.append(cls.report_section(metrics, run_dir))
+    return write_report(run_dir, f"SMORS run: {metrics.get('scenario', run_dir.name)}", sections, "scenario.yaml")
+
+
+def write_study_report(run_dir) -> Path:
+    """The report of a study script in ``analysis/`` (metrics, figures and its definition)."""
+    run_dir = Path(run_dir)
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    return write_report(run_dir, f"SMORS study: {metrics.get('scenario', run_dir.name)}", [], "scenario.yaml")

@@ -1,0 +1,48 @@
+"""``reference: !Setpoint {...}``: a constant hub pose and constant soft-arm tip depths."""
+
+import dataclasses
+
+import numpy as np
+
+from smors_drake.scenario import ReferenceVariant, register_reference
+
+
+@register_reference
+@dataclasses.dataclass
+class Setpoint(ReferenceVariant):
+    """A constant reference: hub pose and soft-arm tip depths."""
+
+    position_m: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 1.0])  # p_d in W
+    rpy_deg: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # R_d as roll, pitch, yaw
+    # Tip depth of each soft arm below its root [m]; empty = that of the rest shape.
+    arm_tip_depth_m: list[float] = dataclasses.field(default_factory=list)
+
+    def validate(self, check, key, loaded):
+        check.vector(f"{key}.position_m", self.position_m, 3)
+        check.vector(f"{key}.rpy_deg", self.rpy_deg, 3)
+        if self.arm_tip_depth_m:
+            check.vector(f"{key}.arm_tip_depth_m", self.arm_tip_depth_m, 3, -0.3, 0.3,
+                         "empty or 3 values in (-0.3, 0.3) m")
+
+    def initial_reference(self, ctx):
+        from smors_drake.control.references import setpoint
+        from smors_drake.model.trim import rest_tip_depths
+        from smors_drake.so3 import rotation_from_rpy_deg
+
+        depth = np.asarray(self.arm_tip_depth_m, float) if self.arm_tip_depth_m else rest_tip_depths(ctx.params)
+        return setpoint(self.position_m, rotation_from_rpy_deg(self.rpy_deg), depth)
+
+    def add_to_builder(self, builder, ctx):
+        from smors_drake.control.references import add_setpoint_source
+
+        return add_setpoint_source(builder, ctx.initial_reference).get_output_port()
+
+    def figures(self, result, metrics, out):
+        from smors_drake.plots.run import closed_loop_figure, passive_run_figure
+
+        response, arms = out / "response.png", out / "arms.png"
+        closed_loop_figure(result, response)
+        passive_run_figure(result, arms)
+        return [(response, "Tracking (hub position and attitude against the setpoint, errors) and actuation "
+                           "(applied thrusts with their limits, tendon torques)."),
+                (arms, "Hub height, segment curvatures and the residuals of the PCC constraints over time.")]

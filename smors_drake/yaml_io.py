@@ -1,0 +1,260 @@
+"""Strict typed YAML: Drake's ``yaml_load_typed`` with errors that name file, key, value and type.
+
+``yaml_load_typed`` rejects unknown keys and wrong types, but its messages do not say
+where in the file they are, and a few inputs (a section with no value, a scalar where a
+section belongs) surface as tracebacks. ``load_typed`` first walks the raw document
+against the schema (dataclasses, Drake's serializable configs such as
+``SimulatorConfig``, lists, and ``Union`` variants written as YAML tags, e.g.
+``reference: !BouncingBall {...}``) and reports every problem on its own line, then
+hands the text to ``yaml_load_typed``.
+"""
+
+import dataclasses
+import math
+import os
+import types
+import typing
+from pathlib import Path
+from typing import Any
+
+from pydrake.common.yaml import yaml_load_data
+
+NoneType = type(None)
+
+
+class ParameterError(ValueError):
+    """A parameter, scenario or study file is unusable; the message names file and key."""
+
+
+def _fields(schema) -> dict:
+    """name -> type of a dataclass or of a Drake config bound with DefAttributesUsingSerialize."""
+    if dataclasses.is_dataclass(schema):
+        hints = typing.get_type_hints(schema)
+        return {f.name: hints.get(f.name, f.type) if isinstance(f.type, str) else f.type
+                for f in dataclasses.fields(schema)}
+    fields = getattr(schema, "__fields__", None)
+    if fields is not None:
+        return {f.name: f.type for f in fields}
+    return {}
+
+
+def is_section(schema) -> bool:
+    """True for a schema that is a mapping of named keys (dataclass or Drake config)."""
+    return isinstance(schema, type) and bool(_fields(schema))
+
+
+def union_args(schema) -> tuple:
+    """The member types of a ``Union`` (or ``X | Y``) schema, else ()."""
+    if typing.get_origin(schema) in (typing.Union, types.UnionType):
+        return typing.get_args(schema)
+    return ()
+
+
+def tag_of(cls) -> str:
+    """The YAML tag that selects ``cls`` in a Union: ``!ClassName``."""
+    return "!" + cls.__name__
+
+
+def _describe(schema) -> str:
+    if schema is float:
+        return "a number"
+    if schema is int:
+        return "an integer"
+    if schema is bool:
+        return "true or false"
+    if schema is str:
+        return "a string"
+    if typing.get_origin(schema) is list:
+        (item,) = typing.get_args(schema) or (Any,)
+        return f"a list of {_describe(item).removeprefix('a ').removeprefix('an ')}s"
+    if union_args(schema):
+        members = [m for m in union_args(schema) if m is not NoneType]
+        tags = ", ".join(tag_of(m) for m in members)
+        return f"a tagged section ({tags})" + (" or null" if NoneType in union_args(schema) else "")
+    if is_section(schema):
+        return "a section of keys"
+    return getattr(schema, "__name__", str(schema))
+
+
+def check_document(raw: Any, schema, filename: str, prefix: str = "") -> list[str]:
+    """Every key and type problem of ``raw`` (the YAML document) against ``schema``, one line each."""
+    errors: list[str] = []
+    _check(raw, schema, filename, prefix, errors)
+    return errors
+
+
+def _check(raw, schema, filename, key, errors) -> None:  # noqa: C901 (one dispatch over the schema kinds)
+    where = f"{filename}: key '{key}'" if key else f"{filename}:"
+    members = union_args(schema)
+    if members:
+        if raw is None:
+            if NoneType not in members:
+                errors.append(f"{where} has no value; expected {_describe(schema)}")
+            return
+        if not isinstance(raw, dict):
+            errors.append(f"{where} = {raw!r}: expected {_describe(schema)}")
+            return
+        tag = raw.get("_tag")
+        choices = [m for m in members if m is not NoneType]
+        if tag is None:
+            chosen = choices[0]
+        else:
+            chosen = next((m for m in choices if tag_of(m) == tag), None)
+            if chosen is None:
+                errors.append(f"{where}: unknown kind {tag}; allowed: {', '.join(tag_of(m) for m in choices)}")
+                return
+        _check({k: v for k, v in raw.items() if k != "_tag"}, chosen, filename, key, errors)
+        return
+    if is_section(schema):
+        if raw is None:
+            errors.append(f"{where} has no value; expected a section of keys ({', '.join(_fields(schema))})"
+                          if key else f"{where} the file is empty; expected a mapping of keys")
+            return
+        if not isinstance(raw, dict):
+            errors.append(f"{where} = {raw!r}: expected a section of keys ({', '.join(_fields(schema))})"
+                          if key else f"{where} expected a mapping of keys at the top level, got {raw!r}")
+            return
+        if "_tag" in raw:
+            errors.append(f"{where}: a kind tag {raw['_tag']} is not allowed here")
+        fields = _fields(schema)
+        for name, value in raw.items():
+            if name == "_tag":
+                continue
+            path = f"{key}.{name}" if key else str(name)
+            if name not in fields:
+                errors.append(f"{filename}: unknown key '{path}'; allowed keys here: {', '.join(fields)}")
+                continue
+            _check(value, fields[name], filename, path, errors)
+        return
+    if typing.get_origin(schema) is list:
+        if not isinstance(raw, list):
+            errors.append(f"{where} = {raw!r}: expected {_describe(schema)}")
+            return
+        (item,) = typing.get_args(schema) or (Any,)
+        for k, value in enumerate(raw):
+            _check(value, item, filename, f"{key}[{k}]", errors)
+        return
+    if schema is float:
+        if isinstance(raw, bool) or not (isinstance(raw, int | float) or _parses(raw, float)):
+            errors.append(f"{where} = {raw!r}: expected a number")
+        return
+    if schema is int:
+        if isinstance(raw, bool) or not (isinstance(raw, int) or (isinstance(raw, float) and raw.is_integer())
+                                         or _parses(raw, int)):
+            errors.append(f"{where} = {raw!r}: expected an integer")
+        return
+    if schema is bool:
+        if not (isinstance(raw, bool) or raw in ("true", "false")):
+            errors.append(f"{where} = {raw!r}: expected true or false")
+        return
+    if schema is str:
+        if not isinstance(raw, str):
+            errors.append(f"{where} = {raw!r}: expected a string")
+        return
+
+
+def _parses(raw, kind) -> bool:
+    """Drake's loader reads a string such as '5.0e5' (PyYAML's YAML 1.1 leaves it a string) with
+    Python's number parser; accept what it accepts."""
+    if not isinstance(raw, str):
+        return False
+    try:
+        kind(raw)
+    except ValueError:
+        return False
+    return True
+
+
+def read_document(path: str | os.PathLike) -> tuple[str, Any]:
+    """(text, raw document) of a YAML file, with variant tags as ``_tag`` keys; clear errors."""
+    path = Path(path)
+    if path.is_dir():
+        raise ParameterError(f"{path}: is a directory, expected a YAML file")
+    if not path.is_file():
+        raise ParameterError(f"{path}: file not found")
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        raise ParameterError(f"{path}: cannot read: {e}") from None
+    return text, parse_text(text, str(path))
+
+
+def parse_text(text: str, filename: str) -> Any:
+    try:
+        return yaml_load_data(text)
+    except Exception as e:  # yaml.YAMLError and the constructor's errors on odd tags
+        first = " ".join(str(e).split())
+        raise ParameterError(f"{filename}: malformed YAML: {first}") from None
+
+
+def load_typed(path: str | os.PathLike, schema: type, defaults: Any = None) -> Any:
+    """Load ``path`` into a ``schema`` instance, strictly (unknown keys, wrong types and empty
+    sections are errors naming file and key); keys the file does not give keep ``defaults``."""
+    text, raw = read_document(path)
+    return load_text(text, raw, schema, str(path), defaults)
+
+
+def load_text(text: str, raw: Any, schema: type, filename: str, defaults: Any = None) -> Any:
+    from pydrake.common.yaml import yaml_load_typed
+
+    errors = check_document(raw, schema, filename)
+    if errors:
+        raise ParameterError("\n".join(errors))
+    try:
+        return yaml_load_typed(schema=schema, data=text, defaults=defaults if defaults is not None else schema())
+    except (RuntimeError, ValueError, TypeError) as e:
+        raise ParameterError(f"{filename}: {e}") from None
+
+
+def finite(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+class Checker:
+    """Collects range errors, one line each: ``file: key 'k' = v is out of range; allowed: ...``."""
+
+    def __init__(self, filename: str):
+        self.filename = filename
+        self.errors: list[str] = []
+
+    def require(self, ok: bool, key: str, value: Any, allowed: str) -> bool:
+        if not ok:
+            self.errors.append(f"{self.filename}: key '{key}' = {value!r} is out of range; allowed: {allowed}")
+        return bool(ok)
+
+    def number(self, key: str, value, lo=-math.inf, hi=math.inf, lo_open=False, hi_open=False,
+               allowed: str | None = None) -> bool:
+        """A finite number in [lo, hi] (open ends where asked)."""
+        ok = finite(value) and (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
+        if allowed is None:
+            left = "(" if lo_open else "["
+            right = ")" if hi_open else "]"
+            if lo == -math.inf and hi == math.inf:
+                allowed = "a finite number"
+            elif hi == math.inf:
+                allowed = f"{'>' if lo_open else '>='} {lo:g}"
+            elif lo == -math.inf:
+                allowed = f"{'<' if hi_open else '<='} {hi:g}"
+            else:
+                allowed = f"{left}{lo:g}, {hi:g}{right}"
+        return self.require(ok, key, value, allowed)
+
+    def positive(self, key: str, value) -> bool:
+        return self.number(key, value, 0.0, lo_open=True)
+
+    def nonnegative(self, key: str, value) -> bool:
+        return self.number(key, value, 0.0)
+
+    def vector(self, key: str, value, n: int, lo=-math.inf, hi=math.inf, allowed: str | None = None) -> bool:
+        ok = isinstance(value, list) and len(value) == n and all(finite(v) and lo <= v <= hi for v in value)
+        if allowed is None:
+            bounds = "" if (lo, hi) == (-math.inf, math.inf) else f" in [{lo:g}, {hi:g}]"
+            allowed = f"{n} finite numbers{bounds}"
+        return self.require(ok, key, value, allowed)
+
+    def choice(self, key: str, value, choices) -> bool:
+        return self.require(value in choices, key, value, " or ".join(str(c) for c in choices))
+
+    def raise_if_any(self) -> None:
+        if self.errors:
+            raise ParameterError("\n".join(self.errors))
