@@ -49,6 +49,7 @@ class HubParams:
     inertia_kgm2: list[float] = field(default_factory=list)
     radius_m: float = NAN  # collision / visual cylinder radius
     height_m: float = NAN  # collision / visual cylinder height (centred on O_B)
+    arm_tube_radius_m: float = NAN  # the rigid arm tubes (drawn only; their mass is in mass_kg)
 
 
 @dataclass
@@ -61,8 +62,11 @@ class RotorParams:
     drag_torque_ratio_m: float = NAN  # c_f^tau, drag torque / thrust [N m / N]
     thrust_min_N: float = NAN
     thrust_max_N: float = NAN
-    mass_kg: float = NAN  # motor + propeller + mount, a point-like body
+    mass_kg: float = NAN  # motor + propeller + mount, a solid cylinder about the propeller axis
+    body_radius_m: float = NAN  # that cylinder's radius (the motor bell)
+    body_height_m: float = NAN  # and its height along the propeller axis
     propeller_radius_m: float = NAN
+    disc_thickness_m: float = NAN  # the propeller disc's collision / visual cylinder height
     motor_time_constant_s: float = NAN  # first-order thrust response; 0 = ideal (instant)
     figure_of_merit: float = NAN  # hover efficiency of the propeller (momentum theory)
     air_density_kg_m3: float = NAN
@@ -86,6 +90,9 @@ class SoftArmParams:
     root_offset_m: float = NAN  # O_B to the arm root along the arm axis
     segment1: SegmentParams = field(default_factory=SegmentParams)
     segment2: SegmentParams = field(default_factory=SegmentParams)
+    # Cross-section radius of the beam with its brackets: the segment's inertia about its chord
+    # (a solid cylinder of the segment's length) and its drawn radius.
+    beam_radius_m: float = NAN
     tip_mass_kg: float = NAN  # contact pad at the end effector
     tip_radius_m: float = NAN  # contact pad sphere radius
     tendon_torque_max_Nm: float = NAN  # |tau_i| limit of each tendon winch
@@ -97,6 +104,10 @@ class ContactParams:
 
     tip_hydroelastic_modulus_Pa: float = NAN
     body_hydroelastic_modulus_Pa: float = NAN  # hub and propeller guards
+    # Resolution hints of the compliant hydroelastic meshes [m] (edge length of the tessellation).
+    tip_mesh_resolution_m: float = NAN
+    body_mesh_resolution_m: float = NAN  # the hub cylinder
+    rotor_mesh_resolution_m: float = NAN  # the propeller discs
     hunt_crossley_dissipation_s_per_m: float = NAN
     static_friction: float = NAN
     dynamic_friction: float = NAN
@@ -136,6 +147,7 @@ def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
     c.positive("hub.mass_kg", p.hub.mass_kg)
     c.positive("hub.radius_m", p.hub.radius_m)
     c.positive("hub.height_m", p.hub.height_m)
+    c.positive("hub.arm_tube_radius_m", p.hub.arm_tube_radius_m)
     inertia = p.hub.inertia_kgm2
     if c.vector("hub.inertia_kgm2", inertia, 3, 0.0, math.inf, "3 positive numbers [Ixx, Iyy, Izz]"):
         for k, v in enumerate(inertia):
@@ -153,7 +165,10 @@ def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
     c.number("rotor.thrust_max_N", r.thrust_max_N, r.thrust_min_N if math.isfinite(r.thrust_min_N) else 0.0,
              lo_open=True, allowed=f"finite and > rotor.thrust_min_N = {r.thrust_min_N}")
     c.positive("rotor.mass_kg", r.mass_kg)
+    c.positive("rotor.body_radius_m", r.body_radius_m)
+    c.positive("rotor.body_height_m", r.body_height_m)
     c.positive("rotor.propeller_radius_m", r.propeller_radius_m)
+    c.positive("rotor.disc_thickness_m", r.disc_thickness_m)
     c.number("rotor.motor_time_constant_s", r.motor_time_constant_s, 0.0, 1.0, allowed="0 <= tau_m <= 1 s (0 = ideal)")
     c.number("rotor.figure_of_merit", r.figure_of_merit, 0.0, 1.0, lo_open=True, allowed="0 < FM <= 1")
     c.positive("rotor.air_density_kg_m3", r.air_density_kg_m3)
@@ -168,6 +183,7 @@ def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
         c.nonnegative(f"{key}.bending_damping_Nms_per_rad", s.bending_damping_Nms_per_rad)
         c.number(f"{key}.rest_curvature_rad", s.rest_curvature_rad, -math.pi, math.pi, lo_open=True, hi_open=True,
                  allowed="-pi < q0 < pi")
+    c.positive("soft_arm.beam_radius_m", a.beam_radius_m)
     c.positive("soft_arm.tip_mass_kg", a.tip_mass_kg)
     c.positive("soft_arm.tip_radius_m", a.tip_radius_m)
     c.positive("soft_arm.tendon_torque_max_Nm", a.tendon_torque_max_Nm)
@@ -175,6 +191,8 @@ def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
     k = p.contact
     c.positive("contact.tip_hydroelastic_modulus_Pa", k.tip_hydroelastic_modulus_Pa)
     c.positive("contact.body_hydroelastic_modulus_Pa", k.body_hydroelastic_modulus_Pa)
+    for key in ("tip_mesh_resolution_m", "body_mesh_resolution_m", "rotor_mesh_resolution_m"):
+        c.positive(f"contact.{key}", getattr(k, key))
     c.nonnegative("contact.hunt_crossley_dissipation_s_per_m", k.hunt_crossley_dissipation_s_per_m)
     c.nonnegative("contact.static_friction", k.static_friction)
     c.number("contact.dynamic_friction", k.dynamic_friction, 0.0,

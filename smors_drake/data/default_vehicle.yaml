@@ -13,6 +13,7 @@ hub:
   inertia_kgm2: [0.012, 0.012, 0.022]
   radius_m: 0.06    # m, central plate radius (collision cylinder)
   height_m: 0.05    # m, battery stack height (collision cylinder, centred on O_B)
+  arm_tube_radius_m: 0.008  # m, 16 mm carbon tubes of the rigid arms (drawn; their mass is in mass_kg)
 
 rotor:
   rigid_arm_length_m: 0.25  # m, l: 0.5 m motor-to-motor diameter class
@@ -30,7 +31,12 @@ rotor:
   thrust_min_N: 0.3   # N, idle thrust: ESCs keep the motors spinning
   thrust_max_N: 9.0   # N, ~0.9 kgf per motor: thrust-to-weight ~2.9 for the vehicle
   mass_kg: 0.065      # kg, motor (50 g) + propeller (10 g) + mount (5 g)
+  # m, the rotor as a solid cylinder about its propeller axis: a 2212-size motor bell is
+  # ~28 mm across and ~26 mm tall, the hub of the propeller adds a few mm.
+  body_radius_m: 0.02
+  body_height_m: 0.03
   propeller_radius_m: 0.114  # m, 9 in propeller; discs 0.25 m apart do not overlap
+  disc_thickness_m: 0.01     # m, the swept disc as a collision cylinder: blade thickness plus flex
   # s, 0 = ideal rotors as in the paper; ~0.02-0.05 s for real 9 in motors.
   motor_time_constant_s: 0.0
   # -, hover figure of merit P_ideal / P: 0.5-0.7 for small UAV propellers
@@ -64,6 +70,9 @@ soft_arm:
     # controller becomes ill-conditioned and its zero dynamics unstable (measured:
     # closed-loop eigenvalue +4600 1/s at 1.0 rad, all stable at 0.8 rad).
     rest_curvature_rad: 0.8
+  # m, cross-section radius of the beam with its brackets (~24 mm across): the segment's
+  # inertia about its chord is that of a solid cylinder, m r^2 / 2.
+  beam_radius_m: 0.012
   tip_mass_kg: 0.01         # kg, rubber contact pad
   tip_radius_m: 0.015       # m, contact pad sphere
   tendon_torque_max_Nm: 3.0 # N m, winch limit: curls segment 1 by 0.5 rad against k_1
@@ -73,6 +82,11 @@ contact:
   tip_hydroelastic_modulus_Pa: 5.0e5
   # Pa, hub shell and propeller guards (stiff plastic seen through a thin skin).
   body_hydroelastic_modulus_Pa: 1.0e7
+  # m, resolution hints of the compliant meshes: half the tip pad radius (18 faces per pad);
+  # the hub and the rotor discs only matter if they strike the ground.
+  tip_mesh_resolution_m: 0.0075
+  body_mesh_resolution_m: 0.02
+  rotor_mesh_resolution_m: 0.05
   # s/m, Hunt-Crossley: rubber on concrete has a restitution of ~0.5 at 1 m/s.
   hunt_crossley_dissipation_s_per_m: 2.0
   static_friction: 0.8   # rubber on concrete

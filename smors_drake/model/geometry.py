@@ -61,7 +61,7 @@ def add_ground(plant, params: VehicleParams) -> None:
     AddRigidHydroelasticProperties(props)
     AddContactMaterial(
         dissipation=c.hunt_crossley_dissipation_s_per_m,
-        point_stiffness=c.body_hydroelastic_modulus_Pa * 0.01,
+        point_stiffness=c.body_hydroelastic_modulus_Pa * c.body_mesh_resolution_m,  # as the hub's
         friction=CoulombFriction(c.static_friction, c.dynamic_friction),
         properties=props,
     )
@@ -78,29 +78,30 @@ def register_vehicle_geometry(handles, chord_visuals: bool = True) -> None:
     """
     plant, params = handles.plant, handles.params
     contact = params.contact
-    body_props = compliant_properties(contact.body_hydroelastic_modulus_Pa, 0.02, contact)
-    rotor_props = compliant_properties(contact.body_hydroelastic_modulus_Pa, 0.05, contact)
-    tip_props = compliant_properties(contact.tip_hydroelastic_modulus_Pa, params.soft_arm.tip_radius_m / 2, contact)
+    body_props = compliant_properties(contact.body_hydroelastic_modulus_Pa, contact.body_mesh_resolution_m, contact)
+    rotor_props = compliant_properties(contact.body_hydroelastic_modulus_Pa, contact.rotor_mesh_resolution_m, contact)
+    tip_props = compliant_properties(contact.tip_hydroelastic_modulus_Pa, contact.tip_mesh_resolution_m, contact)
     hub = handles.hub
     hub_shape = Cylinder(params.hub.radius_m, params.hub.height_m)
     plant.RegisterVisualGeometry(hub, RigidTransform(), hub_shape, "hub_visual", HUB_RGBA)
     plant.RegisterCollisionGeometry(hub, RigidTransform(), hub_shape, "hub_collision", body_props)
-    rotor_disc = Cylinder(params.rotor.propeller_radius_m, 0.01)
+    rotor_disc = Cylinder(params.rotor.propeller_radius_m, params.rotor.disc_thickness_m)
     for i in (2, 4, 6):
         psi = pcc.arm_yaw(i)
         X_tube = RigidTransform(
             RotationMatrix.MakeZRotation(psi) @ RotationMatrix.MakeYRotation(math.pi / 2),
             pcc.rot_z(psi) @ np.array([params.rotor.rigid_arm_length_m / 2, 0, 0]),
         )
-        plant.RegisterVisualGeometry(hub, X_tube, Cylinder(0.008, params.rotor.rigid_arm_length_m), f"arm{i}_tube",
-                                     HUB_RGBA)
+        tube = Cylinder(params.hub.arm_tube_radius_m, params.rotor.rigid_arm_length_m)
+        plant.RegisterVisualGeometry(hub, X_tube, tube, f"arm{i}_tube", HUB_RGBA)
         X_BP = handles.X_BodyP[i]
         plant.RegisterVisualGeometry(hub, X_BP, rotor_disc, f"rotor{i}_visual", ROTOR_RGBA)
         plant.RegisterCollisionGeometry(hub, X_BP, rotor_disc, f"rotor{i}_collision", rotor_props)
     for s in handles.segments:
         pre = f"arm{s.arm}_seg{s.j}"
         if chord_visuals:
-            _register_segment_visuals(plant, pre, s.base_body, s.chord_end_body, s.rest_chord_half_m)
+            _register_segment_visuals(plant, pre, s.base_body, s.chord_end_body, s.rest_chord_half_m,
+                                      params.soft_arm.beam_radius_m)
         if s.j == 1:
             X_EP = handles.X_BodyP[s.arm]
             plant.RegisterVisualGeometry(s.end_body, X_EP, rotor_disc, f"rotor{s.arm}_visual", ROTOR_RGBA)
@@ -111,12 +112,11 @@ def register_vehicle_geometry(handles, chord_visuals: bool = True) -> None:
             plant.RegisterCollisionGeometry(s.end_body, RigidTransform(), tip, f"tip{s.arm}_collision", tip_props)
 
 
-def _register_segment_visuals(plant, pre, base, chord_end, d0):
+def _register_segment_visuals(plant, pre, base, chord_end, d0, radius):
     """Draw the segment along its chord, one capsule half on each chord-end body.
 
     The chord is within the sagitta L q / 8 (1.2 cm at L = 0.2 m, q = 0.5) of the arc.
     """
-    radius = 0.012
     half = Capsule(radius, max(d0, 1e-3))
     X_on_base = RigidTransform(RotationMatrix.MakeYRotation(math.pi / 2), [d0 / 2, 0, 0])
     X_on_end = RigidTransform(RotationMatrix.MakeYRotation(math.pi / 2), [-d0 / 2, 0, 0])

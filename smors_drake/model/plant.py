@@ -43,7 +43,6 @@ from pydrake.multibody.tree import (
     QuaternionFloatingJoint,
     RevoluteJoint,
     RevoluteSpring,
-    RotationalInertia,
     SpatialInertia,
     UnitInertia,
     WeldJoint,
@@ -138,7 +137,7 @@ class SmorsPlantHandles:
 
 
 def _hub_spatial_inertia(params: VehicleParams) -> SpatialInertia:
-    """Hub plus the three rigid-arm rotors (point-like cylinders at l), about O_B."""
+    """Hub plus the three rigid-arm rotors (cylinders about their tilted propeller axes), about O_B."""
     Ixx, Iyy, Izz = params.hub.inertia_kgm2
     M = SpatialInertia(
         params.hub.mass_kg,
@@ -146,27 +145,22 @@ def _hub_spatial_inertia(params: VehicleParams) -> SpatialInertia:
         UnitInertia(Ixx / params.hub.mass_kg, Iyy / params.hub.mass_kg, Izz / params.hub.mass_kg),
     )
     for i in RIGID_ARMS:
-        _, p_BP = pcc.rigid_arm_pose(i, params.rotor.rigid_arm_length_m, params.rotor.tilt_rad)
-        M += _rotor_spatial_inertia(params).Shift(-p_BP)
+        R_BP, p_BP = pcc.rigid_arm_pose(i, params.rotor.rigid_arm_length_m, params.rotor.tilt_rad)
+        M += rotor_spatial_inertia(params, R_BP[:, 2]).Shift(-p_BP)
     return M
 
 
-def _rotor_spatial_inertia(params: VehicleParams) -> SpatialInertia:
-    """A motor + propeller as a solid cylinder (r 2 cm, h 3 cm), about its centre."""
-    return SpatialInertia(
-        params.rotor.mass_kg,
-        np.zeros(3),
-        UnitInertia.SolidCylinder(0.02, 0.03, [0.0, 0.0, 1.0]),
-    )
+def rotor_spatial_inertia(params: VehicleParams, axis) -> SpatialInertia:
+    """A motor + propeller as a solid cylinder about its propeller axis ``axis`` (a unit vector in
+    the frame the inertia is expressed in), about its centre."""
+    r = params.rotor
+    return SpatialInertia(r.mass_kg, np.zeros(3),
+                          UnitInertia.SolidCylinder(r.body_radius_m, r.body_height_m, np.asarray(axis, float)))
 
 
-def _segment_mid_inertia(seg) -> SpatialInertia:
-    """Segment mass as a slender rod of the segment length along the chord (x)."""
-    L, m = seg.length_m, seg.mass_kg
-    I_rod = m * L * L / 12.0
-    return SpatialInertia.MakeFromCentralInertia(
-        m, np.zeros(3), RotationalInertia(m * 1e-4, I_rod, I_rod)
-    )
+def segment_mid_inertia(seg, beam_radius_m: float) -> SpatialInertia:
+    """Segment mass as a solid cylinder of the segment length along its chord (x), about its centre."""
+    return SpatialInertia.SolidCylinderWithMass(seg.mass_kg, beam_radius_m, seg.length_m, [1.0, 0.0, 0.0])
 
 
 def add_smors(plant, params: VehicleParams, arm_model: str = "pcc", name: str = "smors",
@@ -213,10 +207,11 @@ def add_smors(plant, params: VehicleParams, arm_model: str = "pcc", name: str = 
                 pcc.chord_half_length(seg.rest_curvature_rad / 2, seg.length_m)
             )
             base = plant.AddRigidBody(f"{pre}_base", mi, SpatialInertia.Zero())
-            mid = plant.AddRigidBody(f"{pre}_mid", mi, _segment_mid_inertia(seg))
+            mid = plant.AddRigidBody(f"{pre}_mid", mi, segment_mid_inertia(seg, params.soft_arm.beam_radius_m))
             chord_end = plant.AddRigidBody(f"{pre}_chord_end", mi, SpatialInertia.Zero())
-            if j == 1:
-                end_inertia = _rotor_spatial_inertia(params)
+            if j == 1:  # the rotor, its propeller tilted by R_x(-alpha) on the segment end
+                X_EP = RigidTransform(RotationMatrix.MakeXRotation(-params.rotor.tilt_rad))
+                end_inertia = rotor_spatial_inertia(params, X_EP.rotation().matrix()[:, 2])
             else:
                 end_inertia = SpatialInertia.SolidSphereWithMass(
                     params.soft_arm.tip_mass_kg, params.soft_arm.tip_radius_m
@@ -252,8 +247,7 @@ def add_smors(plant, params: VehicleParams, arm_model: str = "pcc", name: str = 
                                               RigidTransform(RotationMatrix.MakeYRotation(theta0))))
             segments.append(SegmentHandles(i, j, seg.length_m, j1, j2, j3, j4, base, mid, chord_end, end, d0))
             if j == 1:
-                propeller_bodies[i] = end
-                X_BodyP[i] = RigidTransform(RotationMatrix.MakeXRotation(-params.rotor.tilt_rad))
+                propeller_bodies[i], X_BodyP[i] = end, X_EP
             parent_frame = end.body_frame()
 
     chord_actuators = []

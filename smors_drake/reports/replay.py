@@ -8,8 +8,7 @@ from pydrake.systems.framework import DiagramBuilder
 from smors_drake import pcc
 from smors_drake.model.plant import build_plant
 
-ARC_BEADS = 9  # beads per segment that trace its constant-curvature arc
-BEAD_RADIUS_M = 0.012
+ARC_BEADS = 9  # beads per segment that trace its constant-curvature arc (each of the beam radius)
 
 
 def arc_points(q: float, L: float, n: int = ARC_BEADS) -> np.ndarray:
@@ -52,7 +51,8 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     if soft:  # each soft segment as beads along its arc, animated with the recording
         for s in handles.segments:
             for b in range(ARC_BEADS):
-                meshcat.SetObject(f"/smors_arcs/arm{s.arm}_seg{s.j}/bead{b}", Sphere(BEAD_RADIUS_M), orange)
+                meshcat.SetObject(f"/smors_arcs/arm{s.arm}_seg{s.j}/bead{b}",
+                                  Sphere(loaded.params.soft_arm.beam_radius_m), orange)
     t = result.times
     for t_frame in np.arange(0.0, t[-1] + 1e-9, 1.0 / fps):
         k = min(int(np.searchsorted(t, t_frame)), len(t) - 1)
