@@ -71,6 +71,7 @@ def _sweep(args) -> int:
 
 
 def make_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``smors`` command (each subcommand's ``--help``)."""
     parser = argparse.ArgumentParser(prog="smors", description="SMORS soft hexarotor toolbox (Drake)")
     sub = parser.add_subparsers(dest="command", required=True)
     sim = sub.add_parser("simulate", help="simulate a scenario file and write a run directory")
@@ -103,6 +104,7 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the ``smors`` command line; returns its exit code (0 ok, 2 bad input, 3 a run failed)."""
     import matplotlib
 
     matplotlib.use("Agg")  # the command line writes files; it never opens a window

@@ -182,16 +182,19 @@ def chord_half_length(theta, L):
 
 
 def rot_x(a):
+    """R_x(a), any Drake scalar."""
     c, s = _cos(a), _sin(a)
     return np.array([[1.0 + 0.0 * c, 0.0 * c, 0.0 * c], [0.0 * c, c, -s], [0.0 * c, s, c]])
 
 
 def rot_y(a):
+    """R_y(a), any Drake scalar."""
     c, s = _cos(a), _sin(a)
     return np.array([[c, 0.0 * c, s], [0.0 * c, 1.0 + 0.0 * c, 0.0 * c], [-s, 0.0 * c, c]])
 
 
 def rot_z(a):
+    """R_z(a), any Drake scalar."""
     c, s = _cos(a), _sin(a)
     return np.array([[c, -s, 0.0 * c], [s, c, 0.0 * c], [0.0 * c, 0.0 * c, 1.0 + 0.0 * c]])
 

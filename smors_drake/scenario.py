@@ -131,6 +131,9 @@ class Scenario:
 
     name: str = "unnamed"
     description: str = ""
+    # Python files (relative to this file) that register variants of their own (control/README.md);
+    # imported before the rest of the file is read.
+    plugins: list[str] = dataclasses.field(default_factory=list)
     # Vehicle parameter file, relative to the scenario file; empty = packaged default.
     vehicle_file: str = ""
     arm_model: str = "pcc"  # "pcc" (soft arms) or "rigid" (arms welded at rest shape)
@@ -185,6 +188,7 @@ def _builtin_variants() -> None:
 
 
 def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
+    """Raise ParameterError listing every out-of-range value of ``loaded``, one line each."""
     s = loaded.scenario
     c = Checker(filename)
     c.choice("arm_model", s.arm_model, ARM_MODELS)
@@ -280,6 +284,7 @@ def load_scenario(path, duration_s: float | None = None, time_step_s: float | No
     path = Path(path)
     text, raw = read_document(path)
     if isinstance(raw, dict):
+        _import_plugins(raw.get("plugins"), path)
         _check_moved_keys(raw, path)
         if "controller" not in raw and "_tag" not in raw:
             raise ParameterError(
@@ -296,6 +301,32 @@ def load_scenario(path, duration_s: float | None = None, time_step_s: float | No
     loaded = LoadedScenario(scenario, params, path, vehicle_path)
     validate_scenario(loaded, str(path))
     return loaded
+
+
+def _import_plugins(plugins, path: Path) -> None:
+    """Import the scenario's plugin files (they register their variants when imported)."""
+    import importlib.util
+    import sys
+
+    if plugins is None:
+        return
+    if not isinstance(plugins, list) or not all(isinstance(p, str) for p in plugins):
+        raise ParameterError(f"{path}: key 'plugins' = {plugins!r}: expected a list of Python file names")
+    for name in plugins:
+        file = (path.parent / name).resolve()
+        if not file.is_file() or file.suffix != ".py":
+            raise ParameterError(f"{path}: key 'plugins': {name!r} is not a Python file ({file})")
+        module_name = f"smors_plugin_{file.stem}_{abs(hash(str(file)))}"
+        if module_name in sys.modules:
+            continue
+        spec = importlib.util.spec_from_file_location(module_name, file)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[module_name] = module
+        try:
+            spec.loader.exec_module(module)
+        except Exception as e:  # a user's file: report it as bad input, naming it
+            del sys.modules[module_name]
+            raise ParameterError(f"{path}: key 'plugins': importing {file} failed: {type(e).__name__}: {e}") from None
 
 
 def _check_moved_keys(raw: dict, path: Path) -> None:

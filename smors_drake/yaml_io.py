@@ -180,6 +180,7 @@ def read_document(path: str | os.PathLike) -> tuple[str, Any]:
 
 
 def parse_text(text: str, filename: str) -> Any:
+    """The raw YAML document of ``text`` (tags as ``_tag``); malformed YAML is a ParameterError."""
     try:
         return yaml_load_data(text)
     except Exception as e:  # yaml.YAMLError and the constructor's errors on odd tags
@@ -195,6 +196,7 @@ def load_typed(path: str | os.PathLike, schema: type, defaults: Any = None) -> A
 
 
 def load_text(text: str, raw: Any, schema: type, filename: str, defaults: Any = None) -> Any:
+    """Check ``raw`` against ``schema`` and load ``text`` into a ``schema`` instance (see ``load_typed``)."""
     from pydrake.common.yaml import yaml_load_typed
 
     errors = check_document(raw, schema, filename)
@@ -207,6 +209,7 @@ def load_text(text: str, raw: Any, schema: type, filename: str, defaults: Any = 
 
 
 def finite(value) -> bool:
+    """True for a finite int or float (not a bool)."""
     return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
 
 

@@ -241,3 +241,24 @@ def test_small_solve_matches_numpy_and_rejects_singular_matrices():
         np.testing.assert_allclose(compiled_law.small_solve(A, B), np.linalg.solve(A, B), rtol=1e-10, atol=1e-12)
     with pytest.raises(np.linalg.LinAlgError):
         compiled_law.small_solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.array([1.0, 1.0]))
+
+
+def test_stale_compiled_layout_is_recompiled(monkeypatch):
+    """numba freezes the layout offsets into its cached machine code; warm_up compares the
+    signature the machine code was built with against the current one and recompiles on a
+    mismatch (here simulated: the recompile calls are recorded, not run)."""
+    from smors_drake.control import compiled_law
+
+    # the cache in use was built for the current layouts
+    assert compiled.compiled_layout_signature() == compiled.LAYOUT_SIGNATURE
+    assert compiled_law.compiled_layout_signature() == compiled_law.LAYOUT_SIGNATURE
+    recompiled = []
+    for module, names in ((compiled, compiled.KERNELS), (compiled_law, compiled_law._KERNELS)):
+        for name in names:
+            monkeypatch.setattr(getattr(module, name), "recompile", lambda name=name: recompiled.append(name))
+    compiled_law.warm_up()
+    assert recompiled == []
+    monkeypatch.setattr(compiled, "LAYOUT_SIGNATURE", compiled.LAYOUT_SIGNATURE + 1)
+    monkeypatch.setattr(compiled_law, "LAYOUT_SIGNATURE", compiled_law.LAYOUT_SIGNATURE + 1)
+    compiled_law.warm_up()
+    assert set(recompiled) == set(compiled.KERNELS) | set(compiled_law._KERNELS)

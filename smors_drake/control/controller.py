@@ -17,16 +17,15 @@ def SmorsController_(T):
     class Impl(LeafSystem_[T]):
         """The paper's controller with partial feedback linearisation.
 
-        Input ports:
-            state (25): reduced state [p_WB (m, W), quat_WB (w x y z), q_arms (rad),
-                v_B (m/s, W), w_B (rad/s, B), qdot_arms (rad/s)]; or, when constructed
-                with ``plant_state_layout``, plant_state (nq + nv) instead: the PCC
-                plant's state, converted inside the compiled law (saves a system and a
-                port evaluation per step).
-            reference (33, optional): ``references`` layout; unconnected = hold
-                the setpoint given at construction.
+        Input ports (one of the first two, by construction):
+            state (25, layout.REDUCED_STATE: m, quaternion, rad, m/s, rad/s): the reduced state.
+            plant_state (nq + nv, the PCC plant's [q; v]: m, rad, quaternion, m/s, rad/s), when
+                constructed with ``plant_state_layout``: converted inside the compiled law
+                (saves a system and a port evaluation per step).
+            reference (33, layout.REFERENCE: m, m/s, m/s^2, rad/s, rad/s^2; optional):
+                unconnected = hold the reference given at construction.
         Output ports:
-            control (9): u = [f_1..f_6 (N), tau_1..tau_3 (N m)], direct feedthrough.
+            control (9, N x 6 and N m x 3): u = [f_1..f_6, tau_1..tau_3], direct feedthrough.
         """
 
         def _construct(self, params: VehicleParams, gains: ControllerGains, default_reference: Reference,

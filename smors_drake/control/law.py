@@ -47,12 +47,14 @@ REDUCED_STATE_SIZE = REDUCED_STATE.size
 
 
 def reduced_state_from_vector(x) -> ReducedState:
+    """A ``ReducedState`` viewing a flat reduced state (``layout.REDUCED_STATE``)."""
     x = np.asarray(x)
     p, quat, q_arms = (REDUCED_STATE.get(x, k) for k in ("p_WB", "quat_WB", "q_arms"))
     return ReducedState(p, quat, q_arms, x[REDUCED_STATE.start("v_WB"):])
 
 
 def reduced_state_to_vector(state: ReducedState) -> np.ndarray:
+    """The flat reduced state (``layout.REDUCED_STATE``) of a ``ReducedState``."""
     return np.concatenate([state.p_WB, state.quat_WB, state.q_arms, state.nu])
 
 

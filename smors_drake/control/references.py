@@ -45,11 +45,13 @@ class Reference:
 
 
 def setpoint(p_d, R_d, w_end_d) -> Reference:
+    """A constant reference: hub position p_d [m], attitude R_d, tip depths w_end_d [m]; rates zero."""
     z = np.zeros(3)
     return Reference(np.asarray(p_d, float), z, z, np.asarray(R_d, float), z, z, np.asarray(w_end_d, float), z, z)
 
 
 def add_setpoint_source(builder, reference: Reference, name: str = "setpoint_reference"):
+    """A ``ConstantVectorSource`` of ``reference`` (33) in ``builder``."""
     source = builder.AddSystem(ConstantVectorSource(reference.to_vector()))
     source.set_name(name)
     return source

@@ -26,7 +26,7 @@ EQUILIBRIUM_TOLERANCE = 1e-6  # max |xdot| accepted as an equilibrium by Lineari
 
 
 class NotAnEquilibrium(ParameterError):
-    pass
+    """Linearisation asked at a state that is not an equilibrium."""
 
 
 @dataclasses.dataclass
@@ -72,6 +72,7 @@ def _linearize(system, context, what, **ports):
 
 
 def hover_state(trim: Trim) -> np.ndarray:
+    """The minimal 24-state x0 (``reduced_system.STATE_NAMES``) of a hover trim."""
     from pydrake.math import RollPitchYaw, RotationMatrix
 
     x0 = np.zeros(N_STATES)
@@ -195,6 +196,7 @@ def lqr(lin: HoverLinearization):
 
 
 def allocation_condition_number(lin: HoverLinearization) -> float:
+    """2-norm condition number of the 6 x 6 wrench allocation at the trim's arm shape."""
     from smors_drake.model.reduced import ReducedPccModel
 
     model = ReducedPccModel(lin.params, gravity_mps2=lin.gravity_mps2)
@@ -202,6 +204,7 @@ def allocation_condition_number(lin: HoverLinearization) -> float:
 
 
 def names():
+    """(state names (24), input names (9)) of the linear models."""
     return np.array(STATE_NAMES), np.array(INPUT_NAMES)
 
 

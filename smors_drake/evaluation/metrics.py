@@ -36,6 +36,7 @@ def segment_series(handles: SmorsPlantHandles, states: np.ndarray) -> dict:
 
 
 def hub_position(handles: SmorsPlantHandles, states: np.ndarray) -> np.ndarray:
+    """(N, 3) hub position p_WB [m] from logged plant states."""
     fq = handles.floating_joint.position_start()
     return states[:, fq + 4 : fq + 7]
 

@@ -9,7 +9,7 @@ import numpy as np
 
 
 class RunDirectoryError(RuntimeError):
-    pass
+    """A run directory cannot be used (it holds results, or is not a directory)."""
 
 
 def prepare_run_dir(out, overwrite: bool) -> Path:
@@ -41,6 +41,7 @@ def open_run_log(out: Path, console: bool = True) -> logging.Logger:
 
 
 def close_run_log(logger: logging.Logger) -> None:
+    """Close and detach the handlers of a run log."""
     for handler in list(logger.handlers):
         handler.close()
         logger.removeHandler(handler)

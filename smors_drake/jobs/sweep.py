@@ -41,6 +41,7 @@ class EnergySweepConfig:
 
 
 def load_sweep(path) -> tuple[EnergySweepConfig, Path]:
+    """(config, base scenario path) of a sweep file, checked; errors name the file and key."""
     path = Path(path)
     cfg = load_typed(path, EnergySweepConfig)
     errors = []
@@ -61,6 +62,7 @@ def load_sweep(path) -> tuple[EnergySweepConfig, Path]:
 
 
 def point_dir(out: Path, gamma: float) -> Path:
+    """The run directory of the point at gravity fraction ``gamma``."""
     return out / "points" / f"gamma_{gamma:.3f}"
 
 
@@ -162,6 +164,7 @@ def run_energy_sweep(sweep_file, out, workers: int | None = None, progress=None)
 
 
 def write_energy_csv(out: Path, rows: list[dict]) -> None:
+    """``energy.csv``: one row per point (energies normalised to gamma = 0)."""
     ref = next((r for r in rows if r["gravity_fraction"] == 0.0 and r["status"] == "ok"), None)
     fields = ["gravity_fraction", "energy_J", "energy_normalized", "status", "duration_s", "peak_position_error_m",
               "peak_attitude_error_deg", "n_contacts", "error"]
@@ -180,11 +183,13 @@ def write_energy_csv(out: Path, rows: list[dict]) -> None:
 
 
 def read_energy_csv(path) -> list[dict]:
+    """The rows of an ``energy.csv`` as dicts of strings."""
     with open(path) as f:
         return list(csv.DictReader(f))
 
 
 def sweep_metrics(out: Path, rows: list[dict]) -> dict:
+    """metrics.json content of a sweep: points, failures, the normalised energy at full gravity."""
     ok = [r for r in rows if r["status"] == "ok"]
     ref = next((r for r in ok if r["gravity_fraction"] == 0.0), None)
     at1 = next((r for r in ok if r["gravity_fraction"] == 1.0), None)

@@ -43,6 +43,7 @@ GROUND_VISUAL_SIZE_M = (40.0, 20.0, 0.01)
 
 
 def compliant_properties(modulus: float, resolution: float, contact) -> ProximityProperties:
+    """Compliant hydroelastic properties (modulus [Pa], mesh resolution [m]), the vehicle's friction, dissipation."""
     props = ProximityProperties()
     AddCompliantHydroelasticProperties(resolution, modulus, props)
     AddContactMaterial(

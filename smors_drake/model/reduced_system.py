@@ -16,6 +16,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from smors_drake.layout import REDUCED_STATE
 from smors_drake.model.reduced import ARM_COORDINATE_NAMES, N_INPUTS, ReducedPccModel, ReducedState
 from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
 from smors_drake.so3 import quaternion_from_rpy, rpy_rate
@@ -29,6 +30,7 @@ INPUT_NAMES = ("f_1", "f_2", "f_3", "f_4", "f_5", "f_6", "tau_1", "tau_2", "tau_
 
 
 def state_to_reduced(x) -> ReducedState:
+    """The ``ReducedState`` of a minimal 24-state x (roll-pitch-yaw converted to a quaternion)."""
     x = np.asarray(x)
     return ReducedState(x[0:3], quaternion_from_rpy(x[3:6]), x[6:12], x[12:24])
 
@@ -39,10 +41,10 @@ def SmorsReducedSystem_(T):
         """Continuous reduced SMORS.
 
         Input ports:
-            u (9): thrusts f_1..f_6 [N], tendon torques tau_1..tau_3 [N m].
+            u (9, N x 6 and N m x 3): thrusts f_1..f_6, tendon torques tau_1..tau_3.
         Output ports:
-            state (24): x (``STATE_NAMES``).
-            reduced_state (25): [p_B, quat_WB, q_arms, nu], the controller's input.
+            state (24, m, rad, m/s, rad/s): x (``STATE_NAMES``, the module docstring).
+            reduced_state (25, layout.REDUCED_STATE: m, quaternion, rad, m/s, rad/s): the controller's input.
         """
 
         def _construct(self, params: VehicleParams, gravity_mps2: float = STANDARD_GRAVITY_MPS2, converter=None):
@@ -52,7 +54,7 @@ def SmorsReducedSystem_(T):
             self._u_port = self.DeclareVectorInputPort("u", N_INPUTS)
             self.DeclareContinuousState(BasicVector_[T](np.zeros(N_STATES)), 12, 12, 0)
             self.DeclareVectorOutputPort("state", N_STATES, self._calc_state, prerequisites_of_calc={self.xc_ticket()})
-            self.DeclareVectorOutputPort("reduced_state", 25, self._calc_reduced,
+            self.DeclareVectorOutputPort("reduced_state", REDUCED_STATE.size, self._calc_reduced,
                                          prerequisites_of_calc={self.xc_ticket()})
 
         def _construct_copy(self, other, converter=None):

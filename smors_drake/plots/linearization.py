@@ -7,6 +7,7 @@ from smors_drake.evaluation.linearization import HoverLinearization
 
 
 def pole_map_figure(lin: HoverLinearization, lqr_eigs, z_sampled, path) -> None:
+    """Continuous poles (open loop, paper's controller, LQR) and the sampled closed loop, to ``path``."""
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5))
     ol, cl = lin.eig_open_loop, lin.eig_closed_loop
     ax.plot(ol.real, ol.imag, "x", color="grey", label="open loop (trim inputs held)")
@@ -34,6 +35,7 @@ def pole_map_figure(lin: HoverLinearization, lqr_eigs, z_sampled, path) -> None:
 
 
 def sweep_figure(result: dict, path) -> None:
+    """Closed-loop max Re(lambda) and allocation conditioning over rest curvature and tilt, to ``path``."""
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     x = np.degrees(result["tilt_rad"])
     y = result["rest_curvature_rad"]

@@ -18,6 +18,7 @@ def _writers():
 
 
 def write_report_for(run_dir) -> Path:
+    """Rewrite ``run_dir/report.html`` with the writer of the job that made the directory."""
     run_dir = Path(run_dir)
     job = json.loads((run_dir / "metrics.json").read_text()).get("job", "simulate")
     writers = _writers()

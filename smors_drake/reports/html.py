@@ -18,6 +18,7 @@ FIGURES_FILE = "figures.json"
 
 
 def table(metrics: dict) -> str:
+    """An HTML table of a metrics dict (sorted keys)."""
     rows = []
     for key in sorted(metrics):
         value = metrics[key]
@@ -56,6 +57,7 @@ def figures_html(run_dir: Path) -> str:
 
 
 def diagram_section(run_dir: Path) -> str:
+    """The Diagram picture (Graphviz SVG), or a note where Graphviz is missing."""
     dot_file = run_dir / "diagram.dot"
     if not dot_file.exists():
         return ""
@@ -71,6 +73,7 @@ def diagram_section(run_dir: Path) -> str:
 
 
 def write_page(run_dir: Path, title: str, body: str) -> Path:
+    """Write ``run_dir/report.html`` from a title and an HTML body."""
     style = ("body{font-family:sans-serif;max-width:60em;margin:2em auto}"
              "td{padding:2px 10px;border-bottom:1px solid #ddd}img{max-width:100%}")
     page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"

@@ -8,6 +8,7 @@ from smors_drake.reports.html import write_report
 
 
 def linearization_section(run_dir: Path) -> str:
+    """The linear models' section: matrix sizes and norms, trim state and inputs."""
     import numpy as np
 
     data = np.load(run_dir / "linearization.npz")
@@ -35,6 +36,7 @@ def linearization_section(run_dir: Path) -> str:
 
 
 def write_linearization_report(run_dir) -> Path:
+    """``report.html`` of a ``smors linearize`` run directory."""
     run_dir = Path(run_dir)
     metrics = json.loads((run_dir / "metrics.json").read_text())
     return write_report(run_dir, f"SMORS hover linearisation: {metrics.get('scenario', run_dir.name)}",

@@ -10,6 +10,7 @@ PAPER_NORMALIZED_AT_100 = 0.70  # "requiring only 70% energy" at 100% gravity (p
 
 
 def sweep_section(run_dir: Path, metrics: dict) -> str:
+    """The comparison with the paper's Fig. 4 and the table of points."""
     rows = []
     csv_file = run_dir / "energy.csv"
     if csv_file.exists():
@@ -40,6 +41,7 @@ def sweep_section(run_dir: Path, metrics: dict) -> str:
 
 
 def write_sweep_report(run_dir) -> Path:
+    """``report.html`` of a ``smors sweep energy`` run directory."""
     run_dir = Path(run_dir)
     metrics = json.loads((run_dir / "metrics.json").read_text())
     return write_report(run_dir, f"SMORS energy sweep: {metrics.get('sweep', run_dir.name)}",

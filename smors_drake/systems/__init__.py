@@ -1,1 +1,1 @@
-"""Drake systems of SMORS: rotors, arm forces, controller, references."""
+"""Drake systems of the plant side: rotors, propellers and tendons, the plant-to-reduced state map."""

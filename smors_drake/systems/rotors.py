@@ -35,14 +35,14 @@ def RotorSystem_(T):
         """Six rotors between the allocation and Drake's ``Propeller``.
 
         Input ports:
-            thrust_command (6) [N]: commanded thrusts f_1..f_6.
+            thrust_command (6, N): commanded thrusts f_1..f_6.
         Output ports:
-            thrust (6) [N]: applied thrusts, saturated to [f_min, f_max] and, if
+            thrust (6, N): applied thrusts, saturated to [f_min, f_max] and, if
                 rotor.motor_time_constant_s > 0, lagged by first-order motor
                 dynamics f' = (sat(f_cmd) - f) / tau (continuous state).
-            rotor_speed (6) [rad/s]: w_i = sqrt(f_i / c_f).
-            power (6) [W]: aerodynamic power of each rotor (``hover_power_W``).
-            total_power (1) [W]: their sum.
+            rotor_speed (6, rad/s): w_i = sqrt(f_i / c_f).
+            power (6, W): aerodynamic power of each rotor (``hover_power_W``).
+            total_power (1, W): their sum.
         Direct feedthrough from thrust_command only when tau = 0.
         """
 
