@@ -81,7 +81,7 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--duration", type=float, default=None, help="override duration_s [s]")
     sim.add_argument("--time-step", type=float, default=None, help="override plant.time_step_s [s]")
     sim.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a scenario key, e.g. --set controller.bouncing_ball.gravity_fraction=0.5")
+                     help="override a scenario key, e.g. --set reference.gravity_fraction=0.5")
     sim.set_defaults(func=_simulate)
     lin = sub.add_parser("linearize", help="trim, linearise and analyse the soft vehicle at hover")
     lin.add_argument("scenario", nargs="?", default="diagrams/hover.yaml")

@@ -74,7 +74,7 @@ def _point_loaded(base: Path, gamma: float, distance: float):
     if not hasattr(ball, "gravity_fraction"):
         raise ParameterError(f"{base}: the energy sweep needs a !BouncingBall reference")
     if ball.forward_speed_mps <= 0:
-        raise ParameterError(f"{base}: the energy sweep needs controller.bouncing_ball.forward_speed_mps > 0")
+        raise ParameterError(f"{base}: the energy sweep needs reference.forward_speed_mps > 0")
     loaded.scenario.duration_s = distance / ball.forward_speed_mps
     ball.gravity_fraction = gamma
     loaded.scenario.name = f"jump_gamma_{gamma:.3f}"
