@@ -48,7 +48,7 @@ def closed_loop_rtf(duration, scenario=STEP, constant_law=False):
     if constant_law:
         u_trim = built.trim.u if built.trim is not None else solve_hover_trim(
             loaded.params, [0, 0, 1], [1, 0, 0, 0]).u
-        built.systems["controller"].law.evaluate = lambda x, ref, layout=None: u_trim
+        built.systems["controller"].law.evaluate = lambda x, ref, layout=None, phase=0.0: u_trim
     context = built.diagram.CreateDefaultContext()
     set_initial_state(built, context, initial_reduced_state(loaded, built.trim))
     return _time(built.diagram, context, duration)

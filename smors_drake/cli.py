@@ -9,6 +9,11 @@ from smors_drake.yaml_io import ParameterError
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
+EXIT_LOST_TRACKING = 4
+EXIT_GROUND_STRIKE = 5
+EXIT_INTERRUPTED = 130
+EXIT_CODES = {"ok": 0, "diverged": EXIT_DIVERGED, "lost_tracking": EXIT_LOST_TRACKING,
+              "ground_strike": EXIT_GROUND_STRIKE, "interrupted": EXIT_INTERRUPTED}
 
 
 def _simulate(args) -> int:
@@ -20,7 +25,7 @@ def _simulate(args) -> int:
     if args.set:
         text = open(args.scenario).read() + "".join(f"\n# command-line override: {s}" for s in args.set) + "\n"
     metrics = simulate_to_dir(loaded, args.out, args.overwrite, scenario_text=text)
-    return 0 if metrics["status"] == "ok" else EXIT_DIVERGED
+    return EXIT_CODES.get(metrics["status"], EXIT_DIVERGED)
 
 
 def _report(args) -> int:
@@ -49,25 +54,32 @@ def _sweep(args) -> int:
 
     from smors_drake.jobs import sweep as S
 
-    S.load_sweep(args.sweep)  # bad input fails here, before any simulation
+    cfg, gaits = S.load_sweep(args.sweep)  # bad input fails here, before any simulation
+    S.sweep_points(cfg, gaits)  # and every point's scenario is loaded and checked
     out = Path(args.out)
     previous = out / "sweep.yaml"
+    if out.exists() and not out.is_dir():
+        raise RunDirectoryError(f"{out} exists and is not a directory")
     if out.is_dir() and any(out.iterdir()):
         same = previous.is_file() and previous.read_text() == Path(args.sweep).read_text()
         if args.overwrite:
-            shutil.rmtree(out)
+            shutil.rmtree(out)  # only now: the new sweep has been read and checked
         elif not same:
             raise RunDirectoryError(
                 f"{out} holds other results (not this sweep's {args.sweep}); choose another --out or pass "
                 "--overwrite. The same sweep in the same directory resumes: finished points are kept."
             )
-    rows = S.run_energy_sweep(args.sweep, out, args.workers)
-    S.write_sweep_outputs(out, rows)
-    failed = [r for r in rows if r["status"] != "ok"]
-    for r in failed:
-        print(f"smors: point gamma = {r['gravity_fraction']} failed: {r['error']}", file=sys.stderr)
+    rows, interrupted = S.run_energy_sweep(args.sweep, out, args.workers)
+    S.write_sweep_outputs(out, args.sweep, interrupted)
+    for r in rows:
+        if r["status"] != "ok":
+            print(f"smors: {r['gait']} at gamma = {r['gravity_fraction']}: {r['status']}: {r['error']}",
+                  file=sys.stderr)
     print(f"energy sweep: {out / 'energy.csv'}, {out / 'energy.png'}, report {out / 'report.html'}")
-    return 0 if not failed else EXIT_DIVERGED
+    if interrupted:
+        print("smors: interrupted; rerun the same command to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return EXIT_DIVERGED if any(r["status"] == "failed" for r in rows) else 0
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -93,7 +105,8 @@ def make_parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser("sweep", help="parameter sweeps (resumable, parallel)")
     sweep.add_argument("kind", choices=["energy"], help="energy: the paper's Fig. 4 over the gravity fraction")
     sweep.add_argument("--out", required=True)
-    sweep.add_argument("--sweep", default="diagrams/energy_sweep.yaml", help="sweep definition file")
+    sweep.add_argument("--sweep", default="diagrams/studies/energy_sweep.yaml",
+                       help="sweep definition file (see diagrams/studies/)")
     sweep.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     sweep.add_argument("--overwrite", action="store_true", help="discard earlier results in --out")
     sweep.set_defaults(func=_sweep)

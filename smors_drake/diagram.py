@@ -44,6 +44,7 @@ class BuildContext:
     systems: dict  # name -> system or object, kept in BuiltDiagram.systems
     initial_reference: object = None  # control.references.Reference at t = 0 (set before the controller)
     holds: list = dataclasses.field(default_factory=list)  # ZeroOrderHolds to start at the initial command
+    logged: dict = dataclasses.field(default_factory=dict)  # name -> output port logged at every plant step
     _trims: dict = dataclasses.field(default_factory=dict)
 
     @property
@@ -132,12 +133,14 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
         builder.Connect(split.get_output_port(1), tendons.get_input_port())
         generalized_forces.append(tendons.get_output_port())
         ctx.systems.update(rotors=rotors, propellers=propellers)
-        logged = [("control", control), ("thrust", rotors.GetOutputPort("thrust"))]
+        ctx.logged.update(control=control, thrust=rotors.GetOutputPort("thrust"))
         if reference_port is not None:
-            logged.append(("reference", reference_port))
-        for name, port in logged:
-            loggers[name] = LogVectorOutput(port, builder, publish_period=loaded.log_period_s)
-            loggers[name].set_name(f"{name}_logger")
+            ctx.logged["reference"] = reference_port
+    # every plant step (the metrics' resolution; simulate.run thins the written logs to log_period_s)
+    ctx.logged["contact_force"] = plant.get_generalized_contact_forces_output_port(handles.model_instance)
+    for name, port in ctx.logged.items():
+        loggers[name] = LogVectorOutput(port, builder, publish_period=h)
+        loggers[name].set_name(f"{name}_logger")
     if generalized_forces:
         connect_generalized_forces(builder, handles, generalized_forces)
     if s.meshcat:
@@ -146,7 +149,7 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
         meshcat = Meshcat()
         MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
         ctx.systems["meshcat"] = meshcat
-    logger = LogVectorOutput(plant.get_state_output_port(), builder, publish_period=loaded.log_period_s)
+    logger = LogVectorOutput(plant.get_state_output_port(), builder, publish_period=h)
     logger.set_name("state_logger")
     diagram = builder.Build()
     diagram.set_name(f"smors_{s.name}")

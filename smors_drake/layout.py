@@ -79,4 +79,7 @@ CONTROL_CONFIG = Layout("control_config", (
     ("u_min", 9), ("u_max", 9),  # input limits (N x 6, N m x 3)
     ("weights", 9),  # bounded allocation task weights (position x 3, attitude x 3, arm x 3)
     ("impedance", 1), ("bounded", 1),  # modes: 1.0 or 0.0
+    # the contact law (control.gains.ContactLaw), blended in by the contact phase s
+    ("contact_position_scale", 3), ("contact_acceleration_scale", 3), ("contact_attitude_scale", 1),
+    ("contact_hold_weight", 1), ("gravity", 1),  # -, -, -, -, m/s^2
 ))

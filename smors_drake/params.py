@@ -70,6 +70,10 @@ class RotorParams:
     motor_time_constant_s: float = NAN  # first-order thrust response; 0 = ideal (instant)
     figure_of_merit: float = NAN  # hover efficiency of the propeller (momentum theory)
     air_density_kg_m3: float = NAN
+    # DC motor (the electrical energy measure): speed constant KV, winding resistance, no-load current.
+    motor_velocity_constant_rpm_per_V: float = NAN
+    motor_resistance_ohm: float = NAN
+    motor_no_load_current_A: float = NAN
 
 
 @dataclass
@@ -135,6 +139,13 @@ class VehicleParams:
         """Mass carried by one soft arm [kg]: its two segments, its rotor and its tip pad."""
         return sum(s.mass_kg for s in self.segments) + self.rotor.mass_kg + self.soft_arm.tip_mass_kg
 
+    def summary(self) -> dict:
+        """The numbers reports cite when they explain a result (all from these parameters)."""
+        return {"total_mass_kg": self.total_mass_kg(), "soft_arms_mass_kg": 3 * self.soft_arm_mass_kg(),
+                "tilt_deg": math.degrees(self.rotor.tilt_rad), "lift_share_in_hover": math.cos(self.rotor.tilt_rad),
+                "friction": self.contact.dynamic_friction, "figure_of_merit": self.rotor.figure_of_merit,
+                "thrust_max_N": self.rotor.thrust_max_N}
+
     def total_mass_kg(self) -> float:
         """Hub, six rotors, and the three soft arms' segments and tip pads [kg]."""
         arm = sum(s.mass_kg for s in self.segments) + self.soft_arm.tip_mass_kg
@@ -172,6 +183,9 @@ def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
     c.number("rotor.motor_time_constant_s", r.motor_time_constant_s, 0.0, 1.0, allowed="0 <= tau_m <= 1 s (0 = ideal)")
     c.number("rotor.figure_of_merit", r.figure_of_merit, 0.0, 1.0, lo_open=True, allowed="0 < FM <= 1")
     c.positive("rotor.air_density_kg_m3", r.air_density_kg_m3)
+    c.positive("rotor.motor_velocity_constant_rpm_per_V", r.motor_velocity_constant_rpm_per_V)
+    c.nonnegative("rotor.motor_resistance_ohm", r.motor_resistance_ohm)
+    c.nonnegative("rotor.motor_no_load_current_A", r.motor_no_load_current_A)
 
     a = p.soft_arm
     c.nonnegative("soft_arm.root_offset_m", a.root_offset_m)

@@ -45,6 +45,20 @@ class InitialState:
     start_at_hover_trim: bool = False
 
 
+@dataclasses.dataclass
+class RunLimits:
+    """When a run has failed (the scenario's ``limits`` section; sweeps may override it).
+
+    A run that meets one of these ends with that status (``stop``: at once, keeping what it
+    logged so far; else it runs on and is judged at the end).
+    """
+
+    max_position_error_m: float = 1.0  # m: beyond, the vehicle is lost (status lost_tracking)
+    max_attitude_error_deg: float = 45.0  # deg: beyond, lost_tracking
+    ground_strike: bool = True  # the hub or a rotor disc touching the ground is a failure (ground_strike)
+    stop: bool = True  # stop the run at the first failure
+
+
 class Variant:
     """Common base of the scenario's variant parts (a dataclass per kind, its tag its class name)."""
 
@@ -146,6 +160,7 @@ class Scenario:
     # Drake's simulator settings; the integrator matters only for continuous states (motor lag).
     simulator: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
     initial: InitialState = dataclasses.field(default_factory=InitialState)
+    limits: RunLimits = dataclasses.field(default_factory=RunLimits)  # when the run has failed
     # What drives the vehicle: a registered controller kind (tag), e.g. !PaperController {...};
     # !Passive {} for none. Required in a scenario file.
     controller: typing.Any = None
@@ -217,6 +232,8 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
     c.number("simulator.accuracy", s.simulator.accuracy, 0.0, 1.0, lo_open=True, allowed="0 < accuracy <= 1")
     c.number("simulator.start_time", s.simulator.start_time, 0.0, 0.0, allowed="0 (runs start at t = 0)")
     c.nonnegative("simulator.target_realtime_rate", s.simulator.target_realtime_rate)
+    c.positive("limits.max_position_error_m", s.limits.max_position_error_m)
+    c.positive("limits.max_attitude_error_deg", s.limits.max_attitude_error_deg)
     init = s.initial
     for key, value in (("initial.hub_position_m", init.hub_position_m), ("initial.hub_rpy_deg", init.hub_rpy_deg),
                        ("initial.hub_velocity_mps", init.hub_velocity_mps),

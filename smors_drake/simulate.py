@@ -1,4 +1,15 @@
-"""Run a scenario: returns data, writes nothing."""
+"""Run a scenario: returns data, writes nothing.
+
+The diagram logs the plant state and the actuator signals at every plant step. Every
+``CHECK_INTERVAL_S`` of simulated time the new samples are turned into the per-step
+series of ``evaluation.series`` (what the metrics are computed from), judged against the
+scenario's limits, and thinned to the written logs' period; so metrics never depend on
+``log_period_s`` and memory grows with the written logs, not with the plant steps.
+
+A run ends with status ``ok``, ``lost_tracking`` or ``ground_strike`` (a limit met; with
+``limits.stop`` at once), ``diverged`` (non-finite state or a solver failure) or
+``interrupted`` (Ctrl-C); in every case the logs up to the end are kept.
+"""
 
 import dataclasses
 import time
@@ -7,15 +18,12 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from smors_drake.diagram import BuiltDiagram, build_diagram, initial_reduced_state, set_initial_state
+from smors_drake.evaluation.series import first_failure, step_series
 from smors_drake.scenario import LoadedScenario
 
-# Simulated time between finiteness checks of the state [s]: a diverging run
-# stops within this much of the first non-finite state.
+# Simulated time between checks of the state [s]: a diverging or failing run stops within
+# this much of its first bad state.
 CHECK_INTERVAL_S = 0.05
-
-
-class SimulationDiverged(RuntimeError):
-    """The state became non-finite or the solver failed; the log up to then is kept."""
 
 
 @dataclasses.dataclass
@@ -24,21 +32,44 @@ class SimResult:
 
     loaded: LoadedScenario
     built: BuiltDiagram
-    times: np.ndarray  # (N,) s
-    states: np.ndarray  # (N, nx) plant state [q; v]
+    times: np.ndarray  # (N,) s, the written logs' samples (every log_period_s, and the last one)
+    states: np.ndarray  # (N, nx) plant state [q; v] at ``times``
     wall_time_s: float
-    status: str  # "ok" or "diverged"
+    status: str  # evaluation.series.STATUSES
     error: str = ""
     sim_time_s: float = 0.0  # simulated time reached [s]
     signals: dict = dataclasses.field(default_factory=dict)  # logger name -> (N, n) samples at ``times``
+    series: dict = dataclasses.field(default_factory=dict)  # per plant step (evaluation.series.step_series)
+    failure_time_s: float | None = None  # when a limit was first met
 
     @property
     def realtime_factor(self) -> float:
         return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("nan")
 
 
-def run(loaded: LoadedScenario, built: BuiltDiagram | None = None) -> SimResult:
-    """Simulate ``loaded`` for its duration; a divergence returns status "diverged"."""
+def _take(loggers: dict, context) -> tuple[np.ndarray, dict]:
+    """(times, name -> (n, k) samples) logged since the last call; the logs are cleared."""
+    out, times = {}, None
+    for name, logger in loggers.items():
+        log = logger.FindLog(context)
+        times = log.sample_times().copy() if times is None else times
+        out[name] = log.data().T.copy()
+        log.Clear()
+    n = min([len(times)] + [len(v) for v in out.values()])
+    return times[:n], {k: v[:n] for k, v in out.items()}
+
+
+def _concatenate(chunks: list[dict]) -> dict:
+    if not chunks:
+        return {}
+    return {k: np.concatenate([c[k] for c in chunks]) for k in chunks[0]}
+
+
+def run(loaded: LoadedScenario, built: BuiltDiagram | None = None, progress=None) -> SimResult:
+    """Simulate ``loaded`` for its duration (see the module docstring for how it ends).
+
+    ``progress``: optional callable(t_reached, duration) called at every check.
+    """
     built = built or build_diagram(loaded)
     diagram = built.diagram
     context = diagram.CreateDefaultContext()
@@ -47,9 +78,13 @@ def run(loaded: LoadedScenario, built: BuiltDiagram | None = None) -> SimResult:
     ApplySimulatorConfig(loaded.scenario.simulator, simulator)
     simulator.Initialize()
     plant = built.handles.plant
-    plant_context = plant.GetMyContextFromRoot(context)
+    h = loaded.time_step_s
+    stride = max(1, round(loaded.log_period_s / h))
+    limits = loaded.scenario.limits
+    loggers = {"__state__": built.state_logger, **built.loggers}
     T = loaded.scenario.duration_s
-    status, error = "ok", ""
+    status, error, failure_time = "ok", "", None
+    kept, series_chunks = [], []
     wall = 0.0
     t = 0.0
     while t < T - 1e-12:
@@ -58,29 +93,52 @@ def run(loaded: LoadedScenario, built: BuiltDiagram | None = None) -> SimResult:
         try:
             simulator.AdvanceTo(t_next)
         except RuntimeError as e:
-            wall += time.perf_counter() - start
             status, error = "diverged", f"solver failed between t = {t:.4f} s and {t_next:.4f} s: {e}"
-            break
+        except KeyboardInterrupt:
+            status, error = "interrupted", f"interrupted (Ctrl-C) at t = {context.get_time():.4f} s"
         wall += time.perf_counter() - start
-        x = plant.GetPositionsAndVelocities(plant_context)
-        if not np.all(np.isfinite(x)):
-            bad = np.flatnonzero(~np.isfinite(x))
+        times, data = _take(loggers, context)
+        states = data.pop("__state__")
+        finite = np.all(np.isfinite(states), axis=1)
+        for v in data.values():
+            finite &= np.all(np.isfinite(v), axis=1)
+        if not finite.all():
+            bad = int(np.flatnonzero(~finite)[0])
             names = plant.GetStateNames(False)
+            columns = np.flatnonzero(~np.isfinite(states[bad]))
             status = "diverged"
-            error = (
-                f"non-finite state at t <= {t_next:.4f} s (last finite check at t = {t:.4f} s): "
-                + ", ".join(names[k] for k in bad[:5])
-            )
+            error = (f"non-finite state at t = {times[bad]:.4f} s: "
+                     + (", ".join(names[k] for k in columns[:5]) if len(columns) else "a logged signal"))
+            times, states, data = times[:bad], states[:bad], {k: v[:bad] for k, v in data.items()}
+        if len(times):
+            chunk = step_series(loaded, built, times, states, data)
+            failure = first_failure(chunk, limits) if status == "ok" else None
+            if failure is not None:
+                status, failure_time, error = failure[0], failure[1], failure[2]
+                if limits.stop:
+                    keep = times <= failure_time + 1e-12
+                    times, states = times[keep], states[keep]
+                    data = {k: v[keep] for k, v in data.items()}
+                    chunk = {k: v[keep] for k, v in chunk.items()}
+            series_chunks.append(chunk)
+            steps = np.rint(times / h).astype(np.int64)
+            thin = (steps % stride) == 0
+            kept.append({"times": times[thin], "states": states[thin], **{k: v[thin] for k, v in data.items()},
+                         "__last__": (times[-1:], states[-1:], {k: v[-1:] for k, v in data.items()})})
+        t_reached = float(times[-1]) if len(times) else t
+        if progress is not None:
+            progress(t_reached, T)
+        if status in ("diverged", "interrupted") or (status != "ok" and limits.stop):
+            t = t_reached
             break
         t = t_next
-    log = built.state_logger.FindLog(context)
-    times, states = log.sample_times(), log.data().T
-    signals = {name: lg.FindLog(context).data().T for name, lg in built.loggers.items()}
-    n = min([len(times)] + [len(v) for v in signals.values()])
-    times, states = times[:n], states[:n]
-    signals = {k: v[:n] for k, v in signals.items()}
-    if status != "ok":
-        finite = np.all(np.isfinite(states), axis=1)
-        times, states = times[finite], states[finite]
-        signals = {k: v[finite] for k, v in signals.items()}
-    return SimResult(loaded, built, times, states, wall, status, error, sim_time_s=t, signals=signals)
+    times = np.concatenate([k["times"] for k in kept]) if kept else np.zeros(0)
+    states = np.concatenate([k["states"] for k in kept]) if kept else np.zeros((0, plant.num_multibody_states()))
+    signals = {name: np.concatenate([k[name] for k in kept]) for name in built.loggers} if kept else {}
+    if kept:  # the last sample of the run is always in the written logs
+        last_t, last_x, last_sig = kept[-1]["__last__"]
+        if not len(times) or times[-1] < last_t[0] - 1e-12:
+            times, states = np.concatenate([times, last_t]), np.concatenate([states, last_x])
+            signals = {k: np.concatenate([v, last_sig[k]]) for k, v in signals.items()}
+    return SimResult(loaded, built, times, states, wall, status, error, sim_time_s=t, signals=signals,
+                     series=_concatenate(series_chunks), failure_time_s=failure_time)

@@ -132,7 +132,7 @@ def test_compiled_bounded_allocation_is_the_qp_optimum(params, trim, arm_control
         if not used_compiled:
             continue
         used += 1
-        A, c, target, _ = compiled_law.allocation(*law._compiled, x, ref)
+        A, c, target, _ = compiled_law.allocation(*law._compiled, x, ref, 0.0)
         n = len(target)
         w, lo, hi = law._weights[:n], law.u_min[:n], law.u_max[:n]
         u_mp = law._bounded(A, c, target, w, lo, hi)

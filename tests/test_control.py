@@ -144,6 +144,7 @@ def test_unreachable_setpoint_gives_bounded_commands_and_a_warning():
     loaded.scenario.controller.gains.k_p = [16.0] * 3
     loaded.scenario.controller.gains.k_v = [8.0] * 3
     loaded.scenario.controller.allocation = "bounded"
+    loaded.scenario.limits.max_position_error_m = 10.0  # the 3 m error is the point of this test
     r = run(loaded)
     assert r.status == "ok", r.error
     m = closed_loop_metrics(r)

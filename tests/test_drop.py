@@ -91,8 +91,7 @@ def test_cli_writes_run_directory_and_refuses_to_overwrite(tmp_path, capsys):
 def test_every_scenario_file_smoke_runs(tmp_path):
     from pathlib import Path
 
-    sweeps = {"energy_sweep.yaml", "energy_sweep_level.yaml"}  # sweep definitions, run by test_sweep.py
-    scenarios = [p for p in sorted(Path("diagrams").glob("*.yaml")) if p.name not in sweeps]
+    scenarios = sorted(Path("diagrams").glob("*.yaml"))  # sweeps and studies are in diagrams/studies/
     assert len(scenarios) >= 4
     for k, scenario in enumerate(scenarios):
         assert main(["simulate", str(scenario), "--out", str(tmp_path / str(k)), "--duration", "0.05"]) == 0

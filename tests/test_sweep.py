@@ -1,5 +1,8 @@
 """Energy sweep: energy accounting, parallel = serial, resume, failures."""
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -29,25 +32,27 @@ def test_hover_energy_is_hover_power_times_time():
 
 
 def test_energy_integral_uses_the_rotor_power_model(params):
-    """rotor_power_W of logged thrusts = the rotor system's total_power output, sample by sample."""
+    """rotor_power_W at every plant step = the rotor system's total_power output for that step's thrust;
+    the energy is their sum over the steps, each held for one step h."""
     r = run(load_scenario("diagrams/jump.yaml", duration_s=0.6))
     rotors = RotorSystem(params)
     ctx = rotors.CreateDefaultContext()
     power = rotor_power_W(r)
-    for k in range(0, len(r.times), 37):
-        rotors.GetInputPort("thrust_command").FixValue(ctx, r.signals["thrust"][k])
+    h = r.loaded.time_step_s
+    assert len(power) == round(0.6 / h) + 1  # one sample per plant step, and the end
+    for k in range(0, len(power), 37):
+        rotors.GetInputPort("thrust_command").FixValue(ctx, r.series["thrust_N"][k])
         assert rotors.GetOutputPort("total_power").Eval(ctx)[0] == pytest.approx(power[k], rel=1e-12)
-    assert propeller_energy_J(r) == pytest.approx(np.trapezoid(power, r.times), rel=1e-15)
+    assert propeller_energy_J(r) == pytest.approx(np.sum(power[:-1]) * h, rel=1e-15)
 
 
-def _sweep_file(tmp_path, gammas, name="sweep.yaml"):
+def _sweep_file(tmp_path, gammas, name="sweep.yaml", limits=""):
     f = tmp_path / name
-    jump = (tmp_path / "jump.yaml")
-    jump.write_text(open("diagrams/jump.yaml").read().replace("vehicle_file: vehicles/skids.yaml",
-                                                              "vehicle_file: " + str(__import__("pathlib").Path(
-                                                                  "diagrams/vehicles/skids.yaml").resolve())))
+    jump = tmp_path / "jump.yaml"
+    jump.write_text(open("diagrams/jump.yaml").read().replace(
+        "vehicle_file: vehicles/skids.yaml", "vehicle_file: " + str(Path("diagrams/vehicles/skids.yaml").resolve())))
     f.write_text(f"name: energy_sweep\nbase_scenario: jump.yaml\ngravity_fractions: {gammas}\n"
-                 "forward_distance_m: 1.25\n")
+                 f"forward_distance_m: 1.25\n{limits}")
     return f
 
 
@@ -60,33 +65,66 @@ def test_parallel_sweep_equals_serial_and_resumes(tmp_path, capsys):
     rows = S.read_energy_csv(tmp_path / "one" / "energy.csv")
     assert [float(r["gravity_fraction"]) for r in rows] == [0.0, 0.5, 1.0]
     assert float(rows[0]["energy_normalized"]) == 1.0
-    for name in ("energy.png", "report.html", "metrics.json"):
+    # the paper's attitude at full gravity strikes the ground with a rotor disc (judged, not ok, no energy)
+    assert rows[2]["status"] == "ground_strike" and rows[2]["energy_normalized"] == ""
+    for name in ("energy.png", "impulse.png", "report.html", "metrics.json"):
         assert (tmp_path / "two" / name).stat().st_size > 0
-    assert (tmp_path / "two" / "points" / "gamma_0.500" / "report.html").exists()
+    points = tmp_path / "two" / "points" / "jump"
+    assert (points / "gamma_0.500" / "report.html").exists()
+    assert "points/jump/gamma_0.500/report.html" in (tmp_path / "two" / "report.html").read_text()
     # interrupted: a point killed before its completion marker (here, the marker removed),
     # rerun -> only that point is computed, the others are kept untouched
-    (tmp_path / "two" / "points" / "gamma_1.000" / "done.json").unlink()
-    kept = (tmp_path / "two" / "points" / "gamma_0.500" / "metrics.json").stat().st_mtime_ns
+    (points / "gamma_1.000" / "done.json").unlink()
+    kept = (points / "gamma_0.500" / "metrics.json").stat().st_mtime_ns
     capsys.readouterr()
     assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "two"), "--workers", "2"]) == 0
     err = capsys.readouterr().err
     assert "2 of 3 points already done, 1 to run" in err
-    assert (tmp_path / "two" / "points" / "gamma_0.500" / "metrics.json").stat().st_mtime_ns == kept
+    assert (points / "gamma_0.500" / "metrics.json").stat().st_mtime_ns == kept
     assert (tmp_path / "two" / "energy.csv").read_text() == one
     # a different sweep into the same directory is refused
     g = _sweep_file(tmp_path, [0.0, 0.2], name="other.yaml")
     assert main(["sweep", "energy", "--sweep", str(g), "--out", str(tmp_path / "two")]) == 2
 
 
+def test_resume_refuses_points_of_another_vehicle(tmp_path, capsys):
+    """A finished point stores the hashes of its scenario and vehicle; changing the vehicle file and
+    resuming is refused, naming the point and what changed; --overwrite recomputes."""
+    f = _sweep_file(tmp_path, [0.0])
+    vehicle = tmp_path / "vehicle.yaml"
+    vehicle.write_text("contact: {static_friction: 0.2, dynamic_friction: 0.2}\n")
+    jump = tmp_path / "jump.yaml"
+    jump.write_text(jump.read_text().replace(str(Path("diagrams/vehicles/skids.yaml").resolve()), "vehicle.yaml"))
+    out = tmp_path / "out"
+    assert main(["sweep", "energy", "--sweep", str(f), "--out", str(out), "--workers", "1"]) == 0
+    vehicle.write_text("contact: {static_friction: 0.3, dynamic_friction: 0.3}\n")
+    capsys.readouterr()
+    assert main(["sweep", "energy", "--sweep", str(f), "--out", str(out), "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "jump/gamma_0.000 (vehicle)" in err and "--overwrite" in err
+
+
+def test_a_lost_point_is_never_ok(tmp_path):
+    """Judged by the sweep file's limits: beyond them a point is lost_tracking, stops there, and has no
+    normalised energy; its peak error is at the limit it met."""
+    f = _sweep_file(tmp_path, [0.0, 0.3], limits="limits: {max_position_error_m: 0.05, max_attitude_error_deg: 30.0}\n")
+    out = tmp_path / "out"
+    assert main(["sweep", "energy", "--sweep", str(f), "--out", str(out), "--workers", "2"]) == 0
+    rows = S.read_energy_csv(out / "energy.csv")
+    lost = rows[1]
+    assert lost["status"] == "lost_tracking" and lost["energy_normalized"] == ""
+    assert float(lost["peak_position_error_m"]) > 0.05 and float(lost["duration_s"]) < 1.25 / 2.5
+    assert "position error" in lost["error"]
+    summary = json.loads((out / "metrics.json").read_text())["gaits"]["jump"]
+    assert summary["points_ok"] == 1 and summary["statuses"] == {"lost_tracking": 1, "ok": 1}
+
+
 def test_failed_point_is_reported_and_loses_nothing(tmp_path):
-    row = S.run_point(str(tmp_path / "missing.yaml"), 0.3, 1.0, str(tmp_path / "out"), False)
+    from smors_drake.jobs.points import Point, run_point
+
+    row = run_point(Point("jump/gamma_0.300", str(tmp_path / "missing.yaml")), str(tmp_path / "out"))
     assert row["status"] == "failed" and "missing.yaml" in row["error"]
-    assert (tmp_path / "out" / "points" / "gamma_0.300" / "error.txt").exists()
-    ok = {"gravity_fraction": 0.0, "status": "ok", "error": "", "energy_J": 10.0, "duration_s": 1.0,
-          "peak_position_error_m": 0.0, "peak_attitude_error_deg": 0.0, "n_contacts": 0}
-    S.write_energy_csv(tmp_path, [ok, row])
-    rows = S.read_energy_csv(tmp_path / "energy.csv")
-    assert rows[0]["status"] == "ok" and rows[1]["status"] == "failed" and "missing" in rows[1]["error"]
+    assert (tmp_path / "out" / "points" / "jump" / "gamma_0.300" / "error.txt").exists()
 
 
 def test_bad_sweep_file(tmp_path):

@@ -35,6 +35,9 @@ _K_IMP, _D_IMP = CONTROL_CONFIG.start("k_imp_arm"), CONTROL_CONFIG.start("d_imp_
 _TENDON_HOVER = CONTROL_CONFIG.start("tendon_hover")
 _U_MIN, _U_MAX, _WEIGHTS = CONTROL_CONFIG.start("u_min"), CONTROL_CONFIG.start("u_max"), CONTROL_CONFIG.start("weights")
 _IMPEDANCE, _BOUNDED = CONTROL_CONFIG.start("impedance"), CONTROL_CONFIG.start("bounded")
+_C_POS, _C_ACC = CONTROL_CONFIG.start("contact_position_scale"), CONTROL_CONFIG.start("contact_acceleration_scale")
+_C_ATT, _C_HOLD = CONTROL_CONFIG.start("contact_attitude_scale"), CONTROL_CONFIG.start("contact_hold_weight")
+_GRAVITY = CONTROL_CONFIG.start("gravity")
 LAYOUT_SIGNATURE = zlib.crc32(repr((CONTROL_CONFIG.signature(), REFERENCE.signature(), REDUCED_STATE.signature(),
                                     model.LAYOUT_SIGNATURE)).encode())
 
@@ -88,8 +91,9 @@ def small_solve(A, B):
 
 
 @njit(cache=True)
-def task_accelerations(x, ref, R_WB, w, w_dot, config):
-    """The paper's nu = [nu_p, nu_R, nu_arm] (``SmorsControlLaw.task_accelerations``)."""
+def task_accelerations(x, ref, R_WB, w, w_dot, config, phase):
+    """The paper's nu = [nu_p, nu_R, nu_arm], blended with the contact law by ``phase``
+    (``SmorsControlLaw.task_accelerations``)."""
     R_d = ref[_R_D:_R_D + 9].copy().reshape(3, 3)
     RtRd = np.ascontiguousarray(R_WB.T) @ R_d
     S = RtRd - RtRd.T
@@ -104,6 +108,13 @@ def task_accelerations(x, ref, R_WB, w, w_dot, config):
     out[6:9] = config[_KP_ARM] * (ref[_WE_D:_WE_D + 3] - w) + config[_KD_ARM] * (ref[_WE_DOT_D:_WE_DOT_D + 3]
                                                                                  - w_dot) \
         + ref[_WE_DDOT_D:_WE_DDOT_D + 3]
+    if phase > 0.0:
+        fb_p = kp * (ref[_P_D:_P_D + 3] - x[_P:_P + 3]) + kv * (ref[_V_D:_V_D + 3] - x[_V:_V + 3])
+        contact_p = config[_C_POS:_C_POS + 3] * fb_p + config[_C_ACC:_C_ACC + 3] * ref[_A_D:_A_D + 3]
+        contact_p[2] += (config[_C_HOLD] - 1.0) * config[_GRAVITY]
+        contact_R = config[_C_ATT] * (kR * e_R + kw * e_w) + ref[_WDOT_D:_WDOT_D + 3]
+        out[0:3] = (1.0 - phase) * out[0:3] + phase * contact_p
+        out[3:6] = (1.0 - phase) * out[3:6] + phase * contact_R
     return out
 
 
@@ -185,7 +196,7 @@ def box_qp(H, g, lo, hi):
 
 
 @njit(cache=True)
-def allocation(ints, floats, config, x, ref):
+def allocation(ints, floats, config, x, ref, phase):
     """(A, c, a_task, tau): the achieved task accelerations are A u' + c (``SmorsControlLaw``).
 
     config: ``layout.CONTROL_CONFIG``. PFL arms: u' = u (9 x 9 system); impedance arms:
@@ -194,7 +205,7 @@ def allocation(ints, floats, config, x, ref):
     u_min, u_max = config[_U_MIN:_U_MIN + 9], config[_U_MAX:_U_MAX + 9]
     B, h, G, w, J_w, bias_w, R_WB = model_terms(ints, floats, x)
     w_dot = J_w @ x[_V:_V + 12]
-    a_task = task_accelerations(x, ref, R_WB, w, w_dot, config)
+    a_task = task_accelerations(x, ref, R_WB, w, w_dot, config, phase)
     tau = np.zeros(3)
     if config[_IMPEDANCE] != 0.0:
         for k in range(3):
@@ -220,13 +231,13 @@ def allocation(ints, floats, config, x, ref):
 
 
 @njit(cache=True)
-def control_law(ints, floats, config, x, ref):
+def control_law(ints, floats, config, x, ref, phase):
     """(u (9), status): ``SmorsControlLaw`` with the status QP_EXACT, QP_SOLVED or QP_FAILED.
 
     QP_FAILED (the active-set QP reached no KKT point) leaves the clipped exact solution
     in u; the caller then solves the QP another way from ``allocation``.
     """
-    A, c, target, tau = allocation(ints, floats, config, x, ref)
+    A, c, target, tau = allocation(ints, floats, config, x, ref, phase)
     n = target.shape[0]
     lo, hi, weights = config[_U_MIN:_U_MIN + n], config[_U_MAX:_U_MAX + n], config[_WEIGHTS:_WEIGHTS + n]
     u = np.empty(9)
@@ -255,9 +266,9 @@ def control_law(ints, floats, config, x, ref):
 
 
 @njit(cache=True)
-def control_law_from_plant(ints, floats, config, layout, plant_x, ref):
+def control_law_from_plant(ints, floats, config, layout, plant_x, ref, phase):
     """``control_law`` at the reduced state of a plant state (one compiled call per step)."""
-    return control_law(ints, floats, config, reduced_from_plant(layout, plant_x), ref)
+    return control_law(ints, floats, config, reduced_from_plant(layout, plant_x), ref, phase)
 
 
 _KERNELS = ("compiled_layout_signature", "task_accelerations", "_solve_free", "box_qp", "allocation", "control_law",
@@ -281,8 +292,8 @@ def warm_up() -> None:
     if compiled_layout_signature() != LAYOUT_SIGNATURE:
         for name in _KERNELS:
             globals()[name].recompile()
-    f1, i1 = types.float64[::1], types.int64[::1]
-    control_law.compile((i1, f1, f1, f1, f1))
-    control_law_from_plant.compile((i1, f1, f1, i1, f1, f1))
-    allocation.compile((i1, f1, f1, f1, f1))
+    f1, i1, f = types.float64[::1], types.int64[::1], types.float64
+    control_law.compile((i1, f1, f1, f1, f1, f))
+    control_law_from_plant.compile((i1, f1, f1, i1, f1, f1, f))
+    allocation.compile((i1, f1, f1, f1, f1, f))
     reduced_from_plant.compile((i1, f1))

@@ -30,3 +30,27 @@ class ControllerGains:
     # it is needed, and with a light arm weight (0.01 or 10 were tried) the QP spent the
     # tendons as reaction wheels for the hub, the arms swung and the vehicle flipped.
     bounded_task_weights: list[float] = dataclasses.field(default_factory=lambda: [1.0, 100.0, 100.0])
+
+
+@dataclasses.dataclass
+class ContactLaw:
+    """What the controller does while the legs are on the ground (``controller.contact_law``).
+
+    With ``enabled`` a tip-contact sensor (``systems.contact_sensor``) gives a contact phase
+    s in [0, 1] and the task accelerations blend from the flight law to the contact law,
+    nu = (1 - s) nu_flight + s nu_contact, with
+
+        nu_p,contact = S_p (k_p e_p + k_v e_v) + S_a a_d + (w - 1) g e_z
+        nu_R,contact = s_R (k_R e_R + k_w e_w) + wdot_d
+
+    (S_p, S_a diagonal scales, w the share of the weight the rotors hold). The defaults let
+    the legs carry the landing: the rotors hold the vehicle's weight, the vertical feedback
+    and the ball's vertical acceleration are off, horizontal and attitude feedback stay on.
+    Disabled (the default), the law is the paper's throughout.
+    """
+
+    enabled: bool = False
+    hold_weight_fraction: float = 1.0  # w: 1 = the rotors hold the whole weight in contact
+    position_feedback_scale: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 0.0])  # S_p (x y z)
+    acceleration_scale: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 0.0])  # S_a (x y z)
+    attitude_feedback_scale: float = 1.0  # s_R

@@ -36,7 +36,7 @@ reference implementation; ``evaluate`` runs the same law compiled
 import numpy as np
 from pydrake.solvers import MathematicalProgram, Solve
 
-from smors_drake.control.gains import ALLOCATIONS, ARM_CONTROLS, ControllerGains
+from smors_drake.control.gains import ALLOCATIONS, ARM_CONTROLS, ContactLaw, ControllerGains
 from smors_drake.control.references import Reference
 from smors_drake.layout import CONTROL_CONFIG, REDUCED_STATE
 from smors_drake.model.reduced import N_BODY, N_INPUTS, ReducedPccModel, ReducedState, generic_solve
@@ -62,7 +62,8 @@ class SmorsControlLaw:
     """The control law as a function (state, reference) -> u; float or AutoDiffXd."""
 
     def __init__(self, params: VehicleParams, gains: ControllerGains, allocation: str = "pseudoinverse",
-                 scalar=float, tendon_hover_Nm=None, gravity_mps2: float = STANDARD_GRAVITY_MPS2):
+                 scalar=float, tendon_hover_Nm=None, gravity_mps2: float = STANDARD_GRAVITY_MPS2,
+                 contact_law: ContactLaw | None = None):
         if allocation not in ALLOCATIONS:
             raise ValueError(f"allocation must be one of {ALLOCATIONS}, got {allocation!r}")
         if gains.arm_control not in ARM_CONTROLS:
@@ -70,6 +71,8 @@ class SmorsControlLaw:
         # feedforward of the impedance arm: the hover-trim tendon torques
         self.tendon_hover = np.zeros(3) if tendon_hover_Nm is None else np.asarray(tendon_hover_Nm, float)
         self.params, self.gains, self.allocation = params, gains, allocation
+        self.contact_law = contact_law or ContactLaw()
+        self.gravity_mps2 = gravity_mps2
         self.model = ReducedPccModel(params, scalar, gravity_mps2=gravity_mps2)
         r, a = params.rotor, params.soft_arm
         self.u_min = np.array([r.thrust_min_N] * 6 + [-a.tendon_torque_max_Nm] * 3)
@@ -97,10 +100,15 @@ class SmorsControlLaw:
             k_p=self._kp, k_v=self._kv, k_R=self._kR, k_w=self._kw, k_p_arm=g.k_p_arm, k_d_arm=g.k_d_arm,
             k_imp_arm=g.k_imp_arm_Nm_per_m, d_imp_arm=g.d_imp_arm_Nms_per_m, tendon_hover=self.tendon_hover,
             u_min=self.u_min, u_max=self.u_max, weights=self._weights,
-            impedance=float(g.arm_control == "impedance"), bounded=float(self.allocation == "bounded"))
+            impedance=float(g.arm_control == "impedance"), bounded=float(self.allocation == "bounded"),
+            contact_position_scale=self.contact_law.position_feedback_scale,
+            contact_acceleration_scale=self.contact_law.acceleration_scale,
+            contact_attitude_scale=self.contact_law.attitude_feedback_scale,
+            contact_hold_weight=self.contact_law.hold_weight_fraction, gravity=self.gravity_mps2)
 
-    def task_accelerations(self, state: ReducedState, ref: Reference, w, w_dot):
-        """The paper's nu = [nu_p, nu_R, nu_arm] (9)."""
+    def task_accelerations(self, state: ReducedState, ref: Reference, w, w_dot, phase=0.0):
+        """The paper's nu = [nu_p, nu_R, nu_arm] (9), blended with the contact law (``ContactLaw``)
+        by the contact phase s = ``phase`` in [0, 1]."""
         R = state.R_WB
         v, w_B = state.nu[0:3], state.nu[3:6]
         e_p = ref.p_d - state.p_WB
@@ -109,6 +117,14 @@ class SmorsControlLaw:
         e_w = (R.T @ ref.R_d) @ ref.w_d - w_B
         nu_p = self._kp * e_p + self._kv * e_v + ref.a_d
         nu_R = self._kR * e_R + self._kw * e_w + ref.wdot_d
+        if phase > 0:
+            law = self.contact_law
+            contact_p = np.asarray(law.position_feedback_scale) * (self._kp * e_p + self._kv * e_v) + np.asarray(
+                law.acceleration_scale) * ref.a_d + np.array([0.0, 0.0, (law.hold_weight_fraction - 1.0)
+                                                              * self.gravity_mps2])
+            contact_R = law.attitude_feedback_scale * (self._kR * e_R + self._kw * e_w) + ref.wdot_d
+            nu_p = (1.0 - phase) * nu_p + phase * contact_p
+            nu_R = (1.0 - phase) * nu_R + phase * contact_R
         g = self.gains
         nu_arm = g.k_p_arm * (ref.w_end_d - w) + g.k_d_arm * (ref.w_end_dot_d - w_dot) + ref.w_end_ddot_d
         return np.concatenate([nu_p, nu_R, nu_arm])
@@ -120,24 +136,24 @@ class SmorsControlLaw:
         h = m.coriolis() + m.gravity() + m.elastic() + m.dissipation()
         return (m.mass_matrix(), h, m.input_matrix(), *m.arm_tip_depth_task())
 
-    def allocation_problem(self, state: ReducedState, ref: Reference):
+    def allocation_problem(self, state: ReducedState, ref: Reference, phase=0.0):
         """(A, c, a_task): the achieved task accelerations are A u + c."""
         B, h, G, w, J_w, bias_w = self._model_terms(state)
-        a_task = self.task_accelerations(state, ref, w, J_w @ state.nu)
+        a_task = self.task_accelerations(state, ref, w, J_w @ state.nu, phase)
         sol = generic_solve(B, np.column_stack([G, h]))  # B^-1 [G h]
         Binv_G, Binv_h = sol[:, :N_INPUTS], sol[:, N_INPUTS]
         A = np.vstack([Binv_G[:N_BODY], J_w @ Binv_G])
         c = np.concatenate([-Binv_h[:N_BODY], bias_w - J_w @ Binv_h])
         return A, c, a_task
 
-    def impedance_allocation(self, state: ReducedState, ref: Reference):
+    def impedance_allocation(self, state: ReducedState, ref: Reference, phase=0.0):
         """Impedance arms: (A_b, c_b, nu_body, tau): the body accelerations are A_b f + c_b."""
         B, h, G, w, J_w, _ = self._model_terms(state)
         g = self.gains
         tau = self.tendon_hover + g.k_imp_arm_Nm_per_m * (ref.w_end_d - w) + g.d_imp_arm_Nms_per_m * (
             ref.w_end_dot_d - J_w @ state.nu)
         tau = np.clip(tau, self.u_min[6:], self.u_max[6:])
-        nu_body = self.task_accelerations(state, ref, w, J_w @ state.nu)[:N_BODY]
+        nu_body = self.task_accelerations(state, ref, w, J_w @ state.nu, phase)[:N_BODY]
         b, a = slice(0, N_BODY), slice(N_BODY, None)
         rhs = G[:, 6:] @ tau - h
         # arm rows: nu_a' = B_aa^-1 (G_fa f + rhs_a - B_ab nu_b'); body rows then give nu_b'(f)
@@ -149,10 +165,11 @@ class SmorsControlLaw:
         c_b = np.linalg.solve(S, r)
         return A_b, c_b, nu_body, tau
 
-    def __call__(self, state: ReducedState, ref: Reference) -> np.ndarray:
+    def __call__(self, state: ReducedState, ref: Reference, phase=0.0) -> np.ndarray:
+        """u (9) at ``state`` for ``ref`` and contact phase ``phase`` (the reference implementation)."""
         if self.gains.arm_control == "impedance":
-            return self._impedance(state, ref)
-        A, c, a_task = self.allocation_problem(state, ref)
+            return self._impedance(state, ref, phase)
+        A, c, a_task = self.allocation_problem(state, ref, phase)
         if A.dtype == object:
             u = generic_solve(A, a_task - c)
         else:
@@ -169,8 +186,8 @@ class SmorsControlLaw:
                 self.last_qp_used = True
         return u
 
-    def evaluate(self, x: np.ndarray, ref: np.ndarray, layout=None) -> np.ndarray:
-        """The same law on flat vectors (reduced state 25, reference 33), compiled: the hot path.
+    def evaluate(self, x: np.ndarray, ref: np.ndarray, layout=None, phase: float = 0.0) -> np.ndarray:
+        """The same law on flat vectors (reduced state 25, reference 33, contact phase), compiled: the hot path.
 
         With ``layout`` (``systems.state.plant_state_layout``) x is the plant state instead,
         converted to the reduced state inside the same compiled call.
@@ -183,26 +200,26 @@ class SmorsControlLaw:
 
         if layout is not None:
             try:
-                u, status = compiled.control_law_from_plant(*self._compiled, layout, x, ref)
+                u, status = compiled.control_law_from_plant(*self._compiled, layout, x, ref, phase)
             except np.linalg.LinAlgError:
                 u, status = None, None
             if status is None or status == compiled.QP_FAILED:  # rare: redo on the reduced state
-                return self.evaluate(compiled.reduced_from_plant(layout, x), ref)
+                return self.evaluate(compiled.reduced_from_plant(layout, x), ref, phase=phase)
             self.last_qp_used = status != compiled.QP_EXACT
             return u
         try:
-            u, status = compiled.control_law(*self._compiled, x, ref)
+            u, status = compiled.control_law(*self._compiled, x, ref, phase)
         except np.linalg.LinAlgError:  # singular allocation: the pseudo-inverse of __call__
-            return self(reduced_state_from_vector(x), Reference.from_vector(ref))
+            return self(reduced_state_from_vector(x), Reference.from_vector(ref), phase)
         self.last_qp_used = status != compiled.QP_EXACT
         if status == compiled.QP_FAILED:
-            A, c, target, _ = compiled.allocation(*self._compiled, x, ref)
+            A, c, target, _ = compiled.allocation(*self._compiled, x, ref, phase)
             n = len(target)
             u[:n] = self._bounded(A, c, target, self._weights[:n], self.u_min[:n], self.u_max[:n])
         return u
 
-    def _impedance(self, state: ReducedState, ref: Reference) -> np.ndarray:
-        A_b, c_b, nu_body, tau = self.impedance_allocation(state, ref)
+    def _impedance(self, state: ReducedState, ref: Reference, phase=0.0) -> np.ndarray:
+        A_b, c_b, nu_body, tau = self.impedance_allocation(state, ref, phase)
         f = np.linalg.solve(A_b, nu_body - c_b)
         self.last_qp_used = False
         if self.allocation == "bounded" and (np.any(f < self.u_min[:6] - 1e-12) or np.any(f > self.u_max[:6] + 1e-12)):

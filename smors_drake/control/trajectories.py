@@ -40,11 +40,12 @@ class BouncingBallConfig:
     # through twice the landing angle during each short contact. "velocity_level_in_contact": the
     # same pitch scaled by a quintic smoothstep of the ball's height, 1 above
     # ball_radius_m + level_band_m, 0 (level) in contact, so the legs land and push off level.
+    # "level": R_d = I throughout (the legs always land and push off level).
     attitude: str = "velocity"
     level_band_m: float = 0.05  # [m] height band above first touch over which the pitch levels out
 
 
-ATTITUDES = ("velocity", "velocity_level_in_contact")
+ATTITUDES = ("velocity", "velocity_level_in_contact", "level")
 
 
 class DeformableBall:
@@ -225,6 +226,8 @@ def bouncing_ball_reference(ball: DeformableBall, p0, duration: float, tip_depth
             X[REFERENCE.slice("R_d"), k] = RotationMatrix.MakeYRotation(pitch[k]).matrix().ravel()
         X[REFERENCE.slice("w_d")][1] = S_d * th + S * th_d
         X[REFERENCE.slice("wdot_d")][1] = S_dd * th + 2 * S_d * th_d + S * th_dd
+    elif ball.c.attitude == "level":
+        X[REFERENCE.slice("R_d")] = np.eye(3).ravel()[:, None]
     else:
         raise ValueError(f"attitude must be one of {ATTITUDES}, got {ball.c.attitude!r}")
     X[REFERENCE.slice("w_end_d")] = np.asarray(tip_depth, dtype=float)[:, None]

@@ -43,6 +43,11 @@ rotor:
   # (Leishman, Principles of Helicopter Aerodynamics, ch. 2).
   figure_of_merit: 0.6
   air_density_kg_m3: 1.225  # kg/m^3, ISA sea level
+  # DC motor of the electrical energy measure (P = V I with V = k_e w + R I, I = tau / k_t + I_0,
+  # tau = c_f^tau f): a 2212-size 920 KV outrunner, the usual motor for 9-10 in propellers on 4S.
+  motor_velocity_constant_rpm_per_V: 920.0  # rpm/V, k_e = k_t = 60 / (2 pi KV) = 0.0104 V s/rad
+  motor_resistance_ohm: 0.12                # ohm, winding resistance (datasheets: 0.1-0.15)
+  motor_no_load_current_A: 0.5              # A, at 10 V (datasheets: 0.3-0.6)
 
 soft_arm:
   # m, arms start at the hub rim.

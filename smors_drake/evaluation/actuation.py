@@ -72,3 +72,32 @@ def forward_acceleration_range(model: ReducedPccModel, q_arms, pitch_rad: float,
         a, b = (f_min - fk) / dk, (f_max - fk) / dk
         lo, hi = max(lo, min(a, b)), min(hi, max(a, b))
     return (float(lo), float(hi)) if lo <= hi else (float("nan"), float("nan"))
+
+
+def landing_pitch_authority(loaded) -> dict:
+    """What the paper's velocity-aligned attitude asks of a jump scenario's vehicle.
+
+    The pitch at touch-down and take-off is atan(impact speed / forward speed) of the
+    scenario's ball; returns it, the forward accelerations [m/s^2] the thrusts can give the
+    vehicle pitched nose-up by it in the ball's flight (``forward_acceleration_range``, arms
+    at the hover trim), and the band of pitches in which the vehicle can hold its speed there.
+    """
+    from smors_drake.control.trajectories import DeformableBall
+    from smors_drake.model.trim import solve_hover_trim
+
+    params, g = loaded.params, loaded.scenario.plant.gravity_mps2
+    ball = DeformableBall(loaded.scenario.reference, g)
+    model = ReducedPccModel(params, gravity_mps2=g)
+    trim = solve_hover_trim(params, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0], model=model)
+    r = params.rotor
+    pitch = float(np.arctan2(ball.impact_speed(), ball.c.forward_speed_mps))
+    lo, hi = forward_acceleration_range(model, trim.state.q_arms, -pitch, -ball.g, r.thrust_min_N, r.thrust_max_N)
+    pitches = np.radians(np.arange(-40.0, 40.01, 0.5))
+    holds = []
+    for p in pitches:
+        a, b = forward_acceleration_range(model, trim.state.q_arms, p, -ball.g, r.thrust_min_N, r.thrust_max_N)
+        holds.append(bool(np.isfinite(a) and a <= 0.0 <= b))
+    band = np.degrees(pitches[np.array(holds)]) if any(holds) else np.array([np.nan])
+    return {"gravity_fraction": ball.c.gravity_fraction, "landing_pitch_deg": float(np.degrees(pitch)),
+            "takeoff_forward_acceleration_range_mps2": [lo, hi],
+            "hold_speed_pitch_band_deg": [float(band.min()), float(band.max())]}

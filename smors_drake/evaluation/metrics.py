@@ -1,38 +1,18 @@
-"""Metrics of a run, computed from its logs: the plant, tracking, actuation, energy, contact.
+"""Metrics of a run, computed from its per-plant-step series (``evaluation.series``).
 
-``run_metrics`` gives what every run's metrics.json holds; the scenario's variant parts add
-their own (``scenario.Variant.metrics``).
+``run_metrics`` gives what every run's metrics.json holds: how it ended, the plant (PCC
+residuals, heights), and for a commanded vehicle the commands, tracking, the rotors'
+energy under three measures and the vertical impulse split between rotors and ground;
+ground contact of the tips; the scenario; and what its variant parts add
+(``scenario.Variant.metrics``). Every integral is a sum over plant steps, every peak a
+maximum over them, so no metric depends on ``log_period_s``.
 """
 
 import numpy as np
 
-from smors_drake import pcc
-from smors_drake.layout import REFERENCE
+from smors_drake.evaluation.series import segment_residuals
 from smors_drake.model.plant import SmorsPlantHandles
-from smors_drake.so3 import rotation_angle_deg, rotations_from_quaternions
-from smors_drake.systems.rotors import hover_power_W
-
-
-def segment_series(handles: SmorsPlantHandles, states: np.ndarray) -> dict:
-    """Per-segment time series from logged plant states (N x nx).
-
-    Returns a dict with arrays of shape (N, 6): ``curvature`` q = theta_1 + theta_4,
-    ``chord_residual`` max(|d_2 - d*|, |d_3 - d*|) with d* = (L/2) sinc(q/2),
-    and ``coupler_residual`` |theta_1 - theta_4|.
-    """
-    curv, chord, coupler = [], [], []
-    for s in handles.segments:
-        th1, d2, d3, th4 = (states[:, k] for k in s.q_indices)
-        q = th1 + th4
-        d_star = pcc.chord_half_length(0.5 * q, s.length_m)
-        curv.append(q)
-        chord.append(np.maximum(np.abs(d2 - d_star), np.abs(d3 - d_star)))
-        coupler.append(np.abs(th1 - th4))
-    return {
-        "curvature": np.column_stack(curv),
-        "chord_residual": np.column_stack(chord),
-        "coupler_residual": np.column_stack(coupler),
-    }
+from smors_drake.so3 import rotations_from_quaternions
 
 
 def hub_position(handles: SmorsPlantHandles, states: np.ndarray) -> np.ndarray:
@@ -41,15 +21,60 @@ def hub_position(handles: SmorsPlantHandles, states: np.ndarray) -> np.ndarray:
     return states[:, fq + 4 : fq + 7]
 
 
+def hub_rotations(handles: SmorsPlantHandles, states: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) R_WB from the logged quaternions."""
+    fq = handles.floating_joint.position_start()
+    return rotations_from_quaternions(states[:, fq : fq + 4])
+
+
+def segment_series(handles: SmorsPlantHandles, states: np.ndarray) -> dict:
+    """Per-segment curvature, chord and coupler residuals (N, 6) of logged states (``series.segment_residuals``)."""
+    return segment_residuals(handles, states)
+
+
+def tracking_errors(result) -> dict:
+    """Position error norm [m] and attitude error angle [deg] at every plant step (with ``time_s``)."""
+    s = result.series
+    return {k: s[k] for k in ("time_s", "position_error_m", "attitude_error_deg")}
+
+
+def _steps(result) -> int:
+    """Plant steps the series covers: its samples but the last (each sample's inputs act over its step)."""
+    return max(len(result.series["time_s"]) - 1, 0)
+
+
+def step_sum(result, key: str, mask=None):
+    """sum_k x_k h over the run's plant steps (``mask``: only the steps where it is True) [x s];
+    a float for a scalar series, an array per column otherwise."""
+    n = _steps(result)
+    values = np.asarray(result.series[key])[:n]
+    if mask is not None:
+        values = values[np.asarray(mask)[:n]]
+    total = np.sum(values, axis=0) * result.loaded.time_step_s
+    return float(total) if np.ndim(total) == 0 else total
+
+
+def rotor_power_W(result) -> np.ndarray:
+    """Total aerodynamic power [W] at every plant step (momentum theory, ``systems.rotors.hover_power_W``)."""
+    return result.series["power_W"]
+
+
+def propeller_energy_J(result) -> float:
+    """The rotors' energy over the run under momentum theory [J] (the headline measure)."""
+    return step_sum(result, "power_W")
+
+
 def passive_metrics(result) -> dict:
-    """metrics.json content of a passive (drop) run."""
+    """How the run ended, the plant's heights and PCC residuals (every run)."""
     handles = result.built.handles
-    t, x = result.times, result.states
-    p = hub_position(handles, x)
+    s = result.series
+    p = s["hub_position_m"]
+    t = s["time_s"]
     m = {
         "scenario": result.loaded.scenario.name,
         "status": result.status,
         "error": result.error,
+        "failure_time_s": result.failure_time_s,
         "arm_model": handles.arm_model,
         "sim_time_s": result.sim_time_s,
         "time_step_s": result.built.time_step_s,
@@ -58,93 +83,82 @@ def passive_metrics(result) -> dict:
         "realtime_factor": result.realtime_factor,
         "hub_height_final_m": float(p[-1, 2]),
         "hub_height_min_m": float(p[:, 2].min()),
+        "hub_clearance_min_m": float(s["hub_clearance_m"].min()),
+        "rotor_clearance_min_m": float(s["rotor_clearance_m"].min()),
+        "distance_travelled_m": float(np.linalg.norm(p[-1, :2] - p[0, :2])),
     }
     last = t >= t[-1] - 0.5
     m["hub_height_range_last_0p5s_m"] = float(np.ptp(p[last, 2]))
     if handles.is_soft:
-        seg = segment_series(handles, x)
-        m["pcc_residual_max_m"] = float(seg["chord_residual"].max())
-        m["coupler_residual_max_rad"] = float(seg["coupler_residual"].max())
-        m["curvature_final_rad"] = seg["curvature"][-1].tolist()
+        m["pcc_residual_max_m"] = float(s["chord_residual_m"].max())
+        m["coupler_residual_max_rad"] = float(s["coupler_residual_rad"].max())
+        m["curvature_final_rad"] = s["curvature_rad"][-1].tolist()
     else:
         m["pcc_residual_max_m"] = 0.0
         m["coupler_residual_max_rad"] = 0.0
     return m
 
 
-def hub_rotations(handles: SmorsPlantHandles, states: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) R_WB from the logged quaternions."""
-    fq = handles.floating_joint.position_start()
-    return rotations_from_quaternions(states[:, fq : fq + 4])
+def actuation_metrics(result) -> dict:
+    """Commands against their limits, applied thrust range, tendon torques, the three energy measures."""
+    s = result.series
+    n = _steps(result)
+    outside = s["command_outside_limits"][:n] if n else s["command_outside_limits"]
+    at_limit = s["command_at_limits"][:n] if n else s["command_at_limits"]
+    m = {
+        "commands_outside_limits_fraction": float(outside.mean()),
+        "commands_at_limits_fraction": float(at_limit.mean()),
+        "thrust_min_N": float(s["thrust_N"].min()),
+        "thrust_max_N": float(s["thrust_N"].max()),
+        "tendon_torque_max_abs_Nm": float(s["tendon_torque_abs_max_Nm"].max()),
+        "propeller_energy_J": propeller_energy_J(result),
+        "electrical_energy_J": step_sum(result, "electrical_power_W"),
+        "thrust_impulse_Ns": step_sum(result, "thrust_sum_N"),
+    }
+    warnings = []
+    if outside.any():
+        warnings.append(
+            f"allocation commanded inputs outside the limits in {100 * outside.mean():.1f}% of steps; "
+            "the actuators saturated them (allocation: pseudoinverse)"
+        )
+    elif at_limit.any():
+        warnings.append(f"inputs at their limits in {100 * at_limit.mean():.1f}% of steps")
+    m["warnings"] = warnings
+    return m
 
 
-def tracking_errors(result) -> dict:
-    """Position error norm [m] and attitude error angle [deg] at every sample."""
-    handles = result.built.handles
-    ref = result.signals["reference"]
-    p = hub_position(handles, result.states)
-    e_p = np.linalg.norm(REFERENCE.get(ref, "p_d") - p, axis=1)
-    R = hub_rotations(handles, result.states)
-    R_d = REFERENCE.get(ref, "R_d").reshape(-1, 3, 3)
-    return {"position_error_m": e_p, "attitude_error_deg": rotation_angle_deg(R, R_d)}
-
-
-def rotor_power_W(result) -> np.ndarray:
-    """Total aerodynamic power [W] at each sample, from the logged applied thrusts.
-
-    The same model as the rotor system's power output (``hover_power_W``), evaluated
-    after the run rather than by a Python output port at every step.
-    """
-    return hover_power_W(result.signals["thrust"], result.loaded.params).sum(axis=1)
-
-
-def propeller_energy_J(result) -> float:
-    """Integral of the total rotor power over the run (trapezoidal, at the plant step) [J]."""
-    return float(np.trapezoid(rotor_power_W(result), result.times))
+def impulse_metrics(result, in_contact: np.ndarray) -> dict:
+    """Vertical impulses over the run [N s]: rotors (in flight, in contact) and ground, and their
+    shares of the weight's impulse M g T (an ideal bouncing ball's ground share is its gravity fraction)."""
+    loaded = result.loaded
+    weight = loaded.params.total_mass_kg() * loaded.scenario.plant.gravity_mps2 * _steps(result) * loaded.time_step_s
+    s = result.series
+    m = {"weight_impulse_Ns": weight}
+    if "ground_force_N" in s:
+        m["ground_vertical_impulse_Ns"] = float(step_sum(result, "ground_force_N")[2])
+    if "rotor_force_N" in s:
+        m["rotor_vertical_impulse_Ns"] = float(step_sum(result, "rotor_force_N")[2])
+        m["rotor_vertical_impulse_contact_Ns"] = float(step_sum(result, "rotor_force_N", in_contact)[2])
+        m["rotor_vertical_impulse_flight_Ns"] = float(step_sum(result, "rotor_force_N", ~in_contact)[2])
+    if weight > 0:
+        for key in list(m):
+            if key.endswith("vertical_impulse_Ns") or key.endswith("_contact_Ns") or key.endswith("_flight_Ns"):
+                share = key.replace("vertical_impulse", "impulse").replace("_Ns", "_share")
+                m[share] = m[key] / weight
+    return m
 
 
 def closed_loop_metrics(result) -> dict:
     """passive_metrics plus tracking, actuation and energy of a commanded run."""
     m = passive_metrics(result)
-    m.update(actuation_metrics(result))
-    if "reference" in result.signals:
-        err = tracking_errors(result)
-        m["final_position_error_m"] = float(err["position_error_m"][-1])
-        m["final_attitude_error_deg"] = float(err["attitude_error_deg"][-1])
-        m["peak_position_error_m"] = float(err["position_error_m"].max())
-        m["peak_attitude_error_deg"] = float(err["attitude_error_deg"].max())
-    return m
-
-
-def actuation_metrics(result) -> dict:
-    """Commands against their limits, applied thrust range, tendon torques, rotor energy."""
-    m = {}
-    params = result.loaded.params
-    u = result.signals["control"]
-    f_min, f_max = params.rotor.thrust_min_N, params.rotor.thrust_max_N
-    tau_max = params.soft_arm.tendon_torque_max_Nm
-    tol = 1e-9  # beyond a limit
-    near = 1e-3 * (f_max - f_min)  # at a limit: the QP solution sits within ~1e-4 of its bound
-    outside = (np.any(u[:, :6] < f_min - tol, axis=1) | np.any(u[:, :6] > f_max + tol, axis=1)
-               | np.any(np.abs(u[:, 6:]) > tau_max + tol, axis=1))
-    at_limit = (np.any(u[:, :6] <= f_min + near, axis=1) | np.any(u[:, :6] >= f_max - near, axis=1)
-                | np.any(np.abs(u[:, 6:]) >= tau_max - near, axis=1))
-    m["commands_outside_limits_fraction"] = float(outside.mean())
-    m["commands_at_limits_fraction"] = float(at_limit.mean())
-    thrust = result.signals["thrust"]
-    m["thrust_min_N"] = float(thrust.min())
-    m["thrust_max_N"] = float(thrust.max())
-    m["tendon_torque_max_abs_Nm"] = float(np.abs(u[:, 6:]).max())
-    m["propeller_energy_J"] = propeller_energy_J(result)
-    warnings = []
-    if outside.any():
-        warnings.append(
-            f"allocation commanded inputs outside the limits in {100 * outside.mean():.1f}% of samples; "
-            "the rotors saturated them (allocation: pseudoinverse)"
-        )
-    elif at_limit.any():
-        warnings.append(f"inputs at their limits in {100 * at_limit.mean():.1f}% of samples (bounded allocation)")
-    m["warnings"] = warnings
+    if "thrust_N" in result.series:
+        m.update(actuation_metrics(result))
+    if "position_error_m" in result.series:
+        s = result.series
+        m["final_position_error_m"] = float(s["position_error_m"][-1])
+        m["final_attitude_error_deg"] = float(s["attitude_error_deg"][-1])
+        m["peak_position_error_m"] = float(s["position_error_m"].max())
+        m["peak_attitude_error_deg"] = float(s["attitude_error_deg"].max())
     return m
 
 
@@ -167,14 +181,12 @@ def scenario_definition(scenario) -> dict:
 
 
 def run_metrics(result) -> dict:
-    """Everything a run's metrics.json holds: the plant, the commands and tracking of a commanded
-    run, ground contact, the scenario, and what its variant parts add."""
-    from smors_drake.evaluation.contact import contact_metrics
+    """Everything a run's metrics.json holds (see the module docstring)."""
+    from smors_drake.evaluation.contact import contact_masks, contact_metrics
 
-    commanded = "control" in result.signals
-    m = closed_loop_metrics(result) if commanded else passive_metrics(result)
-    errors = tracking_errors(result) if "reference" in result.signals else None
-    m.update(contact_metrics(result, errors))
+    m = closed_loop_metrics(result)
+    m.update(contact_metrics(result))
+    m.update(impulse_metrics(result, contact_masks(result).any(axis=1)))
     loaded = result.loaded
     for part in loaded.parts():
         m.update(part.metrics(result))

@@ -53,13 +53,15 @@ def write_metrics(out: Path, metrics: dict) -> None:
 
 
 def write_state_log(out: Path, result) -> None:
-    """``log.npz``: times [s], plant states, and the state names (Drake's, with units in ``units``)."""
+    """``log.npz``: times [s], plant states, the state names (Drake's, units in ``state_units``) and
+    the logged signals at the written logs' period; ``step_*`` the per-plant-step series."""
     plant = result.built.handles.plant
     names = np.array(plant.GetStateNames(False))
     units = np.array([_unit(n) for n in names])
     signals = {f"signal_{k}": v for k, v in result.signals.items()}
+    steps = {f"step_{k}": v for k, v in result.series.items()}  # every plant step (evaluation.series)
     np.savez_compressed(out / "log.npz", time_s=result.times, state=result.states, state_names=names,
-                        state_units=units, **signals)
+                        state_units=units, **signals, **steps)
 
 
 _UNITS = {"qw": "1", "qx": "1", "qy": "1", "qz": "1", "x": "m", "y": "m", "z": "m", "q": "rad",
@@ -80,6 +82,8 @@ def write_csv_log(out: Path, result) -> None:
     header = ["time [s]"] + names
     units = {"control": ["N"] * 6 + ["N m"] * 3, "thrust": ["N"] * 6}
     for key, values in result.signals.items():
+        if key == "contact_force":  # generalized forces on all 30 velocities: in log.npz only
+            continue
         if key == "reference":
             from smors_drake.layout import REFERENCE
 

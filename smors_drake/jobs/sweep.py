@@ -1,185 +1,159 @@
-"""Energy of jumping versus flying: the paper's Fig. 4 as a parallel, resumable sweep.
+"""Energy of jumping versus flying: the paper's Fig. 4 as a resumable, parallel sweep.
 
-Each gravity fraction gamma is one run of the jump scenario (same forward speed
-and duration, so the same forward distance), in its own process and its own
-run directory (``DIR/points/gamma_0.300`` for gamma = 0.3). A point is done when its
-``done.json`` exists, written atomically after everything else; a rerun computes only the
-missing points; a failed point is reported with its error and loses no other.
-Every point is a deterministic, independent simulation, so the results do not
-depend on the number of workers.
+Each gait (a jump scenario) runs at every gravity fraction gamma of the bouncing ball, over
+the same forward distance, in its own run directory (``DIR/points/<gait>/gamma_0.300``).
+Every point is judged (``ok``, ``lost_tracking``, ``ground_strike``, ``diverged``; the
+sweep file's ``limits`` apply to all its points) and ``energy.csv`` holds, per point, its
+status, tracking peaks, distance travelled, the vertical impulse split and the energy
+under three measures, each normalised by the same gait's pure forward flight (gamma = 0).
+Running and resuming the points is ``jobs.points``.
 """
 
 import csv
 import dataclasses
-import json
-import os
-import sys
-import time
-import traceback
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from smors_drake.reports.sweep import PAPER_NORMALIZED_AT_100
-from smors_drake.yaml_io import ParameterError, load_typed
+from smors_drake.jobs.points import Point, point_dir, run_points
+from smors_drake.paper import ENERGY_NORMALIZED_AT_FULL_GRAVITY
+from smors_drake.scenario import RunLimits
+from smors_drake.yaml_io import Checker, ParameterError, load_typed
 
-# "fork" after importing the heavy modules here: the workers inherit pydrake, matplotlib and
-# the compiled controller (~2.3 s of imports per process, as long as a short point) instead
-# of importing them again.
-# The parent has built no Drake system and started no threads when it forks.
-_START_METHOD = "fork"
+
+@dataclasses.dataclass
+class Gait:
+    """One curve of the sweep: a jump scenario (with a !BouncingBall reference)."""
+
+    label: str = ""  # its name in the CSV, the figures and points/<label>/ (default: the file's stem)
+    base_scenario: str = ""  # relative to the sweep file
 
 
 @dataclasses.dataclass
 class EnergySweepConfig:
-    """An energy sweep over the gravity fraction of the jump's reference."""
+    """An energy sweep over the gravity fraction of the jumps' references."""
 
     name: str = "energy_sweep"
-    base_scenario: str = "jump.yaml"  # relative to this file
+    base_scenario: str = "jump.yaml"  # the one gait, relative to this file (when ``gaits`` is empty)
+    gaits: list[Gait] = dataclasses.field(default_factory=list)  # several gaits on one figure
     gravity_fractions: list[float] = dataclasses.field(default_factory=lambda: [k / 10 for k in range(11)])
     forward_distance_m: float = 10.0  # the same for every point: duration = distance / forward speed
+    # How every point is judged (lost_tracking, ground_strike); absent = each base scenario's own.
+    limits: RunLimits | None = None
     write_replays: bool = False  # Meshcat replays per point (2.5 MB each)
 
 
-def load_sweep(path) -> tuple[EnergySweepConfig, Path]:
-    """(config, base scenario path) of a sweep file, checked; errors name the file and key."""
+def load_sweep(path) -> tuple[EnergySweepConfig, list[tuple[str, Path]]]:
+    """(config, [(gait label, base scenario path)]) of a sweep file, checked; errors name file and key."""
     path = Path(path)
     cfg = load_typed(path, EnergySweepConfig)
-    errors = []
-    if not cfg.gravity_fractions or not all(0.0 <= g <= 1.0 for g in cfg.gravity_fractions):
-        errors.append(f"{path}: key 'gravity_fractions' = {cfg.gravity_fractions!r} is out of range; allowed: "
-                      "a non-empty list of values in [0, 1]")
-    if 0.0 not in cfg.gravity_fractions:
-        errors.append(f"{path}: key 'gravity_fractions' must contain 0.0 (the energies are normalised to it)")
-    if not (0 < cfg.forward_distance_m <= 100):
-        errors.append(f"{path}: key 'forward_distance_m' = {cfg.forward_distance_m!r} is out of range; "
-                      "allowed: 0 < d <= 100 m")
-    base = path.parent / cfg.base_scenario
-    if not base.is_file():
-        errors.append(f"{path}: key 'base_scenario' = {cfg.base_scenario!r}: file {base} not found")
-    if errors:
-        raise ParameterError("\n".join(errors))
-    return cfg, base
+    c = Checker(str(path))
+    fractions = cfg.gravity_fractions
+    c.require(bool(fractions) and all(isinstance(g, float) and 0.0 <= g <= 1.0 for g in fractions),
+              "gravity_fractions", fractions, "a non-empty list of values in [0, 1]")
+    c.require(0.0 in fractions, "gravity_fractions", fractions, "a list that contains 0.0 (the energies are "
+              "normalised to pure forward flight)")
+    c.require(len(set(fractions)) == len(fractions), "gravity_fractions", fractions, "distinct values")
+    c.number("forward_distance_m", cfg.forward_distance_m, 0.0, 100.0, lo_open=True, allowed="0 < d <= 100 m")
+    if cfg.limits is not None:
+        c.positive("limits.max_position_error_m", cfg.limits.max_position_error_m)
+        c.positive("limits.max_attitude_error_deg", cfg.limits.max_attitude_error_deg)
+    gaits = cfg.gaits or [Gait(base_scenario=cfg.base_scenario)]
+    out = []
+    for k, gait in enumerate(gaits):
+        key = f"gaits[{k}].base_scenario" if cfg.gaits else "base_scenario"
+        base = path.parent / gait.base_scenario
+        if c.require(bool(gait.base_scenario) and base.is_file(), key, gait.base_scenario,
+                     f"an existing scenario file (relative to {path.parent})"):
+            label = gait.label or Path(gait.base_scenario).stem
+            c.require(label.replace("_", "").replace("-", "").isalnum(), f"gaits[{k}].label", label,
+                      "letters, digits, '_' and '-'")
+            out.append((label, base))
+    c.require(len({label for label, _ in out}) == len(out), "gaits", [g for g, _ in out], "distinct labels")
+    c.raise_if_any()
+    return cfg, out
 
 
-def point_dir(out: Path, gamma: float) -> Path:
-    """The run directory of the point at gravity fraction ``gamma``."""
-    return out / "points" / f"gamma_{gamma:.3f}"
+def gamma_key(gamma: float) -> str:
+    """The run directory name of a point at gravity fraction ``gamma``."""
+    return f"gamma_{gamma:.3f}"
 
 
-def _point_loaded(base: Path, gamma: float, distance: float):
+def sweep_points(cfg: EnergySweepConfig, gaits: list[tuple[str, Path]]) -> list[Point]:
+    """The sweep's points: every gait at every gravity fraction, over the same distance."""
     from smors_drake.scenario import load_scenario
 
-    loaded = load_scenario(base)
-    ball = loaded.scenario.reference
-    if not hasattr(ball, "gravity_fraction"):
-        raise ParameterError(f"{base}: the energy sweep needs a !BouncingBall reference")
-    if ball.forward_speed_mps <= 0:
-        raise ParameterError(f"{base}: the energy sweep needs reference.forward_speed_mps > 0")
-    loaded.scenario.duration_s = distance / ball.forward_speed_mps
-    ball.gravity_fraction = gamma
-    loaded.scenario.name = f"jump_gamma_{gamma:.3f}"
-    return loaded
+    points = []
+    for label, base in gaits:
+        loaded = load_scenario(base)
+        ball = loaded.scenario.reference
+        if not hasattr(ball, "gravity_fraction"):
+            raise ParameterError(f"{base}: key 'reference': the energy sweep needs a !BouncingBall reference")
+        if ball.forward_speed_mps <= 0:
+            raise ParameterError(f"{base}: key 'reference.forward_speed_mps' = {ball.forward_speed_mps}: the energy "
+                                 "sweep needs > 0 m/s (the points cover the same distance)")
+        duration = cfg.forward_distance_m / ball.forward_speed_mps
+        for g in sorted(cfg.gravity_fractions):
+            overrides = [f"reference.gravity_fraction={g!r}", f"duration_s={duration!r}",
+                         f"name={loaded.scenario.name}_{gamma_key(g)}"]
+            if cfg.limits is not None:
+                lim = cfg.limits
+                overrides.append(f"limits={{max_position_error_m: {lim.max_position_error_m!r}, "
+                                 f"max_attitude_error_deg: {lim.max_attitude_error_deg!r}, "
+                                 f"ground_strike: {str(lim.ground_strike).lower()}, stop: {str(lim.stop).lower()}}}")
+            points.append(Point(f"{label}/{gamma_key(g)}", str(base), overrides, cfg.write_replays, weight=g))
+    return points
 
 
-def run_point(base: str, gamma: float, distance: float, out: str, replay: bool) -> dict:
-    """One sweep point in this process: the jump at gamma into its run directory."""
-    from smors_drake.jobs.simulate import simulate_to_dir
-
-    target = point_dir(Path(out), gamma)
-    start = time.perf_counter()
-    try:
-        loaded = _point_loaded(Path(base), gamma, distance)
-        text = Path(base).read_text() + (f"\n# energy sweep point: reference.gravity_fraction = "
-                                         f"{gamma}, duration_s = {loaded.scenario.duration_s}\n")
-        metrics = simulate_to_dir(loaded, target, overwrite=True, replay=replay, scenario_text=text, console=False)
-        row = _row(gamma, metrics, time.perf_counter() - start)
-        if row["status"] == "ok":  # the completion marker, last and atomic (rename)
-            tmp = target / "done.json.tmp"
-            tmp.write_text(json.dumps(row, sort_keys=True))
-            tmp.replace(target / "done.json")
-        return row
-    except Exception as e:  # a failed point is reported, the sweep goes on
-        target.mkdir(parents=True, exist_ok=True)
-        (target / "error.txt").write_text(traceback.format_exc())
-        return {"gravity_fraction": gamma, "status": "failed", "error": f"{type(e).__name__}: {e}",
-                "wall_time_s": time.perf_counter() - start}
+CSV_FIELDS = (
+    "gait", "gravity_fraction", "status", "energy_J", "energy_normalized", "electrical_energy_J",
+    "electrical_energy_normalized", "thrust_impulse_Ns", "thrust_impulse_normalized", "duration_s",
+    "distance_travelled_m", "peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
+    "peak_attitude_error_deg_contact", "ground_impulse_share", "rotor_impulse_flight_share",
+    "rotor_impulse_contact_share", "hub_clearance_min_m", "rotor_clearance_min_m", "commands_at_limits_fraction",
+    "n_contacts", "failure_time_s", "error",
+)
+_FROM_METRICS = {"energy_J": "propeller_energy_J", "duration_s": "sim_time_s"}
+_MEASURES = (("energy_J", "energy_normalized"), ("electrical_energy_J", "electrical_energy_normalized"),
+             ("thrust_impulse_Ns", "thrust_impulse_normalized"))
 
 
-def _finished(out: Path, gamma: float) -> dict | None:
-    done = point_dir(out, gamma) / "done.json"
-    return json.loads(done.read_text()) if done.is_file() else None
-
-
-def _row(gamma: float, m: dict, wall_time_s: float) -> dict:
-    """One CSV row of a finished point from its metrics."""
-    return {"gravity_fraction": gamma, "status": m["status"], "error": m.get("error", ""),
-            "energy_J": m["propeller_energy_J"], "duration_s": m["sim_time_s"],
-            "peak_position_error_m": m["peak_position_error_m"],
-            "peak_attitude_error_deg": m["peak_attitude_error_deg"],
-            "n_contacts": len(m["contact_intervals_s"]), "wall_time_s": wall_time_s}
-
-
-def run_energy_sweep(sweep_file, out, workers: int | None = None, progress=None) -> list[dict]:
-    """Run (or resume) the sweep; returns one row per gravity fraction, sorted."""
-    progress = progress or sys.stderr
-    cfg, base = load_sweep(sweep_file)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "sweep.yaml").write_text(Path(sweep_file).read_text())
-    workers = workers or os.cpu_count() or 1
-    rows, todo = {}, []
-    for g in sorted(set(cfg.gravity_fractions)):
-        done = _finished(out, g)
-        if done is not None and done["status"] == "ok":
-            rows[g] = done | {"resumed": True}
-        else:
-            todo.append(g)
-    n = len(cfg.gravity_fractions)
-    print(f"energy sweep: {len(rows)} of {n} points already done, {len(todo)} to run on {workers} worker(s)",
-          file=progress)
-    if todo:
-        import multiprocessing
-
-        import smors_drake.jobs.simulate  # noqa: F401  (imported once, inherited by the workers)
-        import smors_drake.plots.jump  # noqa: F401
-        import smors_drake.plots.run  # noqa: F401
-        from smors_drake.control import compiled_law
-
-        compiled_law.warm_up()  # the compiled controller too (numba import and cache load, ~1 s per process)
-
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(_START_METHOD)) as pool:
-            # Longest first (more gravity, more contact, more solver work): balances the workers.
-            futures = {pool.submit(run_point, str(base), g, cfg.forward_distance_m, str(out), cfg.write_replays): g
-                       for g in sorted(todo, reverse=True)}
-            for fut in as_completed(futures):
-                row = fut.result()
-                rows[row["gravity_fraction"]] = row
-                bar = "#" * int(30 * (len(rows)) / n)
-                print(f"[{bar:<30}] {len(rows)}/{n}  gamma = {row['gravity_fraction']:.2f}  {row['status']}"
-                      f"  ({row['wall_time_s']:.1f} s){'  ' + row['error'] if row['status'] != 'ok' else ''}",
-                      file=progress)
-    ordered = [rows[g] for g in sorted(rows)]
-    write_energy_csv(out, ordered)
-    return ordered
+def energy_rows(points: list[Point], rows: list[dict]) -> list[dict]:
+    """One CSV row per finished point (values as numbers, '' where a point has none)."""
+    by_name = {r["name"]: r for r in rows}
+    out = []
+    for p in points:
+        r = by_name.get(p.name)
+        if r is None:
+            continue
+        gait, key = p.name.split("/")
+        row = {"gait": gait, "gravity_fraction": float(key.split("_")[1]), "status": r.get("status", "failed"),
+               "error": r.get("error", "")}
+        for field in CSV_FIELDS:
+            if field in row:
+                continue
+            value = r.get(_FROM_METRICS.get(field, field))
+            if field == "n_contacts":
+                value = len(r["contact_intervals_s"]) if "contact_intervals_s" in r else None
+            row[field] = value
+        out.append(row)
+    for gait in {r["gait"] for r in out}:
+        ref = next((r for r in out if r["gait"] == gait and r["gravity_fraction"] == 0.0 and r["status"] == "ok"), None)
+        for r in out:
+            if r["gait"] != gait:
+                continue
+            for value, normalised in _MEASURES:  # a point that is not ok (stopped early) has no comparable energy
+                r[normalised] = (r[value] / ref[value] if ref is not None and r["status"] == "ok"
+                                 and isinstance(r.get(value), float) else None)
+    return out  # in the points' order: gait by gait, gamma ascending
 
 
 def write_energy_csv(out: Path, rows: list[dict]) -> None:
-    """``energy.csv``: one row per point (energies normalised to gamma = 0)."""
-    ref = next((r for r in rows if r["gravity_fraction"] == 0.0 and r["status"] == "ok"), None)
-    fields = ["gravity_fraction", "energy_J", "energy_normalized", "status", "duration_s", "peak_position_error_m",
-              "peak_attitude_error_deg", "n_contacts", "error"]
-    with open(out / "energy.csv", "w", newline="") as f:
+    """``energy.csv``: one row per point (floats in full precision, '' where there is no value)."""
+    with open(Path(out) / "energy.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(fields)
+        w.writerow(CSV_FIELDS)
         for r in rows:
-            ok = r["status"] == "ok"
-            e = repr(float(r["energy_J"])) if ok else ""
-            en = repr(float(r["energy_J"]) / float(ref["energy_J"])) if ok and ref else ""
-            w.writerow([repr(float(r["gravity_fraction"])), e, en, r["status"],
-                        repr(float(r["duration_s"])) if ok else "",
-                        repr(float(r["peak_position_error_m"])) if ok else "",
-                        repr(float(r["peak_attitude_error_deg"])) if ok else "",
-                        r.get("n_contacts", "") if ok else "", r.get("error", "")])
+            w.writerow([repr(float(r[k])) if isinstance(r.get(k), float | int) and not isinstance(r.get(k), bool)
+                        and k not in ("n_contacts",) else ("" if r.get(k) is None else r[k]) for k in CSV_FIELDS])
 
 
 def read_energy_csv(path) -> list[dict]:
@@ -188,35 +162,117 @@ def read_energy_csv(path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def sweep_metrics(out: Path, rows: list[dict]) -> dict:
-    """metrics.json content of a sweep: points, failures, the normalised energy at full gravity."""
-    ok = [r for r in rows if r["status"] == "ok"]
-    ref = next((r for r in ok if r["gravity_fraction"] == 0.0), None)
-    at1 = next((r for r in ok if r["gravity_fraction"] == 1.0), None)
+def _as_float(value) -> float | None:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return None
+
+
+def gait_summary(rows: list[dict], gait: str) -> dict:
+    """Per gait: points ok, the normalised energy at gamma = 1, its largest rise between points, min."""
+    mine = [r for r in rows if r["gait"] == gait]
+    ok = [r for r in mine if r["status"] == "ok"]
+    energies = [(_as_float(r["gravity_fraction"]), _as_float(r["energy_normalized"])) for r in ok]
+    energies = sorted((g, e) for g, e in energies if e is not None)
+    at1 = next((e for g, e in energies if g == 1.0), None)
+    rises = [b - a for (_, a), (_, b) in zip(energies, energies[1:], strict=False)]
+    return {"points": len(mine), "points_ok": len(ok),
+            "statuses": {s: sum(1 for r in mine if r["status"] == s) for s in sorted({r["status"] for r in mine})},
+            "energy_normalized_at_gamma1": at1,
+            "energy_normalized_min": min((e for _, e in energies), default=None),
+            "energy_largest_rise": max(rises, default=None),
+            "peak_position_error_m_max": max((_as_float(r["peak_position_error_m"]) for r in ok), default=None),
+            "peak_attitude_error_deg_max": max((_as_float(r["peak_attitude_error_deg"]) for r in ok), default=None)}
+
+
+def sweep_metrics(cfg: EnergySweepConfig, gaits, rows: list[dict], interrupted: bool) -> dict:
+    """metrics.json of a sweep: its points, statuses and, per gait, the summary of its curve."""
+    complete = len(rows) == len(gaits) * len(cfg.gravity_fractions)
+    failed = [r for r in rows if r["status"] == "failed"]
     return {
-        "job": "sweep", "scenario": "energy_sweep", "status": "ok" if len(ok) == len(rows) else "incomplete",
-        "error": "; ".join(f"gamma {r['gravity_fraction']}: {r['error']}" for r in rows if r["status"] != "ok"),
-        "points": len(rows), "points_ok": len(ok),
-        "energy_gamma0_J": ref["energy_J"] if ref else None,
-        "energy_normalized_at_gamma1": (at1["energy_J"] / ref["energy_J"]) if (ref and at1) else None,
-        "paper_energy_normalized_at_gamma1": PAPER_NORMALIZED_AT_100,
-        "min_energy_normalized": min(r["energy_J"] for r in ok) / ref["energy_J"] if ref else None,
+        "job": "sweep", "sweep": cfg.name, "scenario": cfg.name,
+        "status": "interrupted" if interrupted else ("ok" if complete and not failed else "incomplete"),
+        "error": "; ".join(f"{r['gait']} gamma {r['gravity_fraction']}: {r['error']}" for r in failed),
+        "points": len(gaits) * len(cfg.gravity_fractions), "points_finished": len(rows),
+        "gaits": {label: gait_summary(rows, label) for label, _ in gaits},
+        "gait_scenarios": {label: str(base) for label, base in gaits},
+        "paper_energy_normalized_at_gamma1": ENERGY_NORMALIZED_AT_FULL_GRAVITY,
     }
 
 
-def write_sweep_outputs(out: Path, rows: list[dict]) -> dict:
-    """energy.png, metrics.json and report.html of a finished (or partial) sweep; returns its metrics."""
+def run_energy_sweep(sweep_file, out, workers: int | None = None, progress=None,
+                     recompute_changed: bool = False) -> tuple[list[dict], bool]:
+    """Run (or resume) the sweep; returns (its CSV rows, interrupted). Writes sweep.yaml and energy.csv."""
+    cfg, gaits = load_sweep(sweep_file)
+    points = sweep_points(cfg, gaits)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "sweep.yaml").write_text(Path(sweep_file).read_text())
+    rows, interrupted = run_points(points, out, workers, progress, recompute_changed)
+    table = energy_rows(points, rows)
+    write_energy_csv(out, table)
+    return table, interrupted
+
+
+def point_reports(out: Path, cfg, gaits) -> dict:
+    """(gait, gamma) -> relative path of each finished point's report."""
+    links = {}
+    for p in sweep_points(cfg, gaits):
+        report = point_dir(out, p) / "report.html"
+        if report.exists():
+            gait, key = p.name.split("/")
+            links[(gait, float(key.split("_")[1]))] = str(report.relative_to(out))
+    return links
+
+
+def write_sweep_outputs(out: Path, sweep_file, interrupted: bool = False) -> dict:
+    """energy.png, impulse.png, metrics.json and report.html of a finished (or partial) sweep."""
     from smors_drake.jobs.rundir import write_metrics
-    from smors_drake.plots.sweep import energy_figure
+    from smors_drake.plots.sweep import energy_figure, impulse_figure
     from smors_drake.reports.html import write_figure_list
     from smors_drake.reports.sweep import write_sweep_report
 
-    cfg = load_typed(out / "sweep.yaml", EnergySweepConfig)
-    energy_figure(read_energy_csv(out / "energy.csv"), out / "energy.png", cfg.base_scenario)
-    write_figure_list(out, [(out / "energy.png", "Propeller energy of each point over the same forward distance, "
-                                                 "normalised by the pure forward flight (gravity fraction 0); the "
-                                                 "star is the paper's 70% at full gravity.")])
-    metrics = sweep_metrics(out, rows)
+    out = Path(out)
+    cfg, gaits = load_sweep(sweep_file)
+    rows = read_energy_csv(out / "energy.csv")
+    labels = [label for label, _ in gaits]
+    energy_figure(rows, out / "energy.png", labels)
+    impulse_figure(rows, out / "impulse.png", labels)
+    write_figure_list(out, [
+        (out / "energy.png", "Rotor energy of each point over the same forward distance, normalised by the same "
+                             "gait's pure forward flight (gravity fraction 0): momentum theory (the headline), "
+                             "electrical (DC motor) and thrust impulse. Points that are not ok (lost tracking, "
+                             "ground strike) stopped where they failed: they are marked on a strip at the top and "
+                             "never join the curves. The star is the paper's 70%."),
+        (out / "impulse.png", "Vertical impulse over each run as a share of the weight's impulse M g T: rotors in "
+                              "flight, rotors in contact, ground. An ideal bouncing ball's ground share is its "
+                              "gravity fraction; a gait that lets the legs carry the landing gets close to it."),
+    ])
+    metrics = sweep_metrics(cfg, gaits, rows, interrupted)
+    metrics.update(authority_metrics(gaits))
     write_metrics(out, metrics)
     write_sweep_report(out)
     return metrics
+
+
+def authority_metrics(gaits) -> dict:
+    """Per gait: its reference attitude and contact law, and the forward-acceleration authority of its
+    vehicle at the paper's velocity-aligned landing pitch for its ball and for the same ball at full
+    gravity (``evaluation.actuation.landing_pitch_authority``), for the report's explanation."""
+    import copy
+
+    from smors_drake.evaluation.actuation import landing_pitch_authority
+    from smors_drake.scenario import load_scenario
+
+    out = {}
+    for label, base in gaits:
+        loaded = load_scenario(base)
+        full = copy.deepcopy(loaded)
+        full.scenario.reference.gravity_fraction = 1.0
+        law = getattr(loaded.scenario.controller, "contact_law", None)
+        out[label] = {"attitude": loaded.scenario.reference.attitude,
+                      "contact_law": bool(law is not None and law.enabled),
+                      "at_scenario_gravity": landing_pitch_authority(loaded),
+                      "at_full_gravity": landing_pitch_authority(full)}
+    return {"authority": out, "vehicle": load_scenario(gaits[0][1]).params.summary()}

@@ -32,8 +32,8 @@ def jump_figure(result, metrics: dict, stem) -> list:
         axes[1].plot(t, rpy_d[:, k], color=c3[k], ls="--", lw=1, label=["roll", "pitch", "yaw"][k] + " desired")
         axes[2].plot(t, (p_d - p)[:, k], color=c3[k], label=f"e_p,{name}")
         axes[3].plot(t, np.degrees(e_R[:, k]), color=c3[k], label=f"e_R,{'xyz'[k]}")
-    axes[2].plot(t, err["position_error_m"], color="k", lw=1.2, label="|e_p|")
-    axes[3].plot(t, err["attitude_error_deg"], color="k", lw=1.2, label="angle")
+    axes[2].plot(err["time_s"], err["position_error_m"], color="k", lw=1.2, label="|e_p|")
+    axes[3].plot(err["time_s"], err["attitude_error_deg"], color="k", lw=1.2, label="angle")
     for k, i in enumerate(SOFT_ARMS):
         axes[4].plot(t, np.degrees(curv[:, 2 * k]), label=f"arm {i}")
     for i in range(6):
@@ -47,7 +47,11 @@ def jump_figure(result, metrics: dict, stem) -> list:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6, ncol=6, loc="upper right")
     axes[-1].set_xlabel("time [s]   (red: any soft-arm tip on the ground)")
-    fig.suptitle(f"{result.loaded.scenario.name}: {result.loaded.scenario.description}", fontsize=9)
+    ball = result.loaded.scenario.reference
+    law = getattr(result.loaded.scenario.controller, "contact_law", None)
+    fig.suptitle(f"{result.loaded.scenario.name}: bouncing ball at {100 * ball.gravity_fraction:.0f}% gravity, "
+                 f"{ball.forward_speed_mps:g} m/s forward, attitude '{ball.attitude}'"
+                 + (", contact law on" if law is not None and law.enabled else ""), fontsize=9)
     fig.tight_layout()
     paths = []
     for ext in ("png", "svg"):

@@ -60,9 +60,9 @@ def closed_loop_figure(result, path) -> None:
         axes[0, 1].plot(t, rpy_d[:, k], color=colors[k], ls="--", lw=1)
     axes[0, 0].set_ylabel("hub position [m]\n(dashed: desired)")
     axes[0, 1].set_ylabel("hub roll/pitch/yaw [deg]\n(dashed: desired)")
-    axes[1, 0].plot(t, err["position_error_m"], color="k")
+    axes[1, 0].plot(err["time_s"], err["position_error_m"], color="k")
     axes[1, 0].set_ylabel("|e_p| [m]")
-    axes[1, 1].plot(t, err["attitude_error_deg"], color="k")
+    axes[1, 1].plot(err["time_s"], err["attitude_error_deg"], color="k")
     axes[1, 1].set_ylabel("attitude error angle [deg]")
     for i in range(6):
         axes[2, 0].plot(t, thrust[:, i], label=f"f{i + 1}", ls="-" if i % 2 == 0 else "--")

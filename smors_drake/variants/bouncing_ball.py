@@ -12,14 +12,17 @@ import math
 
 import numpy as np
 
+from smors_drake import paper
 from smors_drake.control.trajectories import ATTITUDES, BouncingBallConfig
 from smors_drake.scenario import ReferenceVariant, register_reference
 
 # Ryll & Katzschmann, ICRA 2022, section Experiments (Fig. 3)
 PAPER_JUMP = {
-    "peak_position_error_m_contact": ("about 0.09 m", "peak norm position error, in contact"),
-    "peak_attitude_error_deg_contact": ("about 8 deg", "peak norm attitude error, in contact"),
-    "first_touch_order": ("the two back arms, then the front arm", "order in which the soft arms first touch"),
+    "peak_position_error_m_contact": (f"about {paper.JUMP_PEAK_POSITION_ERROR_M} m",
+                                      "peak norm position error, in contact"),
+    "peak_attitude_error_deg_contact": (f"about {paper.JUMP_PEAK_ATTITUDE_ERROR_DEG:g} deg",
+                                        "peak norm attitude error, in contact"),
+    "first_touch_order": (paper.JUMP_FIRST_TOUCH, "order in which the soft arms first touch"),
 }
 
 
@@ -89,11 +92,15 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
         return source.get_output_port()
 
     def metrics(self, result) -> dict:
+        from smors_drake.evaluation.actuation import landing_pitch_authority
+
         ball = result.built.systems["ball"]
         return {
             "reference_contact_intervals_s": [list(iv) for iv in ball.contact_intervals(result.sim_time_s)],
             "gravity_fraction": ball.c.gravity_fraction,
-            "forward_distance_m": float(ball.c.forward_speed_mps * result.sim_time_s),
+            "reference_distance_m": float(ball.c.forward_speed_mps * result.sim_time_s),
+            "paper_attitude_authority": landing_pitch_authority(result.loaded),
+            "vehicle_summary": result.loaded.params.summary(),
         }
 
     def figures(self, result, metrics, out):
@@ -111,46 +118,81 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
 
 def _attitude_paragraph(metrics: dict) -> str:
     ball = metrics.get("scenario_definition", {}).get("reference") or {}
+    a = metrics.get("paper_attitude_authority", {})
+    v = metrics.get("vehicle_summary", {})
+    pitch = a.get("landing_pitch_deg", float("nan"))
     if ball.get("attitude") == "velocity_level_in_contact":
         return (
             "(1) This run's desired attitude is <b>not the paper's</b> near the ground: it follows the "
-            "velocity in flight but levels out over the last "
-            f"{100 * ball.get('level_band_m', float('nan')):.0f} cm before touch-down and stays level in "
-            "contact (scenario key controller.bouncing_ball.attitude). With the paper's attitude the body "
-            "must swing its pitch through about twice the landing angle within each short contact, which "
-            "saturates the rotors most of the time and makes the peaks depend sensitively on small changes "
-            "(see analysis/step_size_study.py); landing level, the legs take the landing."
+            f"velocity in flight but levels out over the last {100 * ball.get('level_band_m', float('nan')):.0f} cm "
+            "before touch-down and stays level in contact (reference.attitude). With the paper's attitude the body "
+            f"must swing its pitch through +-{pitch:.0f} deg within each short contact, which saturates the rotors "
+            "most of the time; landing level, the legs take the landing."
         )
+    if ball.get("attitude") == "level":
+        return (
+            "(1) This run's desired attitude is <b>level throughout</b>, not the paper's velocity-aligned one, which "
+            f"would swing the pitch through +-{pitch:.0f} deg within each short contact: the legs land and push off "
+            "level."
+        )
+    lo, hi = a.get("takeoff_forward_acceleration_range_mps2", [float("nan")] * 2)
+    band = a.get("hold_speed_pitch_band_deg", [float("nan")] * 2)
     return (
-        "(1) The paper's desired attitude follows the ball's velocity, so the hub is asked to pitch by about "
-        "23 deg nose-down before each landing and nose-up after it, at rates the 35 deg rotor tilts cannot "
-        "follow while the ball decelerates; the bounded allocation then keeps the commands within limits at "
-        "the price of tracking, and most of the peak position error is along-track lag. Pitched nose-down, "
-        "the vehicle lands on its front arm first, unlike the paper's vehicle. Nose-up at take-off the "
-        "thrusts cannot even hold the forward speed (analysis/jump_authority.py computes the feasible "
-        "forward accelerations over the pitch). diagrams/jump_level.yaml levels the attitude in contact "
-        "instead."
+        f"(1) The paper's desired attitude follows the ball's velocity, so the hub is asked to pitch by about "
+        f"{pitch:.1f} deg nose-down before each landing and nose-up after it, at rates the "
+        f"{v.get('tilt_deg', float('nan')):.0f} deg rotor tilts cannot follow while the ball decelerates; the "
+        "bounded allocation then keeps the commands within limits at the price of tracking, and most of the peak "
+        "position error is along-track lag. Nose-up at take-off the thrusts give only forward accelerations in "
+        f"[{lo:.2f}, {hi:.2f}] m/s^2; the vehicle can hold its speed only for pitches within {band[0]:.1f}.."
+        f"{band[1]:.1f} deg (analysis/jump_authority.py). Pitched nose-down, it lands on its front arm first. "
+        "diagrams/jump_level.yaml and diagrams/jump_efficient.yaml level the attitude instead."
+    )
+
+
+def _contact_law_paragraph(metrics: dict) -> str:
+    law = (metrics.get("scenario_definition", {}).get("controller") or {}).get("contact_law") or {}
+    if not law.get("enabled"):
+        return ""
+    share = metrics.get("ground_impulse_share")
+    gamma = metrics.get("gravity_fraction", float("nan"))
+    return (
+        f" (3) This run's controller switches to a <b>contact law</b> when its tip-contact sensor sees the legs "
+        f"on the ground: the rotors hold {100 * law.get('hold_weight_fraction', float('nan')):.0f}% of the weight, "
+        f"the position feedback is scaled by {law.get('position_feedback_scale')} (x y z) and the ball's "
+        f"acceleration by {law.get('acceleration_scale')}, so the legs carry the landing: the ground carried "
+        f"{share:.2f} of the weight's impulse over the run (an ideal bouncing ball at gamma {gamma:g}: {gamma:g})."
+        if share is not None else ""
     )
 
 
 def _jump_section(metrics: dict) -> str:
-    rows = []
-    for key, (paper, what) in PAPER_JUMP.items():
-        ours = metrics.get(key)
-        if isinstance(ours, float):
-            ours = f"{ours:.3g}"
-        elif isinstance(ours, list):
-            ours = ", ".join(f"arm {a}" for a in ours) + " (arm 1 points forward)"
-        rows.append(f"<tr><td>{html.escape(what)}</td><td>{html.escape(str(ours))}</td>"
-                    f"<td>{html.escape(paper)}</td></tr>")
+    def value(key, fmt):
+        v = metrics.get(key)
+        return format(v, fmt) if isinstance(v, float) else "-"
+
+    order = metrics.get("first_touch_order") or []
+    rows = [
+        ("peak norm position error, in contact [m]", value("peak_position_error_m_contact", ".3f"),
+         f"about {paper.JUMP_PEAK_POSITION_ERROR_M}"),
+        ("peak norm position error, overall [m]", value("peak_position_error_m", ".3f"), "not given"),
+        ("peak attitude error, in contact [deg]", value("peak_attitude_error_deg_contact", ".1f"),
+         f"about {paper.JUMP_PEAK_ATTITUDE_ERROR_DEG:g} (during contact)"),
+        ("peak attitude error, overall [deg]", value("peak_attitude_error_deg", ".1f"), "not given"),
+        ("order in which the soft arms first touch", ", ".join(f"arm {a}" for a in order) + " (arm 1 points forward)"
+         if order else "no touch", paper.JUMP_FIRST_TOUCH),
+        ("gravity fraction of the ball", value("gravity_fraction", ".2f"), f"{paper.JUMP_GRAVITY_FRACTION}"),
+    ]
+    mu = metrics.get("vehicle_summary", {}).get("friction", float("nan"))
+    table = "".join(f"<tr><td>{html.escape(w)}</td><td>{html.escape(o)}</td><td>{html.escape(p)}</td></tr>"
+                    for w, o, p in rows)
     return (
-        "<h2>Against the paper</h2><table><tr><th>quantity</th><th>this run</th><th>paper (Fig. 3)</th></tr>"
-        + "".join(rows) + "</table>"
+        "<h2>Against the paper</h2><table><tr><th>quantity [unit]</th><th>this run</th><th>paper (Fig. 3)</th></tr>"
+        + table + "</table>"
         "<p><b>Why they differ.</b> The paper gives none of its vehicle's masses, lengths, stiffnesses, "
         "rotor tilt, gains, ball parameters or forward speed, and simulated with Simscape and a rigid "
         "contact model. Every one of those numbers here is our own physically argued choice (see the "
-        "vehicle file and the scenario), not a fit: nothing was tuned towards the paper's values. Two "
-        "choices matter most. " + _attitude_paragraph(metrics) + " (2) Our legs touch a floor with friction "
-        "(smooth skids, mu = 0.2), while the reference ball is friction-free, so every landing costs forward "
-        "speed that the position loop must win back in flight.</p>"
+        "vehicle file and the scenario), not a fit: nothing was tuned towards the paper's values. "
+        + _attitude_paragraph(metrics) + f" (2) Our legs touch a floor with friction (mu = {mu:g}), while the "
+        "reference ball is friction-free, so every landing costs forward speed that the position loop must win "
+        "back in flight." + _contact_law_paragraph(metrics) + "</p>"
     )

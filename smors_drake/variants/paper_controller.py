@@ -7,8 +7,9 @@ plant step; the discrete plant holds its inputs over a step already).
 
 import dataclasses
 
-from smors_drake.control.gains import ALLOCATIONS, ARM_CONTROLS, ControllerGains
+from smors_drake.control.gains import ALLOCATIONS, ARM_CONTROLS, ContactLaw, ControllerGains
 from smors_drake.scenario import ControllerVariant, register_controller
+from smors_drake.systems.contact_sensor import ContactSensorConfig
 
 
 @register_controller
@@ -19,6 +20,10 @@ class PaperController(ControllerVariant):
     allocation: str = "pseudoinverse"  # or "bounded" (QP within thrust and tendon limits)
     period_s: float = 0.002  # sampling period [s], a whole multiple of the plant step
     gains: ControllerGains = dataclasses.field(default_factory=ControllerGains)
+    # What the law does while the legs are on the ground; disabled = the paper's law throughout.
+    contact_law: ContactLaw = dataclasses.field(default_factory=ContactLaw)
+    # The tip-contact sensor that drives the contact law (built only when it is enabled).
+    contact_sensor: ContactSensorConfig = dataclasses.field(default_factory=ContactSensorConfig)
 
     def validate(self, check, key, loaded):
         check.choice(f"{key}.allocation", self.allocation, ALLOCATIONS)
@@ -45,6 +50,23 @@ class PaperController(ControllerVariant):
                           g.bounded_task_weights, "3 positive numbers [position, attitude, arm]")
         check.require(loaded.scenario.arm_model == "pcc", "arm_model", loaded.scenario.arm_model,
                       "pcc with a controller (its model is the soft vehicle's)")
+        law, sensor = self.contact_law, self.contact_sensor
+        check.number(f"{key}.contact_law.hold_weight_fraction", law.hold_weight_fraction, 0.0, 2.0,
+                     allowed="0 <= w <= 2 (1: the rotors hold the weight)")
+        for name in ("position_feedback_scale", "acceleration_scale"):
+            check.vector(f"{key}.contact_law.{name}", getattr(law, name), 3, 0.0, 2.0, "3 numbers in [0, 2]")
+        check.number(f"{key}.contact_law.attitude_feedback_scale", law.attitude_feedback_scale, 0.0, 2.0)
+        if check.positive(f"{key}.contact_sensor.period_s", sensor.period_s):
+            h = loaded.time_step_s
+            n = round(sensor.period_s / h) if h > 0 else 0
+            check.require(n >= 1 and abs(n * h - sensor.period_s) <= 1e-12, f"{key}.contact_sensor.period_s",
+                          sensor.period_s, f"a whole multiple of the plant step {h!r} s")
+        if check.positive(f"{key}.contact_sensor.force_on_N", sensor.force_on_N):
+            check.number(f"{key}.contact_sensor.force_off_N", sensor.force_off_N, 0.0, sensor.force_on_N,
+                         allowed=f"0 <= off <= contact_sensor.force_on_N = {sensor.force_on_N}")
+        check.nonnegative(f"{key}.contact_sensor.blend_time_s", sensor.blend_time_s)
+        check.number(f"{key}.contact_sensor.latency_s", sensor.latency_s, 0.0, 0.1, allowed="0 <= latency <= 0.1 s")
+        check.nonnegative(f"{key}.contact_sensor.noise_std_N", sensor.noise_std_N)
 
     def add_to_builder(self, builder, ctx, reference_port):
         from pydrake.systems.primitives import ZeroOrderHold
@@ -58,11 +80,23 @@ class PaperController(ControllerVariant):
             tendon_hover = ctx.trim_at(ref0.p_d, ref0.R_d, ref0.w_end_d).u[6:]
         controller = builder.AddSystem(SmorsController(
             ctx.params, self.gains, ref0, self.allocation, tendon_hover, plant_state_layout(ctx.handles),
-            ctx.gravity_mps2))
+            ctx.gravity_mps2, self.contact_law))
         controller.set_name("controller")
-        builder.Connect(ctx.handles.plant.get_state_output_port(), controller.GetInputPort("plant_state"))
+        plant = ctx.handles.plant
+        builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
         builder.Connect(reference_port, controller.GetInputPort("reference"))
         ctx.systems["controller"] = controller
+        if self.contact_law.enabled:
+            from smors_drake.systems.contact_sensor import TipContactSensor
+
+            sensor = builder.AddSystem(TipContactSensor(ctx.handles, self.contact_sensor,
+                                                        ctx.loaded.scenario.random_seed))
+            sensor.set_name("tip_contact_sensor")
+            builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
+            builder.Connect(sensor.GetOutputPort("contact_phase"), controller.GetInputPort("contact_phase"))
+            ctx.systems["tip_contact_sensor"] = sensor
+            ctx.logged["contact_phase"] = sensor.GetOutputPort("contact_phase")
+            ctx.logged["tip_normal_force"] = sensor.GetOutputPort("tip_normal_force")
         control = controller.GetOutputPort("control")
         if round(self.period_s / ctx.time_step_s) > 1:
             zoh = builder.AddSystem(ZeroOrderHold(self.period_s, 9))

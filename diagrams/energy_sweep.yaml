@@ -1,9 +1,0 @@
-# Energy of jumping versus flying (paper, Fig. 4): the jump scenario with its
-# reference gravity morphed from 0 (pure forward translation at the hover height)
-# to 1 (full gravity), all over the same forward distance. Not a scenario itself:
-# run it with `smors sweep energy --out DIR`.
-name: energy_sweep
-base_scenario: jump.yaml
-gravity_fractions: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
-forward_distance_m: 10.0   # m: 4 s at 2.5 m/s, three to six bounces
-write_replays: false       # a Meshcat replay per point is 2.5 MB; the jump job writes one

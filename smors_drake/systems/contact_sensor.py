@@ -1,0 +1,119 @@
+"""Tip-contact sensing: the ground's normal force on each soft-arm tip, and a smooth contact phase.
+
+A real SMORS can sense when its legs are on the ground (a switch or a load cell in each
+tip, or the tendon's strain). ``TipContactSensor`` models that sensor from the plant's
+contact results: every ``period_s`` it takes the normal (world z) force of the ground on
+each tip pad, delays it by ``latency_s``, adds Gaussian noise, and thresholds it with
+hysteresis (in contact once any tip exceeds ``force_on_N``, out of it once every tip is
+below ``force_off_N``). The contact phase s then ramps towards that indicator at
+1 / ``blend_time_s`` per second, so a controller blending its contact law by s never
+switches its command in one step.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from smors_drake.model.plant import SOFT_ARMS
+
+
+@dataclasses.dataclass
+class ContactSensorConfig:
+    """The tip-contact sensor (scenario: ``controller.contact_sensor``)."""
+
+    period_s: float = 0.002  # sampling period [s] (a whole multiple of the plant step)
+    force_on_N: float = 2.0  # N: a tip pushed harder than this is on the ground (a third of its share of the weight)
+    force_off_N: float = 0.5  # N: all tips below this: in the air again (hysteresis against chatter)
+    blend_time_s: float = 0.02  # s: the contact phase ramps between 0 and 1 over this time
+    latency_s: float = 0.0  # s: delay of the force measurement (rounded to whole periods)
+    noise_std_N: float = 0.0  # N: standard deviation of Gaussian noise on each force sample
+
+
+def tip_normal_forces(contact_results, tip_geometries: dict) -> np.ndarray:
+    """(3,) world z force [N] of the ground on each soft-arm tip from Drake's ``ContactResults``.
+
+    ``tip_geometries``: collision GeometryId -> tip index 0..2. Hydroelastic contacts report
+    the force on the body of geometry M (``F_Ac_W``), point contacts the force on body B.
+    """
+    forces = np.zeros(3)
+    for k in range(contact_results.num_hydroelastic_contacts()):
+        info = contact_results.hydroelastic_contact_info(k)
+        surface = info.contact_surface()
+        f_z = info.F_Ac_W().translational()[2]
+        if surface.id_M() in tip_geometries:
+            forces[tip_geometries[surface.id_M()]] += f_z
+        elif surface.id_N() in tip_geometries:
+            forces[tip_geometries[surface.id_N()]] -= f_z
+    for k in range(contact_results.num_point_pair_contacts()):
+        info = contact_results.point_pair_contact_info(k)
+        pair = info.point_pair()
+        f_z = info.contact_force()[2]  # on body B
+        if pair.id_B in tip_geometries:
+            forces[tip_geometries[pair.id_B]] += f_z
+        elif pair.id_A in tip_geometries:
+            forces[tip_geometries[pair.id_A]] -= f_z
+    return forces
+
+
+def tip_geometry_ids(handles) -> dict:
+    """Collision GeometryId -> tip index (soft arms 1, 3, 5 -> 0, 1, 2)."""
+    plant = handles.plant
+    ids = {}
+    for s in handles.segments:
+        if s.j == 2:
+            for gid in plant.GetCollisionGeometriesForBody(s.end_body):
+                ids[gid] = SOFT_ARMS.index(s.arm)
+    return ids
+
+
+class TipContactSensor(LeafSystem):
+    """Sensed tip contact (module docstring).
+
+    Input ports:
+        contact_results (abstract, Drake ``ContactResults``): the plant's contact results.
+    Output ports:
+        tip_normal_force (3, N): the sensed (delayed, noisy) normal force of each soft-arm tip.
+        contact_phase (1, dimensionless in [0, 1]): 0 in the air, 1 on the ground, ramped.
+    """
+
+    def __init__(self, handles, config: ContactSensorConfig, seed: int = 0):
+        super().__init__()
+        self._config = config
+        self._tips = tip_geometry_ids(handles)
+        self._delay = max(0, round(config.latency_s / config.period_s))
+        self._rng = np.random.default_rng(seed)
+        self._step = config.period_s / config.blend_time_s if config.blend_time_s > 0 else np.inf
+        self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        n = 3 * (self._delay + 1) + 5  # true force history (newest first), sensed force (3), indicator, phase
+        self._state = self.DeclareDiscreteState(BasicVector(np.zeros(n)))
+        self.DeclarePeriodicDiscreteUpdateEvent(config.period_s, 0.0, self._update)
+        self.DeclareVectorOutputPort("tip_normal_force", 3, self._calc_force,
+                                     prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareVectorOutputPort("contact_phase", 1, self._calc_phase, prerequisites_of_calc={self.xd_ticket()})
+
+    def _update(self, context, discrete_state):
+        x = context.get_discrete_state(self._state).get_value().copy()
+        c = self._config
+        forces = tip_normal_forces(self._results.Eval(context), self._tips)
+        history = np.concatenate([forces, x[:3 * self._delay]])
+        sensed = history[3 * self._delay:3 * self._delay + 3]
+        if c.noise_std_N > 0:
+            sensed = sensed + self._rng.normal(0.0, c.noise_std_N, 3)
+        indicator = x[-2]
+        if np.any(sensed > c.force_on_N):
+            indicator = 1.0
+        elif np.all(sensed < c.force_off_N):
+            indicator = 0.0
+        phase = x[-1] + float(np.clip(indicator - x[-1], -self._step, self._step))
+        x[:3 * (self._delay + 1)] = history
+        x[-5:-2], x[-2], x[-1] = sensed, indicator, phase
+        discrete_state.get_mutable_vector(self._state).set_value(x)
+
+    def _calc_force(self, context, output):
+        output.SetFromVector(context.get_discrete_state(self._state).get_value()[-5:-2])
+
+    def _calc_phase(self, context, output):
+        output.SetFromVector([context.get_discrete_state(self._state).get_value()[-1]])

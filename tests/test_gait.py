@@ -1,0 +1,205 @@
+"""The energy-saving gait: energy measures, impulse balance, tip-contact sensing, the contact law."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from smors_drake.control.gains import ContactLaw, ControllerGains
+from smors_drake.control.law import SmorsControlLaw, reduced_state_to_vector
+from smors_drake.control.references import setpoint
+from smors_drake.evaluation.energy import electrical_power_W, motor_constant_V_s_per_rad, power_series
+from smors_drake.evaluation.metrics import run_metrics
+from smors_drake.model.manifold import add_chord_reference
+from smors_drake.model.plant import PlantSettings, build_plant
+from smors_drake.model.reduced import ReducedState, augmented_positions, velocity_map
+from smors_drake.model.trim import solve_hover_trim
+from smors_drake.scenario import load_scenario
+from smors_drake.simulate import run
+from smors_drake.systems.contact_sensor import ContactSensorConfig, TipContactSensor, tip_normal_forces
+from smors_drake.systems.rotors import hover_power_W
+
+EFFICIENT = "diagrams/jump_efficient.yaml"
+
+
+def test_three_energy_measures_against_closed_forms_for_constant_thrust(params):
+    """Six rotors at a constant thrust f for T: 6 P(f) T under momentum theory, 6 f T of thrust impulse,
+    6 V I T electrical with the DC motor's closed form."""
+    f, T, h = 3.2, 2.0, 0.001
+    thrust = np.full((round(T / h) + 1, 6), f)
+    s = power_series(thrust, params)
+    r = params.rotor
+    area = math.pi * r.propeller_radius_m ** 2
+    p_mt = f ** 1.5 / (r.figure_of_merit * math.sqrt(2 * r.air_density_kg_m3 * area))
+    k = 60.0 / (2 * math.pi * r.motor_velocity_constant_rpm_per_V)
+    current = r.drag_torque_ratio_m * f / k + r.motor_no_load_current_A
+    p_el = (k * math.sqrt(f / r.thrust_coefficient_N_s2) + r.motor_resistance_ohm * current) * current
+    n = len(thrust) - 1  # the last sample ends the run
+    assert np.sum(s["power_W"][:n]) * h == pytest.approx(6 * p_mt * T, rel=1e-12)
+    assert np.sum(s["thrust_sum_N"][:n]) * h == pytest.approx(6 * f * T, rel=1e-12)
+    assert np.sum(s["electrical_power_W"][:n]) * h == pytest.approx(6 * p_el * T, rel=1e-12)
+    assert motor_constant_V_s_per_rad(params) == pytest.approx(k)
+    # the electrical model: at least the shaft power tau w plus the copper loss, and zero thrust draws I_0^2 R
+    w = math.sqrt(f / r.thrust_coefficient_N_s2)
+    assert p_el > r.drag_torque_ratio_m * f * w + r.motor_resistance_ohm * current ** 2 - 1e-12
+    assert electrical_power_W(0.0, params) == pytest.approx(r.motor_resistance_ohm * r.motor_no_load_current_A ** 2)
+    assert hover_power_W(f, params) == pytest.approx(p_mt)
+
+
+@pytest.fixture(scope="module")
+def efficient_run():
+    """The energy-saving gait over its first two landings."""
+    loaded = load_scenario(EFFICIENT, duration_s=1.6)
+    return run(loaded)
+
+
+def test_rotor_and_ground_impulse_balance_the_momentum(efficient_run):
+    """Rotors + ground - weight = change of the vehicle's vertical momentum, to 1% of the weight's impulse.
+
+    The three sides are measured independently: the rotor force from the applied thrusts and the
+    propeller axes of the closed-form kinematics, the ground force from the plant's generalized
+    contact forces, the momentum from the plant's state (internal forces, the PCC constraints and the
+    tendons, cancel).
+    """
+    r = efficient_run
+    assert r.status == "ok", r.error
+    m = run_metrics(r)
+    plant = r.built.handles.plant
+    ctx = plant.CreateDefaultContext()
+
+    def momentum_z(x):
+        plant.SetPositionsAndVelocities(ctx, x)
+        return plant.CalcSpatialMomentumInWorldAboutPoint(ctx, np.zeros(3)).translational()[2]
+
+    dp = momentum_z(r.states[-1]) - momentum_z(r.states[0])
+    balance = m["rotor_vertical_impulse_Ns"] + m["ground_vertical_impulse_Ns"] - m["weight_impulse_Ns"]
+    assert abs(balance - dp) < 1e-4 * m["weight_impulse_Ns"], (balance, dp)  # measured 2e-6
+    assert m["ground_vertical_impulse_Ns"] > 0.1 * m["weight_impulse_Ns"]  # the legs did carry part of it
+    flight, contact = m["rotor_vertical_impulse_flight_Ns"], m["rotor_vertical_impulse_contact_Ns"]
+    assert flight + contact == pytest.approx(m["rotor_vertical_impulse_Ns"], rel=1e-12)
+
+
+def test_contact_law_lets_the_legs_carry_the_landing(efficient_run):
+    """In contact the rotors hold about the weight, not the ball's deceleration (w_b^2 times its
+    compression, ~3.4 M g at the bottom), while the ground takes the landing (its force peaks well
+    above the weight). Measured: median rotor force 0.87 M g (the allocation also compensates the
+    bent arms' elastic forces on the hub), ground peak 2.2 M g."""
+    r = efficient_run
+    s = r.series
+    assert s["contact_phase"].max() == 1.0 and s["contact_phase"].min() == 0.0
+    weight = r.loaded.params.total_mass_kg() * r.loaded.scenario.plant.gravity_mps2
+    full = s["contact_phase"] == 1.0
+    assert full.sum() > 50
+    rotor_z = s["rotor_force_N"][full, 2]
+    assert 0.7 * weight < np.median(rotor_z) < 1.1 * weight and rotor_z.max() < 1.5 * weight
+    assert s["ground_force_N"][full, 2].max() > 1.5 * weight
+
+
+def _drop_with_sensor(params, config, seed=0, duration=2.5):
+    builder = DiagramBuilder()
+    handles = build_plant(builder, params, settings=PlantSettings(time_step_s=0.002))
+    from smors_drake.model.manifold import connect_generalized_forces
+
+    connect_generalized_forces(builder, handles, [add_chord_reference(builder, handles).get_output_port()])
+    sensor = builder.AddSystem(TipContactSensor(handles, config, seed))
+    builder.Connect(handles.plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
+    force_log = LogVectorOutput(sensor.GetOutputPort("tip_normal_force"), builder, publish_period=config.period_s)
+    phase_log = LogVectorOutput(sensor.GetOutputPort("contact_phase"), builder, publish_period=config.period_s)
+    diagram = builder.Build()
+    ctx = diagram.CreateDefaultContext()
+    pc = handles.plant.GetMyMutableContextFromRoot(ctx)
+    state = ReducedState([0, 0, 0.3], [1, 0, 0, 0], params.per_segment("rest_curvature_rad"))
+    handles.plant.SetPositions(pc, augmented_positions(handles, state))
+    handles.plant.SetVelocities(pc, velocity_map(handles, state)[0] @ state.nu)
+    Simulator(diagram, ctx).AdvanceTo(duration)
+    f = force_log.FindLog(ctx)
+    return handles, ctx, pc, f.sample_times(), f.data().T, phase_log.FindLog(ctx).data().T[:, 0]
+
+
+def test_sensor_against_the_plant_contact_results(params):
+    """At rest on its tips the three sensed forces are equal (3-fold symmetry), sum to the weight
+    and to the plant's total ground force; in the air they are zero and the phase ramps as configured."""
+    config = ContactSensorConfig(period_s=0.002, blend_time_s=0.02)
+    handles, ctx, pc, t, forces, phase = _drop_with_sensor(params, config)
+    plant = handles.plant
+    weight = params.total_mass_kg() * PlantSettings().gravity_mps2
+    np.testing.assert_allclose(forces[-1], forces[-1].mean(), rtol=1e-6)
+    assert forces[-1].sum() == pytest.approx(weight, rel=2e-3)  # at rest, within the arms' last sway
+    total = plant.get_generalized_contact_forces_output_port(handles.model_instance).Eval(pc)
+    fv = handles.floating_joint.velocity_start()
+    now = tip_normal_forces(plant.get_contact_results_output_port().Eval(pc), {
+        gid: k for k, s in enumerate([s for s in handles.segments if s.j == 2])
+        for gid in plant.GetCollisionGeometriesForBody(s.end_body)})
+    assert now.sum() == pytest.approx(total[fv + 5], rel=1e-9)  # the same plant, through another port
+    assert np.all(forces[:10] == 0.0) and np.all(phase[:10] == 0.0)  # falling
+    touch = int(np.flatnonzero(forces.max(axis=1) > config.force_on_N)[0])
+    # after touch-down the phase rises by period / blend_time per sample (here 0.1), no jump
+    np.testing.assert_allclose(np.diff(phase[touch:touch + 12])[:9], 0.1, atol=1e-12)
+    assert phase[-1] == 1.0
+
+
+def test_sensor_latency_and_noise(params):
+    """Latency delays the sensed forces by whole periods; noise has the configured deviation and is
+    reproducible with the seed."""
+    base = _drop_with_sensor(params, ContactSensorConfig(), duration=1.0)[4]
+    late = _drop_with_sensor(params, ContactSensorConfig(latency_s=0.01), duration=1.0)[4]
+    np.testing.assert_allclose(late[5:], base[:-5], atol=0)  # 10 ms = 5 periods of 2 ms
+    noisy = _drop_with_sensor(params, ContactSensorConfig(noise_std_N=0.5), seed=3, duration=1.0)[4]
+    again = _drop_with_sensor(params, ContactSensorConfig(noise_std_N=0.5), seed=3, duration=1.0)[4]
+    np.testing.assert_array_equal(noisy, again)
+    residual = (noisy - base)[1:]
+    assert np.std(residual) == pytest.approx(0.5, rel=0.1)  # ~1500 samples
+
+
+def test_contact_law_at_zero_gains_is_gravity_compensation(params):
+    """In full contact with every feedback and acceleration scale at zero and the rotors holding the whole
+    weight, the law commands the hover trim whatever the tracking errors: both implementations."""
+    trim = solve_hover_trim(params, [0, 0, 0.4], [1, 0, 0, 0])
+    law = ContactLaw(enabled=True, hold_weight_fraction=1.0, position_feedback_scale=[0.0] * 3,
+                     acceleration_scale=[0.0] * 3, attitude_feedback_scale=0.0)
+    for arm_control in ("pfl", "impedance"):
+        gains = ControllerGains(arm_control=arm_control)
+        c = SmorsControlLaw(params, gains, tendon_hover_Nm=trim.u[6:], contact_law=law)
+        rng = np.random.default_rng(1)
+        for _ in range(3):  # far from the reference: errors of 0.5 m, 20 deg, a reference acceleration
+            ref = setpoint(trim.state.p_WB + rng.normal(0, 0.3, 3), np.eye(3), trim.tip_depth_m)
+            ref.a_d = rng.normal(0, 3.0, 3)
+            x = reduced_state_to_vector(trim.state)
+            np.testing.assert_allclose(c.evaluate(x, ref.to_vector(), phase=1.0), trim.u, atol=1e-9)
+            np.testing.assert_allclose(c(trim.state, ref, 1.0), trim.u, atol=1e-9)
+        # and half-way in, the command is half-way between the flight law's and the trim
+        flight = c.evaluate(x, ref.to_vector(), phase=0.0)
+        np.testing.assert_allclose(c.evaluate(x, ref.to_vector(), phase=0.5)[:6], 0.5 * (flight[:6] + trim.u[:6]),
+                                   rtol=1e-9, atol=1e-9)
+
+
+def test_efficient_gait_meets_the_step_size_rule():
+    """jump_efficient.yaml's default step (0.5 ms) gives every peak within 5% and the energy within 2%
+    of h = 0.125 ms (measured 4.0% and 0.4%; at full gravity 0.6% and 0.0%)."""
+    keys = ("peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
+            "peak_attitude_error_deg_contact")
+    default = load_scenario(EFFICIENT)
+    assert default.time_step_s == 0.0005
+    coarse = run_metrics(run(default))
+    fine = run_metrics(run(load_scenario(EFFICIENT, time_step_s=0.000125)))
+    for k in keys:
+        assert abs(coarse[k] - fine[k]) <= 0.05 * fine[k], (k, coarse[k], fine[k])
+    assert coarse["propeller_energy_J"] == pytest.approx(fine["propeller_energy_J"], rel=0.02)
+    assert coarse["status"] == fine["status"] == "ok"
+
+
+def test_metrics_do_not_depend_on_the_log_period():
+    """Every integral and peak is taken at the plant step: logging every 0.1 s or every 1 ms gives the
+    same numbers (the written logs only are thinner)."""
+    a = load_scenario(EFFICIENT, duration_s=0.8)
+    b = copy.deepcopy(a)
+    b.scenario.log_period_s = 0.1
+    ma, mb = run_metrics(run(a)), run_metrics(run(b))
+    for key, value in ma.items():
+        if key in ("wall_time_s", "realtime_factor", "log_period_s", "parameter_hash", "scenario_definition"):
+            continue
+        assert mb[key] == value, key
