@@ -213,9 +213,11 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
     if finite(p.time_step_s) and finite(s.duration_s) and p.time_step_s > 0 and s.duration_s > 0:
         c.require(s.duration_s >= p.time_step_s, "duration_s", s.duration_s,
                   f">= plant.time_step_s = {p.time_step_s} s (at least one plant step)")
-    c.nonnegative("plant.gravity_mps2", p.gravity_mps2)
-    c.number("plant.gravity_mps2", p.gravity_mps2, 0.0, 100.0, allowed="0 <= g <= 100 m/s^2") if finite(
-        p.gravity_mps2) and p.gravity_mps2 >= 0 else None
+        steps = s.duration_s / p.time_step_s
+        nearest = max(1, round(steps)) * p.time_step_s
+        c.require(abs(steps - round(steps)) <= 1e-6 * max(1.0, steps), "duration_s", s.duration_s,
+                  f"a whole number of plant steps of {p.time_step_s} s (e.g. {nearest:.6g})")
+    c.number("plant.gravity_mps2", p.gravity_mps2, 0.0, 100.0, allowed="0 <= g <= 100 m/s^2")
     c.choice("plant.contact_model", p.contact_model, CONTACT_MODELS)
     c.choice("plant.discrete_contact_approximation", p.discrete_contact_approximation,
              DISCRETE_CONTACT_APPROXIMATIONS)

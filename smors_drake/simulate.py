@@ -87,16 +87,25 @@ def run(loaded: LoadedScenario, built: BuiltDiagram | None = None, progress=None
     kept, series_chunks = [], []
     wall = 0.0
     t = 0.0
-    while t < T - 1e-12:
-        t_next = min(T, t + CHECK_INTERVAL_S)
-        start = time.perf_counter()
-        try:
-            simulator.AdvanceTo(t_next)
-        except RuntimeError as e:
-            status, error = "diverged", f"solver failed between t = {t:.4f} s and {t_next:.4f} s: {e}"
-        except KeyboardInterrupt:
-            status, error = "interrupted", f"interrupted (Ctrl-C) at t = {context.get_time():.4f} s"
-        wall += time.perf_counter() - start
+    done = False
+    chunk_index, last_logged = 0, -np.inf
+    while not done:
+        final = t >= T - 1e-12
+        if final:
+            if last_logged >= T - 0.5 * h:  # the periodic publish at t = T happened
+                break
+            diagram.ForcedPublish(context)  # else log the final state (T is not a whole number of steps)
+        else:
+            chunk_index += 1
+            t_next = min(T, chunk_index * CHECK_INTERVAL_S)  # no drift: the last target is T itself
+            start = time.perf_counter()
+            try:
+                simulator.AdvanceTo(t_next)
+            except RuntimeError as e:
+                status, error = "diverged", f"solver failed between t = {t:.4f} s and {t_next:.4f} s: {e}"
+            except KeyboardInterrupt:
+                status, error = "interrupted", f"interrupted (Ctrl-C) at t = {context.get_time():.4f} s"
+            wall += time.perf_counter() - start
         times, data = _take(loggers, context)
         states = data.pop("__state__")
         finite = np.all(np.isfinite(states), axis=1)
@@ -126,12 +135,15 @@ def run(loaded: LoadedScenario, built: BuiltDiagram | None = None, progress=None
             kept.append({"times": times[thin], "states": states[thin], **{k: v[thin] for k, v in data.items()},
                          "__last__": (times[-1:], states[-1:], {k: v[-1:] for k, v in data.items()})})
         t_reached = float(times[-1]) if len(times) else t
+        last_logged = max(last_logged, t_reached)
         if progress is not None:
             progress(t_reached, T)
         if status in ("diverged", "interrupted") or (status != "ok" and limits.stop):
             t = t_reached
             break
-        t = t_next
+        done = final
+        if not final:
+            t = t_next
     times = np.concatenate([k["times"] for k in kept]) if kept else np.zeros(0)
     states = np.concatenate([k["states"] for k in kept]) if kept else np.zeros((0, plant.num_multibody_states()))
     signals = {name: np.concatenate([k[name] for k in kept]) for name in built.loggers} if kept else {}

@@ -90,7 +90,8 @@ def sweep_points(cfg: EnergySweepConfig, gaits: list[tuple[str, Path]]) -> list[
         if ball.forward_speed_mps <= 0:
             raise ParameterError(f"{base}: key 'reference.forward_speed_mps' = {ball.forward_speed_mps}: the energy "
                                  "sweep needs > 0 m/s (the points cover the same distance)")
-        duration = cfg.forward_distance_m / ball.forward_speed_mps
+        h = loaded.time_step_s
+        duration = max(1, round(cfg.forward_distance_m / ball.forward_speed_mps / h)) * h  # whole plant steps
         for g in sorted(cfg.gravity_fractions):
             overrides = [f"reference.gravity_fraction={g!r}", f"duration_s={duration!r}",
                          f"name={loaded.scenario.name}_{gamma_key(g)}"]
