@@ -9,8 +9,8 @@ plant state. The scenario's variant parts then add themselves (``scenario.Varian
 
 and a commanded vehicle gets its actuators, all ports connected by name:
 
-    command -> [6 | 3] -> rotors -> Drake Propeller -> plant (spatial forces)
-                      \\-> tendons (MatrixGain)      -> plant (generalized forces)
+    command -> [6 | 3] -> rotor saturation [-> motor lag] -> Drake Propeller -> plant (spatial forces)
+                      \\-> tendon saturation -> tendons (MatrixGain)  -> plant (generalized forces)
 
 Sampling: the discrete plant evaluates its inputs once per step and holds them over the
 step, so a control period equal to the plant step needs no hold; a controller with a
@@ -28,11 +28,12 @@ from pydrake.systems.primitives import Demultiplexer, LogVectorOutput
 from smors_drake.model.manifold import add_chord_reference, connect_generalized_forces
 from smors_drake.model.plant import SmorsPlantHandles, build_plant
 from smors_drake.model.reduced import ReducedState, augmented_positions, velocity_map
-from smors_drake.model.trim import Trim, solve_hover_trim
+from smors_drake.model.trim import Trim, TrimInfeasible, solve_hover_trim
 from smors_drake.scenario import LoadedScenario
 from smors_drake.so3 import quaternion_from_rpy_deg
 from smors_drake.systems.actuation import add_propellers, add_tendons
-from smors_drake.systems.rotors import RotorSystem
+from smors_drake.systems.rotors import add_actuators
+from smors_drake.yaml_io import ParameterError
 
 
 @dataclasses.dataclass
@@ -69,8 +70,11 @@ class BuildContext:
         quat = RotationMatrix(R_or_quat).ToQuaternion().wxyz() if R_or_quat.shape == (3, 3) else R_or_quat
         key = (tuple(np.asarray(p_WB, float)), tuple(quat), tuple(np.asarray(tip_depth_m, float)))
         if key not in self._trims:
-            self._trims[key] = solve_hover_trim(self.params, list(p_WB), quat, tip_depth_m,
-                                                gravity_mps2=self.gravity_mps2)
+            try:
+                self._trims[key] = solve_hover_trim(self.params, list(p_WB), quat, tip_depth_m,
+                                                    gravity_mps2=self.gravity_mps2)
+            except TrimInfeasible as e:
+                raise TrimInfeasible(f"{self.loaded.path}: {e}") from None
         return self._trims[key]
 
 
@@ -85,6 +89,7 @@ class BuiltDiagram:
     reference: object = None  # the initial Reference of a commanded vehicle
     trim: Trim | None = None
     holds: list = dataclasses.field(default_factory=list)
+    lags: list = dataclasses.field(default_factory=list)  # motor-lag systems, started at the initial command
 
 
 def initial_reduced_state(loaded: LoadedScenario, trim: Trim | None = None) -> ReducedState:
@@ -96,6 +101,19 @@ def initial_reduced_state(loaded: LoadedScenario, trim: Trim | None = None) -> R
         q_arms = init.arm_curvature_rad or loaded.params.per_segment("rest_curvature_rad")
     nu = np.concatenate([init.hub_velocity_mps, init.hub_angular_velocity_radps, np.zeros(6)])
     return ReducedState(init.hub_position_m, quaternion_from_rpy_deg(init.hub_rpy_deg), q_arms, nu)
+
+
+def check_initial_state(loaded: LoadedScenario, trim: Trim | None) -> None:
+    """Refuse (ParameterError) a start with any part of the vehicle inside the ground."""
+    from smors_drake.model.kinematics import initial_clearance
+
+    state = initial_reduced_state(loaded, trim)
+    lowest = initial_clearance(loaded.params, state.p_WB, state.R_WB, state.q_arms)
+    if lowest < -1e-9:
+        init = loaded.scenario.initial
+        raise ParameterError(f"{loaded.path}: key 'initial.hub_position_m' = {init.hub_position_m} (with hub_rpy_deg "
+                             f"{init.hub_rpy_deg}): the vehicle starts {-1000 * lowest:.1f} mm inside the ground; "
+                             "allowed: every part above z = 0")
 
 
 def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
@@ -119,21 +137,25 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
             init = s.initial
             trim = ctx.trim_at(init.hub_position_m, quaternion_from_rpy_deg(init.hub_rpy_deg),
                                ctx.initial_reference.w_end_d)
+    check_initial_state(loaded, trim)
     control = s.controller.add_to_builder(builder, ctx, reference_port)
+    lags = []
     if control is not None:
         split = builder.AddSystem(Demultiplexer([6, 3]))
         split.set_name("control_split")
         builder.Connect(control, split.get_input_port())
-        rotors = builder.AddSystem(RotorSystem(loaded.params))
-        rotors.set_name("rotors")
-        builder.Connect(split.get_output_port(0), rotors.GetInputPort("thrust_command"))
+        actuators = add_actuators(builder, loaded.params, h)
+        builder.Connect(split.get_output_port(0), actuators.thrust_command)
+        builder.Connect(split.get_output_port(1), actuators.tendon_command)
         propellers = add_propellers(builder, handles)
-        builder.Connect(rotors.GetOutputPort("thrust"), propellers.get_command_input_port())
+        builder.Connect(actuators.thrust, propellers.get_command_input_port())
         tendons = add_tendons(builder, handles)
-        builder.Connect(split.get_output_port(1), tendons.get_input_port())
+        builder.Connect(actuators.tendon_torque, tendons.get_input_port())
         generalized_forces.append(tendons.get_output_port())
-        ctx.systems.update(rotors=rotors, propellers=propellers)
-        ctx.logged.update(control=control, thrust=rotors.GetOutputPort("thrust"))
+        ctx.systems.update(propellers=propellers)
+        if actuators.lag is not None:
+            lags.append(actuators.lag)
+        ctx.logged.update(control=control, thrust=actuators.thrust, tendon_torque=actuators.tendon_torque)
         if reference_port is not None:
             ctx.logged["reference"] = reference_port
     # every plant step (the metrics' resolution; simulate.run thins the written logs to log_period_s)
@@ -153,7 +175,8 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
     logger.set_name("state_logger")
     diagram = builder.Build()
     diagram.set_name(f"smors_{s.name}")
-    return BuiltDiagram(diagram, handles, logger, h, loggers, ctx.systems, ctx.initial_reference, trim, ctx.holds)
+    return BuiltDiagram(diagram, handles, logger, h, loggers, ctx.systems, ctx.initial_reference, trim, ctx.holds,
+                        lags)
 
 
 def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None:
@@ -180,3 +203,6 @@ def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None
         # (Drake's default is zero, i.e. no thrust during the first plant step).
         zc = zoh.GetMyMutableContextFromRoot(context)
         zc.SetDiscreteState(zoh.get_input_port().Eval(zc))
+    for lag in built.lags:  # the motors start at the (saturated) command of the initial state
+        lc = lag.GetMyMutableContextFromRoot(context)
+        lc.SetDiscreteState(lag.get_input_port().Eval(lc))

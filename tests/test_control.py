@@ -18,7 +18,7 @@ from smors_drake.model.trim import solve_hover_trim, tip_depths
 from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
 from smors_drake.systems.actuation import tendon_force_matrix
-from smors_drake.systems.rotors import RotorSystem, hover_power_W
+from smors_drake.systems.rotors import rotor_speed_radps
 
 HOVER = "diagrams/hover.yaml"
 STEP = "diagrams/step.yaml"
@@ -172,34 +172,68 @@ def test_bounded_allocation_equals_pseudoinverse_when_no_limit_is_active(params,
     assert np.any(pinv(trim.state, far) > bounded.u_max)
 
 
-def test_rotor_saturation_speed_and_power(params):
-    rotors = RotorSystem(params)
-    ctx = rotors.CreateDefaultContext()
+def _actuators(params, h=0.002):
+    from pydrake.systems.framework import DiagramBuilder
+
+    from smors_drake.systems.rotors import add_actuators
+
+    builder = DiagramBuilder()
+    act = add_actuators(builder, params, h)
+    builder.ExportInput(act.thrust_command, "thrust_command")
+    builder.ExportInput(act.tendon_command, "tendon_command")
+    builder.ExportOutput(act.thrust, "thrust")
+    builder.ExportOutput(act.tendon_torque, "tendon_torque")
+    return builder.Build(), act
+
+
+def test_actuators_saturate_what_reaches_the_plant(params):
+    """Whatever the allocation commands: thrusts within [f_min, f_max], tendon torques within +-tau_max."""
+    diagram, _ = _actuators(params)
+    ctx = diagram.CreateDefaultContext()
     cmd = np.array([-1.0, 0.3, 3.0, 9.0, 20.0, 4.0])
-    rotors.GetInputPort("thrust_command").FixValue(ctx, cmd)
-    f = rotors.GetOutputPort("thrust").Eval(ctx)
+    diagram.GetInputPort("thrust_command").FixValue(ctx, cmd)
+    diagram.GetInputPort("tendon_command").FixValue(ctx, [1e28, -5.0, 0.1])
+    f = diagram.GetOutputPort("thrust").Eval(ctx)
     np.testing.assert_array_equal(f, np.clip(cmd, params.rotor.thrust_min_N, params.rotor.thrust_max_N))
-    speed = rotors.GetOutputPort("rotor_speed").Eval(ctx)
-    np.testing.assert_allclose(speed**2 * params.rotor.thrust_coefficient_N_s2, f)
-    np.testing.assert_allclose(rotors.GetOutputPort("power").Eval(ctx), [hover_power_W(x, params) for x in f])
-    total = rotors.GetOutputPort("total_power").Eval(ctx)[0]
-    assert total == pytest.approx(sum(hover_power_W(x, params) for x in f))
+    tau = params.soft_arm.tendon_torque_max_Nm
+    np.testing.assert_array_equal(diagram.GetOutputPort("tendon_torque").Eval(ctx), [tau, -tau, 0.1])
+    np.testing.assert_allclose(rotor_speed_radps(f, params) ** 2 * params.rotor.thrust_coefficient_N_s2, f)
 
 
-def test_rotor_motor_lag(params):
+def test_motor_lag_is_the_exact_first_order_response(params):
+    """A held command: the thrust the plant gets in step k is f_c - (f_c - f_0) exp(-k h / tau), the exact
+    response at the step's start (the lag's k-th update happens together with the plant's k-th step,
+    which still reads the value before it)."""
     from pydrake.systems.analysis import Simulator
 
     p = copy.deepcopy(params)
     p.rotor.motor_time_constant_s = 0.05
-    rotors = RotorSystem(p)
-    assert rotors.num_continuous_states() == 6
-    sim = Simulator(rotors)
-    ctx = sim.get_mutable_context()
-    ctx.SetContinuousState(np.full(6, 2.0))
-    rotors.GetInputPort("thrust_command").FixValue(ctx, np.full(6, 6.0))
-    sim.get_mutable_integrator().set_target_accuracy(1e-9)
-    sim.AdvanceTo(0.05)  # one time constant
-    np.testing.assert_allclose(rotors.GetOutputPort("thrust").Eval(ctx), 6.0 - 4.0 * np.exp(-1), rtol=1e-6)
+    h = 0.002
+    diagram, act = _actuators(p, h)
+    ctx = diagram.CreateDefaultContext()
+    act.lag.GetMyMutableContextFromRoot(ctx).SetDiscreteState(np.full(6, 2.0))
+    diagram.GetInputPort("thrust_command").FixValue(ctx, np.full(6, 6.0))
+    diagram.GetInputPort("tendon_command").FixValue(ctx, np.zeros(3))
+    sim = Simulator(diagram, ctx)
+    for k in (1, 25, 50):
+        sim.AdvanceTo(k * h - 1e-9)  # within step k - 1, after k updates (the first at t = 0)
+        np.testing.assert_allclose(diagram.GetOutputPort("thrust").Eval(ctx), 6.0 - 4.0 * np.exp(-k * h / 0.05),
+                                   rtol=1e-12)
+
+
+def test_motor_lag_runs_in_closed_loop(tmp_path):
+    """The lag in the loop (it crashed inside Drake when it was a continuous state): the step still
+    follows, a little later, and the thrust lags the command."""
+    vehicle = tmp_path / "lag.yaml"
+    vehicle.write_text("rotor: {motor_time_constant_s: 0.03}\n")
+    scenario = tmp_path / "step.yaml"
+    scenario.write_text(open(STEP).read().replace('vehicle_file: ""', f"vehicle_file: {vehicle}"))
+    r = run(load_scenario(scenario, duration_s=3.0))
+    assert r.status == "ok", r.error
+    m = closed_loop_metrics(r)
+    assert m["final_position_error_m"] < 0.05
+    s = r.series
+    assert np.abs(s["thrust_N"] - np.clip(r.signals["control"][0, :6], 0, 99)).max() > 0  # not the command itself
 
 
 def test_systems_convert_to_autodiff_and_optional_input_may_be_unconnected(params, trim):
@@ -219,7 +253,6 @@ def test_systems_convert_to_autodiff_and_optional_input_may_be_unconnected(param
     from pydrake.autodiffutils import ExtractValue
 
     np.testing.assert_allclose(ExtractValue(ad.GetOutputPort("control").Eval(ad_ctx)).ravel(), trim.u, atol=1e-9)
-    assert RotorSystem(params).ToAutoDiffXd() is not None
     assert controller.HasDirectFeedthrough(0, 0)
 
 
@@ -253,20 +286,23 @@ def test_attitude_from_velocity_is_a_proper_rotation():
 
 
 def test_non_finite_state_stops_with_clear_error_and_keeps_log(tmp_path):
-    from smors_drake.cli import main
-
-    scenario = tmp_path / "diverge.yaml"
-    text = open(STEP).read().replace("k_p: [2.25, 2.25, 2.25]", "k_p: [1.0e6, 1.0e6, 1.0e6]")
-    scenario.write_text(text)
-    out = tmp_path / "run"
-    assert main(["simulate", str(scenario), "--out", str(out), "--duration", "2.0"]) == 3
+    """A plant made to diverge (segment springs far too stiff for the step: the explicit spring of the
+    discrete plant is unstable, a case the scenario check refuses, here bypassed) ends with status
+    diverged, the time in the message, and its finite log up to then."""
     import json
 
-    metrics = json.loads((out / "metrics.json").read_text())
+    from smors_drake.jobs.simulate import simulate_to_dir
+
+    loaded = load_scenario(STEP, duration_s=2.0)
+    loaded.params.soft_arm.segment2.bending_stiffness_Nm_per_rad = 1e5
+    out = tmp_path / "run"
+    metrics = simulate_to_dir(loaded, out, console=False)
     assert metrics["status"] == "diverged"
-    assert " t = " in metrics["error"] or "t <=" in metrics["error"]
+    assert " t = " in metrics["error"]
+    assert json.loads((out / "metrics.json").read_text())["status"] == "diverged"
     log = np.load(out / "log.npz")
-    assert len(log["time_s"]) > 0 and np.all(np.isfinite(log["state"]))
+    assert 0 < log["time_s"][-1] < 2.0 and np.all(np.isfinite(log["state"]))
+    assert "run diverged" in (out / "run.log").read_text()
 
 
 def test_forward_acceleration_range_against_a_linear_program(params, trim):

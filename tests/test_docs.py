@@ -13,13 +13,14 @@ import re
 
 import numpy as np
 import pytest
+from pydrake.systems.framework import DiagramBuilder
 
 import smors_drake
 
 MODULES = sorted(m.name for m in pkgutil.walk_packages(smors_drake.__path__, "smors_drake.")
                  if not m.name.endswith("__main__"))
 # a unit among the port's parenthesised size and units: "(6, N)", "(25, layout.REDUCED_STATE: m, ...)"
-UNIT = re.compile(r"\b(N|m|rad|s|W|kg|Hz|m/s|rad/s|N m)\b")
+UNIT = re.compile(r"\b(N|m|rad|s|W|kg|Hz|m/s|rad/s|N m|dimensionless|abstract)\b")
 
 
 @pytest.mark.parametrize("name", MODULES)
@@ -40,12 +41,15 @@ def _systems(params):
     from smors_drake.control.controller import SmorsController
     from smors_drake.control.gains import ControllerGains
     from smors_drake.control.references import setpoint
+    from smors_drake.model.plant import PlantSettings, build_plant
     from smors_drake.model.reduced_system import SmorsReducedSystem
     from smors_drake.model.trim import rest_tip_depths
-    from smors_drake.systems.rotors import RotorSystem
+    from smors_drake.systems.contact_sensor import ContactSensorConfig, TipContactSensor
 
+    handles = build_plant(DiagramBuilder(), params, settings=PlantSettings())
     ref = setpoint([0, 0, 1], np.eye(3), rest_tip_depths(params))
-    return [RotorSystem(params), SmorsController(params, ControllerGains(), ref), SmorsReducedSystem(params)]
+    return [SmorsController(params, ControllerGains(), ref), SmorsReducedSystem(params),
+            TipContactSensor(handles, ContactSensorConfig())]
 
 
 def _parenthesis(text: str, start: int) -> str:
@@ -80,6 +84,8 @@ def test_every_system_documents_its_ports(params):
             if size.isdigit() and int(size) != port.size():
                 problems.append(f"{type(system).__name__}.{port.get_name()}: documented size {size}, "
                                 f"real {port.size()}")
+            if size == "abstract":  # an abstract-valued port: its type is its documentation
+                continue
             if not UNIT.search(units):
                 problems.append(f"{type(system).__name__}.{port.get_name()}: no unit in '({head})'")
     assert not problems, "\n".join(problems)

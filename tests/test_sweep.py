@@ -12,7 +12,7 @@ from smors_drake.jobs import sweep as S
 from smors_drake.model.trim import solve_hover_trim
 from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
-from smors_drake.systems.rotors import RotorSystem, hover_power_W
+from smors_drake.systems.rotors import hover_power_W
 
 
 def test_hover_energy_is_hover_power_times_time():
@@ -32,17 +32,14 @@ def test_hover_energy_is_hover_power_times_time():
 
 
 def test_energy_integral_uses_the_rotor_power_model(params):
-    """rotor_power_W at every plant step = the rotor system's total_power output for that step's thrust;
+    """rotor_power_W at every plant step = the sum of hover_power_W of that step's applied thrusts;
     the energy is their sum over the steps, each held for one step h."""
     r = run(load_scenario("diagrams/jump.yaml", duration_s=0.6))
-    rotors = RotorSystem(params)
-    ctx = rotors.CreateDefaultContext()
     power = rotor_power_W(r)
     h = r.loaded.time_step_s
     assert len(power) == round(0.6 / h) + 1  # one sample per plant step, and the end
     for k in range(0, len(power), 37):
-        rotors.GetInputPort("thrust_command").FixValue(ctx, r.series["thrust_N"][k])
-        assert rotors.GetOutputPort("total_power").Eval(ctx)[0] == pytest.approx(power[k], rel=1e-12)
+        assert sum(hover_power_W(f, params) for f in r.series["thrust_N"][k]) == pytest.approx(power[k], rel=1e-12)
     assert propeller_energy_J(r) == pytest.approx(np.sum(power[:-1]) * h, rel=1e-15)
 
 

@@ -1,7 +1,7 @@
 """Ground contact of a run's soft-arm tips: contact phases, first-touch order, peaks by phase.
 
 Every quantity is computed at every plant step from the tips' clearance (their pad
-spheres' lowest point above the ground, ``evaluation.kinematics``).
+spheres' lowest point above the ground, ``model.kinematics``).
 """
 
 import numpy as np

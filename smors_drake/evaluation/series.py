@@ -12,8 +12,8 @@ import numpy as np
 
 from smors_drake import pcc
 from smors_drake.evaluation.energy import power_series
-from smors_drake.evaluation.kinematics import clearances, rotor_force_W, world_points
 from smors_drake.layout import REFERENCE
+from smors_drake.model.kinematics import clearances, rotor_force_W, world_points
 from smors_drake.scenario import RunLimits
 from smors_drake.so3 import rotation_angle_deg
 

@@ -5,17 +5,41 @@ from pathlib import Path
 
 import numpy as np
 
-from smors_drake.jobs.rundir import close_run_log, open_run_log, prepare_run_dir, write_metrics
+from smors_drake.jobs.rundir import close_run_log, open_run_log, staged_run_dir, write_metrics
 from smors_drake.params import ParameterError
+
+
+def settings_used(loaded) -> tuple[list[str], list[str]]:
+    """(what the linearisation uses, what of the scenario it does not use and why), one line each.
+
+    Raises ParameterError for settings it cannot honour: a tilted setpoint (hover is level), a
+    setpoint where the vehicle would be inside the ground.
+    """
+    s = loaded.scenario
+    ref, c = s.reference, s.controller
+    path = loaded.path
+    if any(abs(a) > 0 for a in getattr(ref, "rpy_deg", [0.0])):
+        raise ParameterError(f"{path}: key 'reference.rpy_deg' = {ref.rpy_deg!r} is out of range; allowed: "
+                             "[0, 0, 0] for linearisation (the trim is level hover)")
+    tips = list(ref.arm_tip_depth_m) or "rest"
+    uses = [f"vehicle ({loaded.vehicle_path or 'packaged default'})", f"plant.gravity_mps2 = {s.plant.gravity_mps2:g}",
+            f"reference.position_m = {list(ref.position_m)} and arm_tip_depth_m = {tips}",
+            "controller.gains (PFL arms)", f"controller.period_s = {c.period_s:g} s (the sampled closed loop)"]
+    ignores = ["plant.time_step_s, contact model and chord numerics: the continuous reduced model is linearised",
+               "duration_s, initial, limits, log_period_s: no simulation is run"]
+    if loaded.params.rotor.motor_time_constant_s > 0:
+        ignores.append(f"rotor.motor_time_constant_s = {loaded.params.rotor.motor_time_constant_s:g} s: "
+                       "the rotors are linearised as ideal (no lag)")
+    if c.allocation == "bounded":
+        ignores.append("controller.allocation = bounded: the linear model is the exact allocation, which the "
+                       "bounded one equals wherever no limit is active (at the trim none is)")
+    if c.contact_law.enabled:
+        ignores.append("controller.contact_law: in the air its contact phase is 0")
+    return uses, ignores
 
 
 def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | None = 7) -> dict:
     """Linearise ``loaded``'s vehicle at its setpoint into ``out``; ``sweep_points`` None skips the design sweep."""
-    from smors_drake.evaluation import linearization as L
-    from smors_drake.plots.linearization import pole_map_figure, sweep_figure
-    from smors_drake.reports.html import write_figure_list
-    from smors_drake.reports.linearization import write_linearization_report
-
     s = loaded.scenario
     c = s.controller
     gains = getattr(c, "gains", None)
@@ -30,11 +54,36 @@ def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | N
     if position is None:
         raise ParameterError(f"{loaded.path}: key 'reference' = !{ref.kind()}: linearisation is at a hover "
                              "setpoint (!Setpoint)")
+    uses, ignores = settings_used(loaded)
+    from smors_drake.model.trim import TrimInfeasible, solve_hover_trim
+
+    try:  # checked before anything is written
+        solve_hover_trim(loaded.params, list(position), [1.0, 0.0, 0.0, 0.0], ref.arm_tip_depth_m or None,
+                         gravity_mps2=s.plant.gravity_mps2)
+    except TrimInfeasible as e:
+        raise TrimInfeasible(f"{loaded.path}: {e}") from None
+    _check_above_ground(loaded, position)
     g = s.plant.gravity_mps2
-    out = prepare_run_dir(out, overwrite)
-    log = open_run_log(out)
+    final = Path(out)
+    with staged_run_dir(final, overwrite) as out:
+        (out / "settings.txt").write_text("uses:\n" + "".join(f"  {u}\n" for u in uses) + "does not use:\n"
+                                          + "".join(f"  {i}\n" for i in ignores))
+        return _linearize_into(loaded, gains, ref, position, c, g, out, final, sweep_points)
+
+
+def _linearize_into(loaded, gains, ref, position, c, g, out: Path, final: Path, sweep_points) -> dict:
+    from smors_drake.evaluation import linearization as L
+    from smors_drake.jobs.simulate import write_effective_scenario
+    from smors_drake.plots.linearization import pole_map_figure, sweep_figure
+    from smors_drake.reports.html import write_figure_list
+    from smors_drake.reports.linearization import write_linearization_report
+
+    s = loaded.scenario
+    log = open_run_log(out, name=final)
     try:
-        (out / "scenario.yaml").write_text(Path(loaded.path).read_text())
+        write_effective_scenario(out, loaded)
+        for line in (out / "settings.txt").read_text().splitlines():
+            log.info("settings: %s", line.strip())
         start = time.perf_counter()
         lin = L.linearize_hover(loaded.params, gains, position, ref.arm_tip_depth_m or None, gravity_mps2=g)
         elapsed = time.perf_counter() - start
@@ -59,6 +108,7 @@ def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | N
             "allocation_condition_number": L.allocation_condition_number(lin),
             "linearize_time_s": elapsed,
             "closed_loop_modes": [f"{m['eigenvalue']:.4g}: {m['label']} ({100 * m['share']:.0f}%)" for m in modes],
+            "settings_used": settings_used(loaded)[0], "settings_not_used": settings_used(loaded)[1],
         }
         pole_map_figure(lin, eig_lqr, z, out / "poles.png")
         figures = [(out / "poles.png", "Continuous poles at hover (open loop, the paper's controller, an LQR "
@@ -77,7 +127,20 @@ def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | N
         log.info("trim residual %.2g; linearised in %.3f s; closed-loop max Re %.4g 1/s; sampled max |z| %.6f; "
                  "controllability rank %d of %d", lin.trim.residual, elapsed, metrics["max_real_closed_loop"],
                  metrics["max_abs_z_sampled"], rank, lin.A.shape[0])
-        log.info("results in %s: %s", out, ", ".join(sorted(p.name for p in out.iterdir())))
+        log.info("results in %s: %s", final, ", ".join(sorted(p.name for p in out.iterdir())))
         return metrics
     finally:
         close_run_log(log)
+
+
+def _check_above_ground(loaded, position) -> None:
+    """The vehicle at the setpoint, arms at rest, must be clear of the ground (z = 0)."""
+    import numpy as np
+
+    from smors_drake.model.kinematics import initial_clearance
+
+    lowest = initial_clearance(loaded.params, np.asarray(position, float), np.eye(3),
+                               loaded.params.per_segment("rest_curvature_rad"))
+    if lowest < 0:
+        raise ParameterError(f"{loaded.path}: key 'reference.position_m' = {list(position)}: the vehicle would be "
+                             f"{-1000 * lowest:.0f} mm inside the ground there; allowed: a hover above it")

@@ -1,7 +1,14 @@
-"""Run directories: one folder per user command, never silently overwritten."""
+"""Run directories: one folder per user command, never silently overwritten, never half-written.
 
+A job writes into a temporary sibling (``.NAME.partial-PID``) and ``staged_run_dir`` moves it
+into place only when it is complete; a failed start leaves nothing behind, and
+``--overwrite`` replaces earlier results only after the new ones exist.
+"""
+
+import contextlib
 import json
 import logging
+import os
 import shutil
 from pathlib import Path
 
@@ -12,24 +19,70 @@ class RunDirectoryError(RuntimeError):
     """A run directory cannot be used (it holds results, or is not a directory)."""
 
 
-def prepare_run_dir(out, overwrite: bool) -> Path:
-    """Create ``out``; an existing non-empty folder is refused unless ``overwrite``."""
+def check_run_dir(out, overwrite: bool) -> Path:
+    """Refuse an unusable ``out`` before any work: a file, results without ``overwrite``, or a place
+    where no directory can be made (under a file, no permission)."""
     out = Path(out)
     if out.exists() and not out.is_dir():
-        raise RunDirectoryError(f"{out} exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()):
-        if not overwrite:
-            raise RunDirectoryError(
-                f"{out} already holds results; choose another --out or pass --overwrite to replace them"
-            )
-        shutil.rmtree(out)
-    out.mkdir(parents=True, exist_ok=True)
+        raise RunDirectoryError(f"{out} exists and is not a directory; choose another --out")
+    if out.is_dir() and any(out.iterdir()) and not overwrite:
+        raise RunDirectoryError(f"{out} already holds results; choose another --out or pass --overwrite to "
+                                "replace them")
+    parent = out.resolve().parent
+    for above in [parent, *parent.parents]:
+        if above.exists():
+            if not above.is_dir():
+                raise RunDirectoryError(f"{out}: {above} is a file, so no directory can be made below it")
+            if not os.access(above, os.W_OK | os.X_OK):
+                raise RunDirectoryError(f"{out}: no permission to write in {above}")
+            break
     return out
 
 
-def open_run_log(out: Path, console: bool = True) -> logging.Logger:
-    """A logger writing to ``out/run.log`` and (unless ``console`` is False) the console."""
-    logger = logging.getLogger(f"smors.run.{out.resolve()}")
+@contextlib.contextmanager
+def staged_run_dir(out, overwrite: bool):
+    """Yield a temporary directory beside ``out``; on success move it to ``out`` (replacing earlier
+    results only now), on an exception remove it and re-raise."""
+    out = check_run_dir(out, overwrite)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        stage = out.parent / f".{out.name}.partial-{os.getpid()}"
+        if stage.exists():
+            shutil.rmtree(stage)
+        stage.mkdir()
+    except OSError as e:
+        raise RunDirectoryError(f"{out}: cannot create a run directory there: {e.strerror or e}") from None
+    try:
+        yield stage
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    old = None
+    if out.exists():
+        old = out.parent / f".{out.name}.replaced-{os.getpid()}"
+        out.rename(old)
+    stage.rename(out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def prepare_run_dir(out, overwrite: bool) -> Path:
+    """Create ``out`` in place (the analysis scripts; jobs use ``staged_run_dir``); an existing
+    non-empty folder is refused unless ``overwrite``."""
+    out = check_run_dir(out, overwrite)
+    try:
+        if out.is_dir() and any(out.iterdir()):
+            shutil.rmtree(out)
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise RunDirectoryError(f"{out}: cannot create a run directory there: {e.strerror or e}") from None
+    return out
+
+
+def open_run_log(out: Path, console: bool = True, name=None) -> logging.Logger:
+    """A logger writing to ``out/run.log`` and (unless ``console`` is False) the console
+    (``name``: the run directory it is for, when ``out`` is its staging directory)."""
+    logger = logging.getLogger(f"smors.run.{Path(name or out).resolve()}")
     logger.setLevel(logging.INFO)
     logger.propagate = False
     fmt = logging.Formatter("%(asctime)s %(levelname)s %(message)s")

@@ -8,6 +8,11 @@ from scipy.optimize import least_squares
 from smors_drake import pcc
 from smors_drake.model.reduced import N_BODY, ReducedPccModel, ReducedState
 from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
+from smors_drake.yaml_io import ParameterError
+
+
+class TrimInfeasible(ParameterError):
+    """No hover within the vehicle's limits at the asked pose and tip depths (the message says why)."""
 
 
 @dataclasses.dataclass
@@ -60,6 +65,18 @@ def solve_hover_trim(params: VehicleParams, p_WB, quat_WB, tip_depth_m=None, mod
 
     sol = least_squares(residual, x0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
     res = float(np.abs(residual(sol.x) / scale).max())
-    if res > tol:
-        raise RuntimeError(f"hover trim did not converge: residual {res:.3g} > {tol:g} (tip depth {target})")
-    return Trim(ReducedState(p_WB, quat_WB, sol.x[:6]), sol.x[6:], target, res)
+    depths = ", ".join(f"{d:.3f}" for d in target)
+    if res > tol or not np.all(np.isfinite(sol.x)):
+        raise TrimInfeasible(f"no hover trim with the soft-arm tips at depths [{depths}] m below their roots "
+                             f"(the rest shape's: [{', '.join(f'{d:.3f}' for d in rest_tip_depths(params))}] m): "
+                             f"the arms cannot hold that shape in the air (residual {res:.3g})")
+    u = sol.x[6:]
+    r, tau_max = params.rotor, params.soft_arm.tendon_torque_max_Nm
+    if u[:6].min() < r.thrust_min_N - 1e-9 or u[:6].max() > r.thrust_max_N + 1e-9:
+        raise TrimInfeasible(f"hover needs rotor thrusts of {u[:6].min():.3g}-{u[:6].max():.3g} N, outside "
+                             f"rotor.thrust_min_N..thrust_max_N = {r.thrust_min_N:g}..{r.thrust_max_N:g} N "
+                             f"(the vehicle weighs {params.total_mass_kg() * model.gravity_mps2:.3g} N)")
+    if np.abs(u[6:]).max() > tau_max + 1e-9:
+        raise TrimInfeasible(f"holding the tips at depths [{depths}] m in hover needs tendon torques up to "
+                             f"{np.abs(u[6:]).max():.3g} N m, beyond soft_arm.tendon_torque_max_Nm = {tau_max:g} N m")
+    return Trim(ReducedState(p_WB, quat_WB, sol.x[:6]), u, target, res)

@@ -1,11 +1,23 @@
-"""The six rotors: saturation, optional motor lag, speed and aerodynamic power."""
+"""The actuators between the allocation and the plant: rotors and tendon winches, with their limits.
 
+Whatever the allocation commands, what reaches the plant is within the vehicle's limits:
+
+* rotors: Drake ``Saturation`` to [f_min, f_max], then, with a motor time constant tau > 0, a
+  first-order lag f' = (sat(f_cmd) - f) / tau as a discrete ``LinearSystem`` updated with
+  the plant: f_{k+1} = a f_k + (1 - a) sat(f_cmd,k), a = exp(-h / tau), the exact
+  solution over a step in which the command is held (it is: the discrete plant holds its
+  inputs over a step, the controller's hold over its period);
+* tendons: Drake ``Saturation`` to [-tau_max, tau_max].
+
+All C++: no Python runs per plant step. Rotor speed and aerodynamic power are functions of
+the applied thrust (``rotor_speed_radps``, ``hover_power_W``), evaluated on the logs.
+"""
+
+import dataclasses
 import math
 
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd
-from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
+from pydrake.systems.primitives import LinearSystem, Saturation
 
 from smors_drake.params import VehicleParams
 
@@ -25,80 +37,42 @@ def hover_power_W(thrust_N, params: VehicleParams):
     return np.sqrt(thrust_N) ** 3 / (r.figure_of_merit * math.sqrt(2.0 * r.air_density_kg_m3 * area))
 
 
-def _clamp(x, lo, hi):
-    return lo if x < lo else (hi if x > hi else x)
+def rotor_speed_radps(thrust_N, params: VehicleParams):
+    """w = sqrt(f / c_f) [rad/s] of rotors at thrust f [N]."""
+    return np.sqrt(np.maximum(np.asarray(thrust_N, dtype=float), 0.0) / params.rotor.thrust_coefficient_N_s2)
 
 
-@TemplateSystem.define("RotorSystem_", T_list=(float, AutoDiffXd))
-def RotorSystem_(T):
-    class Impl(LeafSystem_[T]):
-        """Six rotors between the allocation and Drake's ``Propeller``.
-
-        Input ports:
-            thrust_command (6, N): commanded thrusts f_1..f_6.
-        Output ports:
-            thrust (6, N): applied thrusts, saturated to [f_min, f_max] and, if
-                rotor.motor_time_constant_s > 0, lagged by first-order motor
-                dynamics f' = (sat(f_cmd) - f) / tau (continuous state).
-            rotor_speed (6, rad/s): w_i = sqrt(f_i / c_f).
-            power (6, W): aerodynamic power of each rotor (``hover_power_W``).
-            total_power (1, W): their sum.
-        Direct feedthrough from thrust_command only when tau = 0.
-        """
-
-        def _construct(self, params: VehicleParams, converter=None):
-            LeafSystem_[T].__init__(self, converter)
-            self._params = params
-            r = params.rotor
-            self._f_min, self._f_max = r.thrust_min_N, r.thrust_max_N
-            self._tau = r.motor_time_constant_s
-            self._c_f = r.thrust_coefficient_N_s2
-            self._power_gain = 1.0 / (r.figure_of_merit * math.sqrt(2 * r.air_density_kg_m3 * math.pi
-                                                                     * r.propeller_radius_m**2))
-            self._command_port = self.DeclareVectorInputPort("thrust_command", N_ROTORS)
-            if self._tau > 0:
-                hover = np.full(N_ROTORS, 9.81 * params.total_mass_kg() / 6)
-                self.DeclareContinuousState(BasicVector_[T](hover))
-                prereq = {self.xc_ticket()}
-            else:
-                prereq = {self.all_input_ports_ticket()}
-            self._thrust_port = self.DeclareVectorOutputPort("thrust", N_ROTORS, self._calc_thrust,
-                                                             prerequisites_of_calc=prereq)
-            self.DeclareVectorOutputPort("rotor_speed", N_ROTORS, self._calc_speed, prerequisites_of_calc=prereq)
-            self.DeclareVectorOutputPort("power", N_ROTORS, self._calc_power, prerequisites_of_calc=prereq)
-            self.DeclareVectorOutputPort("total_power", 1, self._calc_total_power, prerequisites_of_calc=prereq)
-
-        def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._params, converter=converter)
-
-        def _saturated_command(self, context):
-            cmd = self._command_port.Eval(context)
-            if T is float:
-                return np.minimum(np.maximum(cmd, self._f_min), self._f_max)
-            return np.array([_clamp(c, self._f_min, self._f_max) for c in cmd])
-
-        def thrust(self, context):
-            if self._tau > 0:
-                return context.get_continuous_state_vector().CopyToVector()
-            return self._saturated_command(context)
-
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            f = context.get_continuous_state_vector().CopyToVector()
-            derivatives.get_mutable_vector().SetFromVector((self._saturated_command(context) - f) / self._tau)
-
-        def _calc_thrust(self, context, output):
-            output.SetFromVector(self.thrust(context))
-
-        def _calc_speed(self, context, output):
-            output.SetFromVector(np.sqrt(self.thrust(context) / self._c_f))
-
-        def _calc_power(self, context, output):
-            output.SetFromVector(self._power_gain * np.sqrt(self.thrust(context)) ** 3)
-
-        def _calc_total_power(self, context, output):
-            output.SetFromVector([np.sum(self._power_gain * np.sqrt(self.thrust(context)) ** 3)])
-
-    return Impl
+def lag_factor(params: VehicleParams, time_step_s: float) -> float:
+    """a = exp(-h / tau) of the discretised motor lag (0 for ideal rotors)."""
+    tau = params.rotor.motor_time_constant_s
+    return math.exp(-time_step_s / tau) if tau > 0 else 0.0
 
 
-RotorSystem = RotorSystem_[None]
+@dataclasses.dataclass
+class Actuators:
+    """The actuator systems of a diagram (``add_actuators``)."""
+
+    thrust_command: object  # input port (6, N): commanded thrusts
+    tendon_command: object  # input port (3, N m): commanded tendon torques
+    thrust: object  # output port (6, N): applied thrusts
+    tendon_torque: object  # output port (3, N m): applied tendon torques
+    lag: object = None  # the motor-lag LinearSystem (None for ideal rotors)
+
+
+def add_actuators(builder, params: VehicleParams, time_step_s: float) -> Actuators:
+    """Rotor saturation (and lag) and tendon saturation in ``builder`` (module docstring)."""
+    r, tau_max = params.rotor, params.soft_arm.tendon_torque_max_Nm
+    rotor_limits = builder.AddSystem(Saturation(np.full(N_ROTORS, r.thrust_min_N), np.full(N_ROTORS, r.thrust_max_N)))
+    rotor_limits.set_name("rotor_saturation")
+    thrust, lag = rotor_limits.get_output_port(), None
+    if r.motor_time_constant_s > 0:
+        a = lag_factor(params, time_step_s)
+        lag = builder.AddSystem(LinearSystem(a * np.eye(N_ROTORS), (1.0 - a) * np.eye(N_ROTORS), np.eye(N_ROTORS),
+                                             np.zeros((N_ROTORS, N_ROTORS)), time_step_s))
+        lag.set_name("motor_lag")
+        builder.Connect(thrust, lag.get_input_port())
+        thrust = lag.get_output_port()
+    tendon_limits = builder.AddSystem(Saturation(np.full(3, -tau_max), np.full(3, tau_max)))
+    tendon_limits.set_name("tendon_saturation")
+    return Actuators(rotor_limits.get_input_port(), tendon_limits.get_input_port(), thrust,
+                     tendon_limits.get_output_port(), lag)

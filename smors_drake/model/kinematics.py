@@ -98,3 +98,19 @@ def clearances(handles: SmorsPlantHandles, points: dict) -> dict:
 def rotor_force_W(points: dict, thrust: np.ndarray) -> np.ndarray:
     """(N, 3) total rotor force in the world [N]: sum_i f_i z_WPi (eq. propell_force)."""
     return np.einsum("nk,nki->ni", thrust, points["z_WP"])
+
+
+def initial_clearance(params, p_WB, R_WB, q_arms) -> float:
+    """Height [m] above the ground of the lowest point of the hub, the rotor discs and the tip pads for
+    one hub pose and arm shape (negative: inside the ground)."""
+    import types
+
+    fake = types.SimpleNamespace(params=params, is_soft=True)
+    b = body_frame_points(fake, np.asarray(q_arms, float)[None, :])
+    R = np.asarray(R_WB, float)[None]
+    p = np.asarray(p_WB, float)[None]
+    points = {"p_WB": p, "R_WB": R, "p_WP": p[:, None, :] + np.einsum("nij,nkj->nki", R, b["p_BP"]),
+              "z_WP": np.einsum("nij,nkj->nki", R, b["z_BP"]),
+              "p_WT": p[:, None, :] + np.einsum("nij,nkj->nki", R, b["p_BT"])}
+    c = clearances(fake, points)
+    return float(min(c["hub"].min(), c["rotors"].min(), c["tips"].min()))
