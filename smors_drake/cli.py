@@ -44,7 +44,7 @@ def _linearize(args) -> int:
     from smors_drake.jobs.linearize import linearize_to_dir
     from smors_drake.scenario import load_scenario
 
-    loaded = load_scenario(args.scenario)
+    loaded = load_scenario(args.scenario, overrides=args.set)
     linearize_to_dir(loaded, args.out, args.overwrite, None if args.no_sweep else args.sweep_points)
     return 0
 
@@ -82,42 +82,97 @@ def _sweep(args) -> int:
     return EXIT_DIVERGED if any(r["status"] == "failed" for r in rows) else 0
 
 
+EXIT_HELP = """exit codes:
+  0    ok (every point of a sweep computed, whatever its status)
+  2    bad input: a file, key, value or argument (one line naming it; nothing written)
+  3    the run diverged (non-finite state or solver failure), or a sweep point failed to run
+  4    lost tracking: the run met its position or attitude error limit (limits:)
+  5    ground strike: the hub or a rotor disc touched the ground
+  130  interrupted (Ctrl-C); what was finished is kept"""
+
+
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Defaults shown; the description and epilog (exit codes) as written."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit 2) and the defaults shown in the help."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message):
+        self.exit(EXIT_BAD_INPUT, f"smors: error: {message} (see '{self.prog} --help')\n")
+
+
+def _positive_int(minimum: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{value} is out of range; allowed: >= {minimum}")
+        return value
+
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
+
+
+def _set_argument(parser) -> None:
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a scenario key, e.g. --set reference.gravity_fraction=0.5, or a vehicle key, "
+                             "e.g. --set vehicle.rotor.tilt_rad=0.5 (repeatable; recorded in the run's "
+                             "scenario.yaml and vehicle.yaml)")
+
+
 def make_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``smors`` command (each subcommand's ``--help``)."""
-    parser = argparse.ArgumentParser(prog="smors", description="SMORS soft hexarotor toolbox (Drake)")
-    sub = parser.add_subparsers(dest="command", required=True)
-    sim = sub.add_parser("simulate", help="simulate a scenario file and write a run directory")
-    sim.add_argument("scenario", help="scenario YAML file, e.g. diagrams/drop.yaml")
-    sim.add_argument("--out", required=True, help="run directory to create")
-    sim.add_argument("--overwrite", action="store_true", help="replace an existing non-empty run directory")
+    from smors_drake.jobs.points import package_version
+
+    parser = _Parser(prog="smors", description="SMORS soft hexarotor toolbox (Drake): simulate scenarios, "
+                     "linearise at hover, sweep the energy of jumping, rewrite reports.", epilog=EXIT_HELP)
+    parser.add_argument("--version", action="version", version=f"smors-drake {package_version()}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sim = sub.add_parser("simulate", help="simulate a scenario file and write a run directory", epilog=EXIT_HELP)
+    sim.add_argument("scenario", help="scenario YAML file, e.g. diagrams/jump.yaml")
+    sim.add_argument("--out", required=True, help="run directory to create (must not hold results)")
+    sim.add_argument("--overwrite", action="store_true", help="replace an existing run directory once the new run "
+                     "is complete")
     sim.add_argument("--duration", type=float, default=None, help="override duration_s [s]")
     sim.add_argument("--time-step", type=float, default=None, help="override plant.time_step_s [s]")
-    sim.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a scenario key, e.g. --set reference.gravity_fraction=0.5")
+    _set_argument(sim)
     sim.set_defaults(func=_simulate)
-    lin = sub.add_parser("linearize", help="trim, linearise and analyse the soft vehicle at hover")
-    lin.add_argument("scenario", nargs="?", default="diagrams/hover.yaml")
-    lin.add_argument("--out", required=True)
-    lin.add_argument("--overwrite", action="store_true")
-    lin.add_argument("--sweep-points", type=int, default=7, help="grid points per axis of the sweep")
+    lin = sub.add_parser("linearize", help="trim, linearise and analyse the soft vehicle at hover", epilog=EXIT_HELP)
+    lin.add_argument("scenario", nargs="?", default="diagrams/hover.yaml",
+                     help="a hover scenario (!PaperController with PFL arms, !Setpoint reference)")
+    lin.add_argument("--out", required=True, help="run directory to create (must not hold results)")
+    lin.add_argument("--overwrite", action="store_true", help="replace an existing run directory once the new "
+                     "results are complete")
+    lin.add_argument("--sweep-points", type=_positive_int(2), default=7,
+                     help="grid points per axis of the rest-curvature x tilt sweep")
     lin.add_argument("--no-sweep", action="store_true", help="skip the curvature x tilt sweep")
+    _set_argument(lin)
     lin.set_defaults(func=_linearize)
-    sweep = sub.add_parser("sweep", help="parameter sweeps (resumable, parallel)")
+    sweep = sub.add_parser("sweep", help="energy of jumping versus flying over the gravity fraction (resumable, "
+                           "parallel)", epilog=EXIT_HELP)
     sweep.add_argument("kind", choices=["energy"], help="energy: the paper's Fig. 4 over the gravity fraction")
-    sweep.add_argument("--out", required=True)
+    sweep.add_argument("--out", required=True, help="sweep directory (the same sweep there resumes)")
     sweep.add_argument("--sweep", default="diagrams/studies/energy_sweep.yaml",
                        help="sweep definition file (see diagrams/studies/)")
-    sweep.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
-    sweep.add_argument("--overwrite", action="store_true", help="discard earlier results in --out")
+    sweep.add_argument("--workers", type=_positive_int(1), default=None, help="processes (default: all cores)")
+    sweep.add_argument("--overwrite", action="store_true", help="discard earlier results in --out (after the new "
+                       "sweep file has been checked)")
     sweep.set_defaults(func=_sweep)
     rep = sub.add_parser("report", help="(re)write DIR/report.html from a run directory")
-    rep.add_argument("run_dir", help="a run directory written by 'smors simulate'")
+    rep.add_argument("run_dir", help="a directory written by smors simulate, linearize or sweep")
     rep.set_defaults(func=_report)
     return parser
 
 
 def main(argv=None) -> int:
-    """Run the ``smors`` command line; returns its exit code (0 ok, 2 bad input, 3 a run failed)."""
+    """Run the ``smors`` command line; returns its exit code (``EXIT_HELP``)."""
     import matplotlib
 
     matplotlib.use("Agg")  # the command line writes files; it never opens a window
@@ -127,6 +182,9 @@ def main(argv=None) -> int:
     except (ParameterError, RunDirectoryError) as e:
         print(f"smors: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:  # outside a simulation (which keeps what it did): nothing half-written is left
+        print("smors: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -202,6 +202,26 @@ def _builtin_variants() -> None:
     import smors_drake.variants  # noqa: F401
 
 
+# omega h of the stiffest arm mode the plant step may reach: the discrete plant applies the bending
+# springs explicitly, unstable beyond 2 (measured: drops diverged from omega h = 2.0-2.3 and were
+# clean up to 1.5-2.2 for stiffnesses of 30-300 N m/rad); 1.5 keeps a margin.
+STEP_STABILITY = 1.5
+
+
+def stiffest_arm_mode_radps(params: VehicleParams) -> float:
+    """The highest natural frequency [rad/s] of the free-floating vehicle's bending modes at the rest shape
+    (undamped: the eigenvalues of B_q^-1 K of the reduced model)."""
+    import numpy as np
+
+    from smors_drake.model.reduced import ReducedPccModel, ReducedState
+
+    model = ReducedPccModel(params)
+    model.set_state(ReducedState([0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0], params.per_segment("rest_curvature_rad")))
+    K = np.zeros((12, 12))
+    K[6:, 6:] = np.diag(model.stiffness)
+    return float(np.sqrt(np.linalg.eigvals(np.linalg.solve(model.mass_matrix(), K)).real.max()))
+
+
 def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
     """Raise ParameterError listing every out-of-range value of ``loaded``, one line each."""
     s = loaded.scenario
@@ -244,6 +264,14 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
     if init.arm_curvature_rad:
         c.vector("initial.arm_curvature_rad", init.arm_curvature_rad, 6, -math.pi, math.pi,
                  "empty or 6 values in (-pi, pi) rad")
+    if init.arm_curvature_rad and s.arm_model == "rigid":
+        c.require(False, "initial.arm_curvature_rad", init.arm_curvature_rad,
+                  "empty with arm_model: rigid (the rigid arms are welded at their rest shape)")
+    if s.arm_model == "pcc" and not c.errors:
+        omega = stiffest_arm_mode_radps(loaded.params)
+        c.require(omega * p.time_step_s <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
+                  f"<= {STEP_STABILITY / omega:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "
+                  f"needs omega h <= {STEP_STABILITY} (the plant's springs are explicit: omega h > 2 is unstable)")
     c.require(s.controller is not None, "controller", s.controller,
               "a controller kind: " + ", ".join(f"!{k.__name__}" for k in CONTROLLERS))
     if s.controller is not None:
@@ -258,8 +286,22 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
     c.raise_if_any()
 
 
-def apply_overrides(scenario: Scenario, overrides, filename: str) -> None:
-    """Apply command-line ``key.path=value`` overrides to a scenario.
+VEHICLE_PREFIX = "vehicle."
+
+
+def split_overrides(overrides) -> tuple[list[str], list[str]]:
+    """(scenario overrides, vehicle overrides with the 'vehicle.' prefix removed)."""
+    scenario, vehicle = [], []
+    for item in overrides or ():
+        if not isinstance(item, str) or "=" not in item:
+            raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. reference.gravity_fraction=0.5 or "
+                                 "vehicle.rotor.tilt_rad=0.5")
+        (vehicle if item.strip().startswith(VEHICLE_PREFIX) else scenario).append(item)
+    return scenario, [item.strip()[len(VEHICLE_PREFIX):] for item in vehicle]
+
+
+def apply_overrides(root, overrides, filename: str, prefix: str = "") -> None:
+    """Apply command-line ``key.path=value`` overrides to a scenario (or vehicle parameters).
 
     The value is YAML (variant tags included, e.g. ``reference=!Setpoint {position_m: [0, 0, 1]}``)
     and is checked and converted exactly as the same key in a file would be.
@@ -272,7 +314,8 @@ def apply_overrides(scenario: Scenario, overrides, filename: str) -> None:
         key, text = item.split("=", 1)
         key = key.strip()
         parts = key.split(".")
-        target = scenario
+        key = prefix + key
+        target = root
         for name in parts[:-1]:
             fields = _fields(type(target))
             if name not in fields or not is_section(type(getattr(target, name))):
@@ -310,13 +353,19 @@ def load_scenario(path, duration_s: float | None = None, time_step_s: float | No
                 f"{path}: key 'controller' is required: a controller kind such as !PaperController {{...}}, or "
                 "!Passive {} for an unactuated vehicle")
     scenario = load_text(text, raw, Scenario, str(path))
-    apply_overrides(scenario, overrides, str(path))
+    scenario_overrides, vehicle_overrides = split_overrides(overrides)
+    apply_overrides(scenario, scenario_overrides, str(path))
     if duration_s is not None:
         scenario.duration_s = duration_s
     if time_step_s is not None:
         scenario.plant.time_step_s = time_step_s
     vehicle_path = _vehicle_path(scenario, path)
     params = load_vehicle(vehicle_path)
+    if vehicle_overrides:
+        from smors_drake.params import validate_vehicle
+
+        apply_overrides(params, vehicle_overrides, str(path), prefix=VEHICLE_PREFIX)
+        validate_vehicle(params, f"{vehicle_path or 'the packaged vehicle'} (with --set vehicle.*)")
     loaded = LoadedScenario(scenario, params, path, vehicle_path)
     validate_scenario(loaded, str(path))
     return loaded

@@ -123,6 +123,7 @@ class DeformableBall:
         return z, zd, zdd, zddd
 
     def _vertical_integrated(self, t):
+        """The damped ball (zeta > 0), integrated; ``t`` is time since the release (<= 0: at rest)."""
         from scipy.integrate import solve_ivp
 
         c, g, w = self.c, self.g, self.c.contact_frequency_radps
@@ -132,16 +133,16 @@ class DeformableBall:
             acc = -g + (w * w * pen - 2 * c.damping_ratio * w * y[1] if pen > 0 else 0.0)
             return [y[1], acc]
 
-        tt = np.maximum(t, 0.0)
-        order = np.argsort(tt)
-        sol = solve_ivp(f, (0, max(tt.max(), 1e-9)), [c.release_height_m, 0.0], t_eval=tt[order], rtol=1e-10,
+        tt = np.maximum(np.asarray(t, dtype=float), 0.0)
+        grid, inverse = np.unique(tt, return_inverse=True)  # t_eval must be strictly increasing
+        sol = solve_ivp(f, (0, max(grid[-1], 1e-9)), [c.release_height_m, 0.0], t_eval=grid, rtol=1e-10,
                         atol=1e-12, max_step=1e-3)
-        z, zd = np.empty_like(tt), np.empty_like(tt)
-        z[order], zd[order] = sol.y[0], sol.y[1]
+        z, zd = sol.y[0], sol.y[1]
         pen = c.ball_radius_m - z
         zdd = np.where(pen > 0, -g + w * w * pen - 2 * c.damping_ratio * w * zd, -g)
-        zddd = np.gradient(zdd, tt) if len(tt) > 2 else np.zeros_like(tt)
-        return z, zd, zdd, zddd
+        zdd = np.where(grid > 0, zdd, 0.0)  # held at the release height before it
+        zddd = np.gradient(zdd, grid) if len(grid) > 2 else np.zeros_like(grid)
+        return z[inverse], zd[inverse], zdd[inverse], zddd[inverse]
 
     def in_contact(self, t) -> np.ndarray:
         z = self.vertical(t)[0]

@@ -163,12 +163,16 @@ def closed_loop_metrics(result) -> dict:
 
 
 def parameter_hash(loaded) -> str:
-    """sha256 of the effective scenario and vehicle (their YAML, overrides applied)."""
+    """sha256 of the effective scenario and vehicle (their YAML, overrides applied; where the vehicle and
+    plugin files sit does not count, what they hold does: the vehicle's parameters are hashed)."""
+    import copy
     import hashlib
 
     from smors_drake.scenario import scenario_yaml, vehicle_yaml
 
-    return hashlib.sha256((scenario_yaml(loaded.scenario) + vehicle_yaml(loaded.params)).encode()).hexdigest()
+    scenario = copy.deepcopy(loaded.scenario)
+    scenario.vehicle_file, scenario.plugins = "", []
+    return hashlib.sha256((scenario_yaml(scenario) + vehicle_yaml(loaded.params)).encode()).hexdigest()
 
 
 def scenario_definition(scenario) -> dict:

@@ -51,6 +51,22 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
             check.require(isinstance(value, float | int) and math.isfinite(value) and ok, f"{key}.{name}", value,
                           allowed)
         check.choice(f"{key}.attitude", self.attitude, ATTITUDES)
+        if check.errors:
+            return
+        if self.gravity_fraction > 0 and self.attitude != "level":
+            check.require(self.forward_speed_mps > 0, f"{key}.forward_speed_mps", self.forward_speed_mps,
+                          f"> 0 with attitude {self.attitude!r} (x_d follows the velocity: with no forward speed it "
+                          "flips between straight up and down); or attitude: level")
+        from smors_drake.control.trajectories import DeformableBall
+
+        ball = DeformableBall(self, loaded.scenario.plant.gravity_mps2)
+        if ball.g > 0:
+            lowest = self.ball_radius_m - ball.max_compression()  # undamped: an upper bound of the compression
+            half = loaded.params.hub.height_m / 2
+            check.require(lowest > half, f"{key}.contact_frequency_radps", self.contact_frequency_radps,
+                          f"a ball stiff enough to keep the hub above the ground: at the bottom of a bounce the "
+                          f"reference hub height is {lowest:.3f} m, below the hub's half height {half:.3f} m "
+                          "(raise contact_frequency_radps or ball_radius_m, or lower release_height_m)")
         check.vector(f"{key}.start_xy_m", self.start_xy_m, 2)
         if self.arm_tip_depth_m:
             check.vector(f"{key}.arm_tip_depth_m", self.arm_tip_depth_m, 3, -0.3, 0.3,

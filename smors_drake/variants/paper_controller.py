@@ -56,7 +56,7 @@ class PaperController(ControllerVariant):
         for name in ("position_feedback_scale", "acceleration_scale"):
             check.vector(f"{key}.contact_law.{name}", getattr(law, name), 3, 0.0, 2.0, "3 numbers in [0, 2]")
         check.number(f"{key}.contact_law.attitude_feedback_scale", law.attitude_feedback_scale, 0.0, 2.0)
-        if check.positive(f"{key}.contact_sensor.period_s", sensor.period_s):
+        if law.enabled and check.positive(f"{key}.contact_sensor.period_s", sensor.period_s):
             h = loaded.time_step_s
             n = round(sensor.period_s / h) if h > 0 else 0
             check.require(n >= 1 and abs(n * h - sensor.period_s) <= 1e-12, f"{key}.contact_sensor.period_s",

@@ -23,6 +23,15 @@ class Setpoint(ReferenceVariant):
         if self.arm_tip_depth_m:
             check.vector(f"{key}.arm_tip_depth_m", self.arm_tip_depth_m, 3, -0.3, 0.3,
                          "empty or 3 values in (-0.3, 0.3) m")
+        if check.errors:
+            return
+        from smors_drake.so3 import rotation_angle_deg, rotation_from_rpy_deg
+
+        start = loaded.scenario.initial.hub_rpy_deg
+        angle = float(rotation_angle_deg(rotation_from_rpy_deg(start), rotation_from_rpy_deg(self.rpy_deg)))
+        check.require(angle < 90.0, f"{key}.rpy_deg", self.rpy_deg,
+                      f"within 90 deg of the initial attitude {start} (it is {angle:.0f} deg away): the paper's "
+                      "attitude error 1/2 vee(R^T R_d - R_d^T R) weakens beyond 90 deg and vanishes at 180 deg")
 
     def initial_reference(self, ctx):
         from smors_drake.control.references import setpoint

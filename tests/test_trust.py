@@ -1,0 +1,139 @@
+"""Runs you can trust: reproducible run directories, nothing half-written, a clean Ctrl-C."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from smors_drake.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+SMORS = [sys.executable, "-m", "smors_drake"]
+SKIP_KEYS = ("wall_time_s", "realtime_factor")
+
+
+def test_a_run_reproduces_from_its_own_directory(tmp_path):
+    """scenario.yaml + vehicle.yaml of a run (overrides applied, vehicle stored beside it) give the
+    same metrics bit for bit, from another directory."""
+    first = tmp_path / "first"
+    assert main(["simulate", str(ROOT / "diagrams/jump.yaml"), "--out", str(first), "--duration", "0.6",
+                 "--set", "reference.gravity_fraction=0.4", "--set", "vehicle.contact.dynamic_friction=0.15"]) == 0
+    text = (first / "scenario.yaml").read_text()
+    assert "gravity_fraction: 0.4" in text and "vehicle_file: vehicle.yaml" in text
+    assert "dynamic_friction: 0.15" in (first / "vehicle.yaml").read_text()
+    assert "command-line override: reference.gravity_fraction=0.4" in (first / "scenario_source.yaml").read_text()
+    moved = tmp_path / "elsewhere"
+    first.rename(moved)  # nothing refers back to the original files
+    again = tmp_path / "again"
+    assert main(["simulate", str(moved / "scenario.yaml"), "--out", str(again)]) == 0
+    a, b = (json.loads((d / "metrics.json").read_text()) for d in (moved, again))
+    for m in (a, b):  # where the vehicle file is named differs (the run's own copy), not what it holds
+        m["scenario_definition"].pop("vehicle_file")
+    for key in a:
+        if key not in SKIP_KEYS:
+            assert a[key] == b[key], key
+    np.testing.assert_array_equal(np.load(moved / "log.npz")["state"], np.load(again / "log.npz")["state"])
+
+
+def test_failed_start_leaves_nothing_and_overwrite_keeps_old_results(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["simulate", str(ROOT / "diagrams/drop.yaml"), "--out", str(out), "--duration", "0.1"]) == 0
+    before = (out / "metrics.json").read_text()
+    # an input that fails only when the diagram is built (the start is inside the ground)
+    assert main(["simulate", str(ROOT / "diagrams/drop.yaml"), "--out", str(out), "--overwrite",
+                 "--set", "initial.hub_position_m=[0, 0, 0.05]"]) == 2
+    assert "inside the ground" in capsys.readouterr().err
+    assert (out / "metrics.json").read_text() == before  # the earlier results are untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no partial directory left
+    fresh = tmp_path / "fresh"
+    assert main(["simulate", str(ROOT / "diagrams/drop.yaml"), "--out", str(fresh),
+                 "--set", "initial.hub_position_m=[0, 0, 0.05]"]) == 2
+    assert not fresh.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_linearize_overwrite_validates_before_it_replaces(tmp_path):
+    out = tmp_path / "lin"
+    assert main(["linearize", str(ROOT / "diagrams/hover.yaml"), "--out", str(out), "--no-sweep"]) == 0
+    before = (out / "linearization.npz").read_bytes()
+    assert main(["linearize", str(ROOT / "diagrams/hover.yaml"), "--out", str(out), "--no-sweep", "--overwrite",
+                 "--set", "vehicle.rotor.thrust_max_N=2.0"]) == 2  # no hover within 2 N
+    assert (out / "linearization.npz").read_bytes() == before
+    settings = (out / "settings.txt").read_text()
+    assert "uses:" in settings and "does not use:" in settings
+
+
+def _children(pgid: int) -> list[int]:
+    out = subprocess.run(["ps", "-o", "pid=", "-g", str(pgid)], capture_output=True, text=True).stdout
+    return [int(p) for p in out.split()]
+
+
+def _wait_for(predicate, timeout: float, what: str) -> None:
+    start = time.monotonic()
+    while not predicate():
+        if time.monotonic() - start > timeout:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.1)
+
+
+def test_ctrl_c_on_simulate_keeps_the_run_so_far(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen(SMORS + ["simulate", str(ROOT / "diagrams/jump.yaml"), "--out", str(out)], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True, text=True)
+    stage = lambda: [p for p in tmp_path.glob(".run.partial-*") if (p / "run.log").exists()]  # noqa: E731
+    _wait_for(lambda: stage() and "scenario jump" in (stage()[0] / "run.log").read_text(), 120, "the run to start")
+    time.sleep(1.5)
+    os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C reaches the whole process group
+    output, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130, output
+    assert "Traceback" not in output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "interrupted" and "interrupted" in metrics["error"]
+    log = np.load(out / "log.npz")
+    assert 0.0 < log["time_s"][-1] < 4.0
+    assert "run interrupted" in (out / "run.log").read_text()
+
+
+def _small_sweep(tmp_path) -> Path:
+    jump = tmp_path / "jump.yaml"
+    jump.write_text((ROOT / "diagrams/jump.yaml").read_text().replace(
+        "vehicle_file: vehicles/skids.yaml", f"vehicle_file: {ROOT / 'diagrams/vehicles/skids.yaml'}"))
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text("name: ctrl_c\nbase_scenario: jump.yaml\ngravity_fractions: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, "
+                     "0.6, 0.7]\nforward_distance_m: 2.5\n")
+    return sweep
+
+
+@pytest.mark.parametrize("presses", [1, 2])
+def test_ctrl_c_on_a_sweep_stops_cleanly_and_resumes(tmp_path, presses):
+    """One Ctrl-C: queued points cancelled, workers stopped, partial CSV and report, exit 130, no process
+    left; two: out at once, no process left either. A rerun resumes from the finished points."""
+    sweep, out = _small_sweep(tmp_path), tmp_path / "out"
+    cmd = SMORS + ["sweep", "energy", "--sweep", str(sweep), "--out", str(out), "--workers", "2"]
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            start_new_session=True, text=True)
+    _wait_for(lambda: list((out / "points" / "jump").glob("*/done.json")) if (out / "points").exists() else False,
+              180, "a first finished point")
+    start = time.monotonic()
+    for _ in range(presses):
+        os.killpg(proc.pid, signal.SIGINT)
+        time.sleep(0.2)
+    output, _ = proc.communicate(timeout=60)
+    assert time.monotonic() - start < 30, "the sweep did not stop promptly"
+    assert proc.returncode != 0 and "Traceback" not in output, output
+    _wait_for(lambda: not _children(proc.pid), 10, "every process of the sweep to end")
+    finished = len(list((out / "points" / "jump").glob("*/done.json")))
+    assert 1 <= finished < 8
+    if presses == 1:
+        assert proc.returncode == 130
+        assert json.loads((out / "metrics.json").read_text())["status"] == "interrupted"
+        assert len((out / "energy.csv").read_text().splitlines()) == 1 + finished
+    rerun = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"{finished} of 8 points already done" in rerun.stderr
+    assert len((out / "energy.csv").read_text().splitlines()) == 9
