@@ -21,6 +21,15 @@ def _simulate(args) -> int:
     from smors_drake.scenario import load_scenario
 
     loaded = load_scenario(args.scenario, duration_s=args.duration, time_step_s=args.time_step, overrides=args.set)
+    if args.check:
+        from smors_drake.diagram import build_diagram
+        from smors_drake.jobs.rundir import check_run_dir
+
+        check_run_dir(args.out, args.overwrite)
+        build_diagram(loaded)  # the trims and the start are checked here
+        print(f"smors: {args.scenario}: ok ({loaded.scenario.name}: {loaded.scenario.duration_s:g} s at h = "
+              f"{loaded.time_step_s:g} s); nothing written")
+        return 0
     text = None
     if args.set:
         text = open(args.scenario).read() + "".join(f"\n# command-line override: {s}" for s in args.set) + "\n"
@@ -45,6 +54,14 @@ def _linearize(args) -> int:
     from smors_drake.scenario import load_scenario
 
     loaded = load_scenario(args.scenario, overrides=args.set)
+    if args.check:
+        from smors_drake.jobs.linearize import check_linearization
+        from smors_drake.jobs.rundir import check_run_dir
+
+        check_run_dir(args.out, args.overwrite)
+        check_linearization(loaded)
+        print(f"smors: {args.scenario}: ok for linearisation; nothing written")
+        return 0
     linearize_to_dir(loaded, args.out, args.overwrite, None if args.no_sweep else args.sweep_points)
     return 0
 
@@ -55,8 +72,15 @@ def _sweep(args) -> int:
     from smors_drake.jobs import sweep as S
 
     cfg, gaits = S.load_sweep(args.sweep)  # bad input fails here, before any simulation
-    S.sweep_points(cfg, gaits)  # and every point's scenario is loaded and checked
+    points = S.sweep_points(cfg, gaits)  # and every point's scenario is loaded and checked
     out = Path(args.out)
+    if args.check:
+        from smors_drake.jobs.points import load_point
+
+        for p in points:
+            load_point(p)
+        print(f"smors: {args.sweep}: ok ({len(points)} points); nothing written")
+        return 0
     previous = out / "sweep.yaml"
     if out.exists() and not out.is_dir():
         raise RunDirectoryError(f"{out} exists and is not a directory")
@@ -143,6 +167,8 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--duration", type=float, default=None, help="override duration_s [s]")
     sim.add_argument("--time-step", type=float, default=None, help="override plant.time_step_s [s]")
     _set_argument(sim)
+    sim.add_argument("--check", action="store_true", help="check the input (load, validate, build) and exit; "
+                     "writes nothing")
     sim.set_defaults(func=_simulate)
     lin = sub.add_parser("linearize", help="trim, linearise and analyse the soft vehicle at hover", epilog=EXIT_HELP)
     lin.add_argument("scenario", nargs="?", default="diagrams/hover.yaml",
@@ -154,6 +180,8 @@ def make_parser() -> argparse.ArgumentParser:
                      help="grid points per axis of the rest-curvature x tilt sweep")
     lin.add_argument("--no-sweep", action="store_true", help="skip the curvature x tilt sweep")
     _set_argument(lin)
+    lin.add_argument("--check", action="store_true", help="check the input (load, validate, build) and exit; "
+                     "writes nothing")
     lin.set_defaults(func=_linearize)
     sweep = sub.add_parser("sweep", help="energy of jumping versus flying over the gravity fraction (resumable, "
                            "parallel)", epilog=EXIT_HELP)
@@ -164,6 +192,8 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--workers", type=_positive_int(1), default=None, help="processes (default: all cores)")
     sweep.add_argument("--overwrite", action="store_true", help="discard earlier results in --out (after the new "
                        "sweep file has been checked)")
+    sweep.add_argument("--check", action="store_true", help="check the input (load, validate, build) and exit; "
+                     "writes nothing")
     sweep.set_defaults(func=_sweep)
     rep = sub.add_parser("report", help="(re)write DIR/report.html from a run directory")
     rep.add_argument("run_dir", help="a directory written by smors simulate, linearize or sweep")

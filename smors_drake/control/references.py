@@ -66,15 +66,21 @@ def attitude_from_velocity(v_d, y_ref=(0.0, 1.0, 0.0), speed_min=1e-6) -> np.nda
     Below ``speed_min`` [m/s], and where v_d is parallel to y (x_d x y = 0),
     the heading is undefined and R_d = I (level, facing +x) is returned.
     """
+    return attitudes_from_velocities(np.asarray(v_d, dtype=float)[None, :], y_ref, speed_min)[0]
+
+
+def attitudes_from_velocities(v_d, y_ref=(0.0, 1.0, 0.0), speed_min=1e-6) -> np.ndarray:
+    """``attitude_from_velocity`` of each row of v_d (N, 3): (N, 3, 3), the same operations per row."""
     v = np.asarray(v_d, dtype=float)
-    speed = np.linalg.norm(v)
-    if speed < speed_min:
-        return np.eye(3)
-    x = v / speed
+    speed = np.sqrt(np.fromiter((vk @ vk for vk in v), float, len(v)))  # np.linalg.norm's own v @ v
+    out = np.tile(np.eye(3), (len(v), 1, 1))
+    moving = speed >= speed_min
+    x = v[moving] / speed[moving, None]
     z = np.cross(x, np.asarray(y_ref, dtype=float))
-    nz = np.linalg.norm(z)
-    if nz < 1e-9:
-        return np.eye(3)
-    z /= nz
+    nz = np.sqrt(np.fromiter((zk @ zk for zk in z), float, len(z)))
+    ok = nz >= 1e-9
+    x, z = x[ok], z[ok] / nz[ok, None]
     y = np.cross(z, x)
-    return np.column_stack([x, y, z])
+    rows = np.flatnonzero(moving)[ok]
+    out[rows] = np.stack([x, y, z], axis=-1)
+    return out

@@ -20,7 +20,7 @@ import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.trajectories import PiecewisePolynomial
 
-from smors_drake.control.references import REFERENCE_SIZE, attitude_from_velocity
+from smors_drake.control.references import REFERENCE_SIZE, attitudes_from_velocities
 from smors_drake.layout import REFERENCE
 from smors_drake.params import STANDARD_GRAVITY_MPS2
 
@@ -212,8 +212,8 @@ def bouncing_ball_reference(ball: DeformableBall, p0, duration: float, tip_depth
     X[REFERENCE.slice("v_d")] = np.vstack([np.full_like(t, vx), np.zeros_like(t), zd])
     X[REFERENCE.slice("a_d")] = np.vstack([np.zeros_like(t), np.zeros_like(t), zdd])
     if ball.c.attitude == "velocity":
-        for k in range(len(t)):
-            X[REFERENCE.slice("R_d"), k] = attitude_from_velocity([vx, 0.0, zd[k]]).ravel()
+        V = np.column_stack([np.full_like(t, vx), np.zeros_like(t), zd])
+        X[REFERENCE.slice("R_d")] = attitudes_from_velocities(V).reshape(len(t), 9).T
         if vx > 0:
             _, th_d, th_dd = pitch_from_velocity(vx, zd, 0.0, zdd, 0.0, zddd)
             X[REFERENCE.slice("w_d")][1] = th_d

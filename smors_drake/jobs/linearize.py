@@ -38,31 +38,38 @@ def settings_used(loaded) -> tuple[list[str], list[str]]:
     return uses, ignores
 
 
-def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | None = 7) -> dict:
-    """Linearise ``loaded``'s vehicle at its setpoint into ``out``; ``sweep_points`` None skips the design sweep."""
+def check_linearization(loaded) -> tuple[list[str], list[str]]:
+    """Everything ``linearize_to_dir`` needs, checked (ParameterError otherwise): the paper's controller with
+    PFL arms, a level !Setpoint above the ground, a hover trim within the limits. Returns ``settings_used``."""
     s = loaded.scenario
-    c = s.controller
-    gains = getattr(c, "gains", None)
-    if gains is None:
+    c, ref = s.controller, s.reference
+    if getattr(c, "gains", None) is None:
         raise ParameterError(f"{loaded.path}: key 'controller' = !{c.kind()}: linearisation needs the paper's "
                              "controller (!PaperController)")
-    if gains.arm_control != "pfl":
+    if c.gains.arm_control != "pfl":
         raise ParameterError(f"{loaded.path}: key 'controller.gains.arm_control' = "
-                             f"{gains.arm_control!r} is out of range; allowed: pfl for linearisation")
-    ref = s.reference
-    position = getattr(ref, "position_m", None)
-    if position is None:
+                             f"{c.gains.arm_control!r} is out of range; allowed: pfl for linearisation")
+    if getattr(ref, "position_m", None) is None:
         raise ParameterError(f"{loaded.path}: key 'reference' = !{ref.kind()}: linearisation is at a hover "
                              "setpoint (!Setpoint)")
     uses, ignores = settings_used(loaded)
     from smors_drake.model.trim import TrimInfeasible, solve_hover_trim
 
-    try:  # checked before anything is written
-        solve_hover_trim(loaded.params, list(position), [1.0, 0.0, 0.0, 0.0], ref.arm_tip_depth_m or None,
+    try:
+        solve_hover_trim(loaded.params, list(ref.position_m), [1.0, 0.0, 0.0, 0.0], ref.arm_tip_depth_m or None,
                          gravity_mps2=s.plant.gravity_mps2)
     except TrimInfeasible as e:
         raise TrimInfeasible(f"{loaded.path}: {e}") from None
-    _check_above_ground(loaded, position)
+    _check_above_ground(loaded, ref.position_m)
+    return uses, ignores
+
+
+def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | None = 7) -> dict:
+    """Linearise ``loaded``'s vehicle at its setpoint into ``out``; ``sweep_points`` None skips the design sweep."""
+    uses, ignores = check_linearization(loaded)  # everything, before anything is written
+    s = loaded.scenario
+    c, ref = s.controller, s.reference
+    gains, position = c.gains, ref.position_m
     g = s.plant.gravity_mps2
     final = Path(out)
     with staged_run_dir(final, overwrite) as out:
