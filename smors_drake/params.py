@@ -24,7 +24,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from smors_drake.yaml_io import Checker, ParameterError, load_text, read_document
+from smors_drake.yaml_io import Checker, ParameterError, check_schema, load_text, read_document, spec
 
 # Every number of the default vehicle is in DEFAULT_VEHICLE_FILE and nowhere else:
 # the dataclass defaults are NaN, so a value that no file sets fails validation.
@@ -40,81 +40,86 @@ __all__ = ["ParameterError", "VehicleParams", "load_vehicle", "validate_vehicle"
            "STANDARD_GRAVITY_MPS2"]
 
 
+# Allowed ranges (``yaml_io.spec``): what a vehicle of this class can physically be, closed at both
+# ends wherever a physical end exists; every end is run in closed loop by tests/test_options.py
+# (runs correctly, or is refused with one line naming the key).
+
+
 @dataclass
 class HubParams:
     """The rigid hub: frame, battery, electronics and the three rigid arm tubes."""
 
-    mass_kg: float = NAN
+    mass_kg: float = spec(NAN, lo=0.1, hi=20.0)
     # Principal moments of inertia about O_B along the body axes [Ixx, Iyy, Izz].
-    inertia_kgm2: list[float] = field(default_factory=list)
-    radius_m: float = NAN  # collision / visual cylinder radius
-    height_m: float = NAN  # collision / visual cylinder height (centred on O_B)
-    arm_tube_radius_m: float = NAN  # the rigid arm tubes (drawn only; their mass is in mass_kg)
+    inertia_kgm2: list[float] = spec(factory=list, lo=1e-4, hi=10.0, length=3)
+    radius_m: float = spec(NAN, lo=0.01, hi=0.5)  # collision / visual cylinder radius
+    height_m: float = spec(NAN, lo=0.005, hi=0.5)  # collision / visual cylinder height (centred on O_B)
+    arm_tube_radius_m: float = spec(NAN, lo=0.001, hi=0.05)  # the rigid arm tubes (drawn only; mass in mass_kg)
 
 
 @dataclass
 class RotorParams:
     """The six identical propulsion units (eqs. propell_force, propell_drag)."""
 
-    rigid_arm_length_m: float = NAN  # l: O_B to the rigid-arm rotor centres
-    tilt_rad: float = NAN  # alpha, propeller tilt about the arm axis
-    thrust_coefficient_N_s2: float = NAN  # c_f in f = c_f w^2 [N/(rad/s)^2]
-    drag_torque_ratio_m: float = NAN  # c_f^tau, drag torque / thrust [N m / N]
-    thrust_min_N: float = NAN
-    thrust_max_N: float = NAN
-    mass_kg: float = NAN  # motor + propeller + mount, a solid cylinder about the propeller axis
-    body_radius_m: float = NAN  # that cylinder's radius (the motor bell)
-    body_height_m: float = NAN  # and its height along the propeller axis
-    propeller_radius_m: float = NAN
-    disc_thickness_m: float = NAN  # the propeller disc's collision / visual cylinder height
-    motor_time_constant_s: float = NAN  # first-order thrust response; 0 = ideal (instant)
-    figure_of_merit: float = NAN  # hover efficiency of the propeller (momentum theory)
-    air_density_kg_m3: float = NAN
+    rigid_arm_length_m: float = spec(NAN, lo=0.05, hi=2.0)  # l: O_B to the rigid-arm rotor centres
+    tilt_rad: float = spec(NAN, lo=0.05, hi=1.4, allowed="0.05 <= alpha <= 1.4 rad")  # propeller tilt (3-80 deg)
+    thrust_coefficient_N_s2: float = spec(NAN, lo=1e-8, hi=1e-2)  # c_f in f = c_f w^2 [N/(rad/s)^2]
+    drag_torque_ratio_m: float = spec(NAN, lo=1e-4, hi=0.1)  # c_f^tau, drag torque / thrust [N m / N]
+    thrust_min_N: float = spec(NAN, lo=0.0, hi=50.0)
+    thrust_max_N: float = spec(NAN, lo=0.1, hi=200.0)
+    mass_kg: float = spec(NAN, lo=0.005, hi=2.0)  # motor + propeller + mount, a solid cylinder about the axis
+    body_radius_m: float = spec(NAN, lo=0.002, hi=0.2)  # that cylinder's radius (the motor bell)
+    body_height_m: float = spec(NAN, lo=0.002, hi=0.2)  # and its height along the propeller axis
+    propeller_radius_m: float = spec(NAN, lo=0.01, hi=1.0)
+    disc_thickness_m: float = spec(NAN, lo=0.001, hi=0.1)  # the propeller disc's collision / visual height
+    motor_time_constant_s: float = spec(NAN, lo=0.0, hi=0.1, allowed="0 <= tau_m <= 0.1 s (0 = ideal)")
+    figure_of_merit: float = spec(NAN, lo=0.1, hi=1.0)  # hover efficiency of the propeller (momentum theory)
+    air_density_kg_m3: float = spec(NAN, lo=0.1, hi=2.0)
     # DC motor (the electrical energy measure): speed constant KV, winding resistance, no-load current.
-    motor_velocity_constant_rpm_per_V: float = NAN
-    motor_resistance_ohm: float = NAN
-    motor_no_load_current_A: float = NAN
+    motor_velocity_constant_rpm_per_V: float = spec(NAN, lo=10.0, hi=1e5)
+    motor_resistance_ohm: float = spec(NAN, lo=0.0, hi=10.0)
+    motor_no_load_current_A: float = spec(NAN, lo=0.0, hi=20.0)
 
 
 @dataclass
 class SegmentParams:
     """One constant-curvature segment of a soft arm (eq. armKinematics)."""
 
-    length_m: float = NAN  # L_{j,i}, arc length (nominal, inextensible)
-    mass_kg: float = NAN  # lumped at the chord midpoint (augmented model)
-    bending_stiffness_Nm_per_rad: float = NAN  # k: elastic energy 1/2 k (q - q0)^2
-    bending_damping_Nms_per_rad: float = NAN  # d: dissipation d qdot^2
-    rest_curvature_rad: float = NAN  # q0, the unloaded shape
+    length_m: float = spec(NAN, lo=0.01, hi=1.0)  # L_{j,i}, arc length (nominal, inextensible)
+    mass_kg: float = spec(NAN, lo=0.001, hi=2.0)  # lumped at the chord midpoint (augmented model)
+    bending_stiffness_Nm_per_rad: float = spec(NAN, lo=0.1, hi=1000.0)  # k: elastic energy 1/2 k (q - q0)^2
+    bending_damping_Nms_per_rad: float = spec(NAN, lo=0.0, hi=10.0)  # d: dissipation d qdot^2
+    rest_curvature_rad: float = spec(NAN, lo=-2.0, hi=2.0)  # q0, the unloaded shape (full actuation is lost at ~2.05)
 
 
 @dataclass
 class SoftArmParams:
     """The three identical tendon-driven soft arms."""
 
-    root_offset_m: float = NAN  # O_B to the arm root along the arm axis
+    root_offset_m: float = spec(NAN, lo=0.0, hi=0.5)  # O_B to the arm root along the arm axis
     segment1: SegmentParams = field(default_factory=SegmentParams)
     segment2: SegmentParams = field(default_factory=SegmentParams)
     # Cross-section radius of the beam with its brackets: the segment's inertia about its chord
     # (a solid cylinder of the segment's length) and its drawn radius.
-    beam_radius_m: float = NAN
-    tip_mass_kg: float = NAN  # contact pad at the end effector
-    tip_radius_m: float = NAN  # contact pad sphere radius
-    tendon_torque_max_Nm: float = NAN  # |tau_i| limit of each tendon winch
+    beam_radius_m: float = spec(NAN, lo=0.001, hi=0.05)
+    tip_mass_kg: float = spec(NAN, lo=0.001, hi=1.0)  # contact pad at the end effector
+    tip_radius_m: float = spec(NAN, lo=0.003, hi=0.1)  # contact pad sphere radius
+    tendon_torque_max_Nm: float = spec(NAN, lo=0.01, hi=50.0)  # |tau_i| limit of each tendon winch
 
 
 @dataclass
 class ContactParams:
     """Hydroelastic contact between the vehicle and a rigid ground half-space."""
 
-    tip_hydroelastic_modulus_Pa: float = NAN
-    body_hydroelastic_modulus_Pa: float = NAN  # hub and propeller guards
+    tip_hydroelastic_modulus_Pa: float = spec(NAN, lo=1e4, hi=1e9)
+    body_hydroelastic_modulus_Pa: float = spec(NAN, lo=1e5, hi=1e11)  # hub and propeller guards
     # Resolution hints of the compliant hydroelastic meshes [m] (edge length of the tessellation).
-    tip_mesh_resolution_m: float = NAN
-    body_mesh_resolution_m: float = NAN  # the hub cylinder
-    rotor_mesh_resolution_m: float = NAN  # the propeller discs
-    hunt_crossley_dissipation_s_per_m: float = NAN
-    static_friction: float = NAN
-    dynamic_friction: float = NAN
+    tip_mesh_resolution_m: float = spec(NAN, lo=0.001, hi=0.1)
+    body_mesh_resolution_m: float = spec(NAN, lo=0.002, hi=0.5)  # the hub cylinder
+    rotor_mesh_resolution_m: float = spec(NAN, lo=0.002, hi=0.5)  # the propeller discs
+    hunt_crossley_dissipation_s_per_m: float = spec(NAN, lo=0.0, hi=50.0)
+    static_friction: float = spec(NAN, lo=0.0, hi=2.0)
+    dynamic_friction: float = spec(NAN, lo=0.0, hi=2.0)
 
 
 @dataclass
@@ -153,65 +158,20 @@ class VehicleParams:
 
 
 def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
-    """Raise ParameterError listing every invalid value (one line each)."""
+    """Raise ParameterError listing every invalid value (one line each): the ranges of the schema
+    (``spec``) and the relations between keys."""
     c = Checker(filename)
-    c.positive("hub.mass_kg", p.hub.mass_kg)
-    c.positive("hub.radius_m", p.hub.radius_m)
-    c.positive("hub.height_m", p.hub.height_m)
-    c.positive("hub.arm_tube_radius_m", p.hub.arm_tube_radius_m)
-    inertia = p.hub.inertia_kgm2
-    if c.vector("hub.inertia_kgm2", inertia, 3, 0.0, math.inf, "3 positive numbers [Ixx, Iyy, Izz]"):
-        for k, v in enumerate(inertia):
-            c.positive(f"hub.inertia_kgm2[{k}]", v)
-        a, b, d = inertia
-        c.require(a + b >= d and b + d >= a and a + d >= b, "hub.inertia_kgm2", inertia,
+    check_schema(c, p)
+    if not c.errors:
+        a, b, d = p.hub.inertia_kgm2
+        c.require(a + b >= d and b + d >= a and a + d >= b, "hub.inertia_kgm2", p.hub.inertia_kgm2,
                   "each moment <= the sum of the other two (triangle inequality)")
-
-    r = p.rotor
-    c.positive("rotor.rigid_arm_length_m", r.rigid_arm_length_m)
-    c.number("rotor.tilt_rad", r.tilt_rad, 0.0, math.pi / 2, lo_open=True, hi_open=True, allowed="0 < alpha < pi/2")
-    c.positive("rotor.thrust_coefficient_N_s2", r.thrust_coefficient_N_s2)
-    c.positive("rotor.drag_torque_ratio_m", r.drag_torque_ratio_m)
-    c.nonnegative("rotor.thrust_min_N", r.thrust_min_N)
-    c.number("rotor.thrust_max_N", r.thrust_max_N, r.thrust_min_N if math.isfinite(r.thrust_min_N) else 0.0,
-             lo_open=True, allowed=f"finite and > rotor.thrust_min_N = {r.thrust_min_N}")
-    c.positive("rotor.mass_kg", r.mass_kg)
-    c.positive("rotor.body_radius_m", r.body_radius_m)
-    c.positive("rotor.body_height_m", r.body_height_m)
-    c.positive("rotor.propeller_radius_m", r.propeller_radius_m)
-    c.positive("rotor.disc_thickness_m", r.disc_thickness_m)
-    c.number("rotor.motor_time_constant_s", r.motor_time_constant_s, 0.0, 1.0, allowed="0 <= tau_m <= 1 s (0 = ideal)")
-    c.number("rotor.figure_of_merit", r.figure_of_merit, 0.0, 1.0, lo_open=True, allowed="0 < FM <= 1")
-    c.positive("rotor.air_density_kg_m3", r.air_density_kg_m3)
-    c.positive("rotor.motor_velocity_constant_rpm_per_V", r.motor_velocity_constant_rpm_per_V)
-    c.nonnegative("rotor.motor_resistance_ohm", r.motor_resistance_ohm)
-    c.nonnegative("rotor.motor_no_load_current_A", r.motor_no_load_current_A)
-
-    a = p.soft_arm
-    c.nonnegative("soft_arm.root_offset_m", a.root_offset_m)
-    for name, s in (("segment1", a.segment1), ("segment2", a.segment2)):
-        key = f"soft_arm.{name}"
-        c.positive(f"{key}.length_m", s.length_m)
-        c.positive(f"{key}.mass_kg", s.mass_kg)
-        c.positive(f"{key}.bending_stiffness_Nm_per_rad", s.bending_stiffness_Nm_per_rad)
-        c.nonnegative(f"{key}.bending_damping_Nms_per_rad", s.bending_damping_Nms_per_rad)
-        c.number(f"{key}.rest_curvature_rad", s.rest_curvature_rad, -math.pi, math.pi, lo_open=True, hi_open=True,
-                 allowed="-pi < q0 < pi")
-    c.positive("soft_arm.beam_radius_m", a.beam_radius_m)
-    c.positive("soft_arm.tip_mass_kg", a.tip_mass_kg)
-    c.positive("soft_arm.tip_radius_m", a.tip_radius_m)
-    c.positive("soft_arm.tendon_torque_max_Nm", a.tendon_torque_max_Nm)
-
-    k = p.contact
-    c.positive("contact.tip_hydroelastic_modulus_Pa", k.tip_hydroelastic_modulus_Pa)
-    c.positive("contact.body_hydroelastic_modulus_Pa", k.body_hydroelastic_modulus_Pa)
-    for key in ("tip_mesh_resolution_m", "body_mesh_resolution_m", "rotor_mesh_resolution_m"):
-        c.positive(f"contact.{key}", getattr(k, key))
-    c.nonnegative("contact.hunt_crossley_dissipation_s_per_m", k.hunt_crossley_dissipation_s_per_m)
-    c.nonnegative("contact.static_friction", k.static_friction)
-    c.number("contact.dynamic_friction", k.dynamic_friction, 0.0,
-             k.static_friction if math.isfinite(k.static_friction) else math.inf,
-             allowed=f"0 <= mu_d <= contact.static_friction = {k.static_friction}")
+        r = p.rotor
+        c.require(r.thrust_max_N > r.thrust_min_N, "rotor.thrust_max_N", r.thrust_max_N,
+                  f"> rotor.thrust_min_N = {r.thrust_min_N}")
+        k = p.contact
+        c.require(k.dynamic_friction <= k.static_friction, "contact.dynamic_friction", k.dynamic_friction,
+                  f"0 <= mu_d <= contact.static_friction = {k.static_friction}")
     c.raise_if_any()
 
 

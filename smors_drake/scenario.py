@@ -16,15 +16,24 @@ any Drake object is built; errors name the file, the key and the allowed range.
 
 import copy
 import dataclasses
-import math
 import typing
 from pathlib import Path
 
 from pydrake.systems.analysis import SimulatorConfig
 
-from smors_drake.model.plant import ARM_MODELS, CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATIONS, PlantSettings
+from smors_drake.model.plant import ARM_MODELS, PlantSettings
 from smors_drake.params import VehicleParams, load_vehicle
-from smors_drake.yaml_io import Checker, ParameterError, check_document, finite, load_text, parse_text, read_document
+from smors_drake.yaml_io import (
+    Checker,
+    ParameterError,
+    check_document,
+    check_schema,
+    finite,
+    load_text,
+    parse_text,
+    read_document,
+    spec,
+)
 
 NoneType = type(None)
 
@@ -33,13 +42,15 @@ NoneType = type(None)
 class InitialState:
     """Initial state of the vehicle (world frame W, z up)."""
 
-    hub_position_m: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.5])
-    hub_rpy_deg: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # roll, pitch, yaw
-    hub_velocity_mps: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # in W
-    hub_angular_velocity_radps: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # in B
+    hub_position_m: list[float] = spec(factory=lambda: [0.0, 0.0, 0.5], length=3, lo=-1000.0, hi=1000.0)
+    # roll, pitch, yaw
+    hub_rpy_deg: list[float] = spec(factory=lambda: [0.0, 0.0, 0.0], length=3, lo=-180.0, hi=180.0)
+    hub_velocity_mps: list[float] = spec(factory=lambda: [0.0, 0.0, 0.0], length=3, lo=-50.0, hi=50.0)  # in W
+    # in B
+    hub_angular_velocity_radps: list[float] = spec(factory=lambda: [0.0, 0.0, 0.0], length=3, lo=-100.0, hi=100.0)
     # Six segment curvatures [q_11, q_21, q_13, q_23, q_15, q_25] in rad; empty
     # means each segment at its rest curvature.
-    arm_curvature_rad: list[float] = dataclasses.field(default_factory=list)
+    arm_curvature_rad: list[float] = spec(factory=list, length=6, lo=-2.0, hi=2.0, allow_empty=True)
     # Start at the hover trim (arm curvatures that hold the reference's tip depths at rest
     # in the air); overrides arm_curvature_rad. Needs a controller with a reference.
     start_at_hover_trim: bool = False
@@ -53,8 +64,8 @@ class RunLimits:
     logged so far; else it runs on and is judged at the end).
     """
 
-    max_position_error_m: float = 1.0  # m: beyond, the vehicle is lost (status lost_tracking)
-    max_attitude_error_deg: float = 45.0  # deg: beyond, lost_tracking
+    max_position_error_m: float = spec(1.0, lo=0.001, hi=1000.0)  # m: beyond, the vehicle is lost (lost_tracking)
+    max_attitude_error_deg: float = spec(45.0, lo=0.1, hi=180.0)  # deg: beyond, lost_tracking
     ground_strike: bool = True  # the hub or a rotor disc touching the ground is a failure (ground_strike)
     stop: bool = True  # stop the run at the first failure
 
@@ -150,12 +161,12 @@ class Scenario:
     plugins: list[str] = dataclasses.field(default_factory=list)
     # Vehicle parameter file, relative to the scenario file; empty = packaged default.
     vehicle_file: str = ""
-    arm_model: str = "pcc"  # "pcc" (soft arms) or "rigid" (arms welded at rest shape)
-    duration_s: float = 3.0
+    arm_model: str = spec("pcc", choices=ARM_MODELS)  # "pcc" (soft arms) or "rigid" (arms welded at rest shape)
+    duration_s: float = spec(3.0, lo=0.001, hi=600.0)
     # Sample period of the logs (state, commands, thrusts, reference) [s], rounded to a whole
     # number of plant steps and never below one: every plant step at h >= 1 ms; at h = 0.25 ms
     # every fourth (a 4 s jump logged at every step writes an 18 MB CSV).
-    log_period_s: float = 0.001
+    log_period_s: float = spec(0.001, lo=1e-5, hi=0.1)
     plant: PlantSettings = dataclasses.field(default_factory=PlantSettings)
     # Drake's simulator settings; the integrator matters only for continuous states (motor lag).
     simulator: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
@@ -168,7 +179,7 @@ class Scenario:
     reference: typing.Any = None
     # Show the run live in Meshcat (a local web server; its address is logged).
     meshcat: bool = False
-    random_seed: int = 0  # recorded with the run; the simulation itself is deterministic
+    random_seed: int = spec(0, lo=0, hi=2**31 - 1)  # seeds the sensors' noise; the simulation is deterministic
 
 
 @dataclasses.dataclass
@@ -223,13 +234,12 @@ def stiffest_arm_mode_radps(params: VehicleParams) -> float:
 
 
 def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
-    """Raise ParameterError listing every out-of-range value of ``loaded``, one line each."""
+    """Raise ParameterError listing every out-of-range value of ``loaded``, one line each: the ranges of
+    the schema (``yaml_io.spec``, the variant parts' included) and the relations between keys."""
     s = loaded.scenario
     c = Checker(filename)
-    c.choice("arm_model", s.arm_model, ARM_MODELS)
-    c.number("duration_s", s.duration_s, 0.0, 600.0, lo_open=True, allowed="0 < T <= 600 s")
+    check_schema(c, s)  # every field's range and choices, the variant parts' fields too
     p = s.plant
-    c.number("plant.time_step_s", p.time_step_s, 0.0, 0.01, lo_open=True, allowed="0 < h <= 0.01 s")
     if finite(p.time_step_s) and finite(s.duration_s) and p.time_step_s > 0 and s.duration_s > 0:
         c.require(s.duration_s >= p.time_step_s, "duration_s", s.duration_s,
                   f">= plant.time_step_s = {p.time_step_s} s (at least one plant step)")
@@ -237,13 +247,6 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
         nearest = max(1, round(steps)) * p.time_step_s
         c.require(abs(steps - round(steps)) <= 1e-6 * max(1.0, steps), "duration_s", s.duration_s,
                   f"a whole number of plant steps of {p.time_step_s} s (e.g. {nearest:.6g})")
-    c.number("plant.gravity_mps2", p.gravity_mps2, 0.0, 100.0, allowed="0 <= g <= 100 m/s^2")
-    c.choice("plant.contact_model", p.contact_model, CONTACT_MODELS)
-    c.choice("plant.discrete_contact_approximation", p.discrete_contact_approximation,
-             DISCRETE_CONTACT_APPROXIMATIONS)
-    c.positive("plant.chord_stiffness_N_per_m", p.chord_stiffness_N_per_m)
-    c.nonnegative("plant.chord_damping_Ns_per_m", p.chord_damping_Ns_per_m)
-    c.number("log_period_s", s.log_period_s, 0.0, 0.1, lo_open=True, allowed="0 < period <= 0.1 s")
     if finite(s.log_period_s) and finite(s.duration_s) and s.duration_s > 0:
         c.require(s.log_period_s <= s.duration_s, "log_period_s", s.log_period_s,
                   f"<= duration_s = {s.duration_s} s (at least two samples)")
@@ -254,16 +257,7 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
     c.number("simulator.accuracy", s.simulator.accuracy, 0.0, 1.0, lo_open=True, allowed="0 < accuracy <= 1")
     c.number("simulator.start_time", s.simulator.start_time, 0.0, 0.0, allowed="0 (runs start at t = 0)")
     c.nonnegative("simulator.target_realtime_rate", s.simulator.target_realtime_rate)
-    c.positive("limits.max_position_error_m", s.limits.max_position_error_m)
-    c.positive("limits.max_attitude_error_deg", s.limits.max_attitude_error_deg)
     init = s.initial
-    for key, value in (("initial.hub_position_m", init.hub_position_m), ("initial.hub_rpy_deg", init.hub_rpy_deg),
-                       ("initial.hub_velocity_mps", init.hub_velocity_mps),
-                       ("initial.hub_angular_velocity_radps", init.hub_angular_velocity_radps)):
-        c.vector(key, value, 3)
-    if init.arm_curvature_rad:
-        c.vector("initial.arm_curvature_rad", init.arm_curvature_rad, 6, -math.pi, math.pi,
-                 "empty or 6 values in (-pi, pi) rad")
     if init.arm_curvature_rad and s.arm_model == "rigid":
         c.require(False, "initial.arm_curvature_rad", init.arm_curvature_rad,
                   "empty with arm_model: rigid (the rigid arms are welded at their rest shape)")

@@ -213,6 +213,22 @@ def finite(value) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
 
 
+_UNITS = (("kgm2", "kg m^2"), ("N_s2", "N s^2"), ("Nm_per_rad", "N m/rad"), ("Nms_per_rad", "N m s/rad"),
+          ("Nm_per_m", "N m/m"), ("Nms_per_m", "N m s/m"), ("N_per_m", "N/m"), ("Ns_per_m", "N s/m"),
+          ("s_per_m", "s/m"), ("kg_m3", "kg/m^3"), ("rpm_per_V", "rpm/V"), ("mps2", "m/s^2"), ("mps", "m/s"),
+          ("radps", "rad/s"), ("Nm", "N m"), ("kg", "kg"), ("rad", "rad"), ("deg", "deg"), ("Pa", "Pa"),
+          ("ohm", "ohm"), ("N", "N"), ("A", "A"), ("m", "m"), ("s", "s"))
+
+
+def unit_of(key: str) -> str:
+    """The unit a key's name carries (``hub.mass_kg`` -> kg), or ''."""
+    leaf = key.rsplit(".", 1)[-1].split("[", 1)[0]
+    for suffix, unit in _UNITS:
+        if leaf.endswith("_" + suffix):
+            return unit
+    return ""
+
+
 class Checker:
     """Collects range errors, one line each: ``file: key 'k' = v is out of range; allowed: ...``."""
 
@@ -230,16 +246,16 @@ class Checker:
         """A finite number in [lo, hi] (open ends where asked)."""
         ok = finite(value) and (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
         if allowed is None:
-            left = "(" if lo_open else "["
-            right = ")" if hi_open else "]"
+            unit = unit_of(key)
+            unit = f" {unit}" if unit else ""
             if lo == -math.inf and hi == math.inf:
                 allowed = "a finite number"
             elif hi == math.inf:
-                allowed = f"{'>' if lo_open else '>='} {lo:g}"
+                allowed = f"{'>' if lo_open else '>='} {lo:g}{unit}"
             elif lo == -math.inf:
-                allowed = f"{'<' if hi_open else '<='} {hi:g}"
+                allowed = f"{'<' if hi_open else '<='} {hi:g}{unit}"
             else:
-                allowed = f"{left}{lo:g}, {hi:g}{right}"
+                allowed = f"{lo:g} {'<' if lo_open else '<='} x {'<' if hi_open else '<='} {hi:g}{unit}"
         return self.require(ok, key, value, allowed)
 
     def positive(self, key: str, value) -> bool:
@@ -261,3 +277,58 @@ class Checker:
     def raise_if_any(self) -> None:
         if self.errors:
             raise ParameterError("\n".join(self.errors))
+
+
+def spec(default=dataclasses.MISSING, *, factory=None, lo=None, hi=None, lo_open=False, hi_open=False,
+         choices=None, length=None, allow_empty=False, allowed=None):
+    """A dataclass field with its allowed values in its metadata (the one place they are written).
+
+    ``lo``/``hi`` (with open ends) bound a number or every element of a list; ``length`` fixes a
+    list's length (``allow_empty``: or empty); ``choices`` lists a string's values; ``allowed``
+    overrides the wording of the range in error messages. ``check_schema`` validates by these,
+    and the option matrix (tests/test_options.py) tests every field at the ends of its range.
+    """
+    metadata = {"lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open, "choices": choices, "length": length,
+                "allow_empty": allow_empty, "allowed": allowed}
+    if factory is not None:
+        return dataclasses.field(default_factory=factory, metadata=metadata)
+    return dataclasses.field(default=default, metadata=metadata)
+
+
+def field_spec(f: dataclasses.Field) -> dict | None:
+    """The ``spec`` metadata of a dataclass field (None where it has none)."""
+    return dict(f.metadata) if "choices" in f.metadata else None
+
+
+def check_schema(check: "Checker", obj, prefix: str = "") -> None:
+    """Check every ``spec`` field of the dataclass ``obj`` (recursively) against its metadata."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        key = f"{prefix}{f.name}"
+        if dataclasses.is_dataclass(value):
+            check_schema(check, value, key + ".")
+            continue
+        s = field_spec(f)
+        if s is None:
+            continue
+        if s["choices"] is not None:
+            check.choice(key, value, s["choices"])
+            continue
+        lo = -math.inf if s["lo"] is None else s["lo"]
+        hi = math.inf if s["hi"] is None else s["hi"]
+        if isinstance(value, list):
+            if not value and s["allow_empty"]:
+                continue
+            n = s["length"]
+            bounds = f" in {'(' if s['lo_open'] else '['}{lo:g}, {hi:g}{')' if s['hi_open'] else ']'}" \
+                if (lo, hi) != (-math.inf, math.inf) else ""
+            allowed = s["allowed"] or (("empty or " if s["allow_empty"] else "")
+                                       + (f"{n} " if n else "a list of ") + f"finite numbers{bounds}")
+            ok = isinstance(value, list) and (n is None or len(value) == n) and all(
+                finite(v) and (v > lo if s["lo_open"] else v >= lo) and (v < hi if s["hi_open"] else v <= hi)
+                for v in value)
+            check.require(ok, key, value, allowed)
+        elif isinstance(value, bool):
+            continue
+        elif isinstance(value, int | float):
+            check.number(key, value, lo, hi, s["lo_open"], s["hi_open"], s["allowed"])

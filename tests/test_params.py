@@ -59,13 +59,13 @@ def test_negative_mass_names_key_value_and_range(tmp_path):
     with pytest.raises(ParameterError) as e:
         load_vehicle(path)
     msg = str(e.value)
-    assert str(path) in msg and "'hub.mass_kg' = -1.0" in msg and "> 0" in msg
+    assert str(path) in msg and "'hub.mass_kg' = -1.0" in msg and "0.1 <= x <= 20 kg" in msg
     assert len(msg.splitlines()) == 1  # one failure, one error line
 
 
 def test_tilt_out_of_range(tmp_path):
     path = _write(tmp_path, "rotor: {tilt_rad: 1.7}\n")
-    with pytest.raises(ParameterError, match=r"'rotor.tilt_rad' = 1.7 .*0 < alpha < pi/2"):
+    with pytest.raises(ParameterError, match=r"'rotor.tilt_rad' = 1.7 .*0.05 <= alpha <= 1.4 rad"):
         load_vehicle(path)
 
 

@@ -2,6 +2,8 @@
 
 import dataclasses
 
+from smors_drake.yaml_io import spec
+
 ALLOCATIONS = ("pseudoinverse", "bounded")
 ARM_CONTROLS = ("pfl", "impedance")
 
@@ -10,26 +12,26 @@ ARM_CONTROLS = ("pfl", "impedance")
 class ControllerGains:
     """Diagonal gains of the paper's controller (per axis where a list)."""
 
-    k_p: list[float] = dataclasses.field(default_factory=lambda: [16.0, 16.0, 16.0])  # 1/s^2
-    k_v: list[float] = dataclasses.field(default_factory=lambda: [8.0, 8.0, 8.0])  # 1/s
-    k_R: list[float] = dataclasses.field(default_factory=lambda: [100.0, 100.0, 100.0])  # 1/s^2
-    k_w: list[float] = dataclasses.field(default_factory=lambda: [20.0, 20.0, 20.0])  # 1/s
-    k_p_arm: float = 400.0  # 1/s^2
-    k_d_arm: float = 40.0  # 1/s
+    k_p: list[float] = spec(factory=lambda: [16.0, 16.0, 16.0], length=3, lo=0.01, hi=1e4)  # 1/s^2
+    k_v: list[float] = spec(factory=lambda: [8.0, 8.0, 8.0], length=3, lo=0.01, hi=1e3)  # 1/s
+    k_R: list[float] = spec(factory=lambda: [100.0, 100.0, 100.0], length=3, lo=0.01, hi=1e4)  # 1/s^2
+    k_w: list[float] = spec(factory=lambda: [20.0, 20.0, 20.0], length=3, lo=0.01, hi=1e3)  # 1/s
+    k_p_arm: float = spec(400.0, lo=0.01, hi=1e5)  # 1/s^2
+    k_d_arm: float = spec(40.0, lo=0.01, hi=1e3)  # 1/s
     # "pfl": the arm tip depths are tasks of the feedback linearisation (9 tasks).
     # "impedance": each tendon is a spring-damper on its tip depth about the hover torque,
     #   tau_i = tau_hover + k_imp (w_d - w) + d_imp (w_d' - w'), and the six thrusts alone
     #   linearise the body with the arm accelerations left free (12 x 12 solve). In ground
     #   contact the tip cannot follow a task; a PFL arm then inverts a tip pinned to the
     #   ground and chatters between the tendon limits, an impedance arm just yields.
-    arm_control: str = "pfl"
-    k_imp_arm_Nm_per_m: float = 20.0  # N m per m of tip depth error
-    d_imp_arm_Nms_per_m: float = 2.0  # N m s per m
+    arm_control: str = spec("pfl", choices=ARM_CONTROLS)
+    k_imp_arm_Nm_per_m: float = spec(20.0, lo=0.0, hi=1e3)  # N m per m of tip depth error
+    d_imp_arm_Nms_per_m: float = spec(2.0, lo=0.0, hi=1e2)  # N m s per m
     # Task weights of the bounded allocation: [position, attitude, arm]. Attitude and arm tips
     # before position: a saturated multirotor that keeps its attitude keeps its thrust where
     # it is needed, and with a light arm weight (0.01 or 10 were tried) the QP spent the
     # tendons as reaction wheels for the hub, the arms swung and the vehicle flipped.
-    bounded_task_weights: list[float] = dataclasses.field(default_factory=lambda: [1.0, 100.0, 100.0])
+    bounded_task_weights: list[float] = spec(factory=lambda: [1.0, 100.0, 100.0], length=3, lo=1e-6, hi=1e6)
 
 
 @dataclasses.dataclass
@@ -50,7 +52,7 @@ class ContactLaw:
     """
 
     enabled: bool = False
-    hold_weight_fraction: float = 1.0  # w: 1 = the rotors hold the whole weight in contact
-    position_feedback_scale: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 0.0])  # S_p (x y z)
-    acceleration_scale: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 0.0])  # S_a (x y z)
-    attitude_feedback_scale: float = 1.0  # s_R
+    hold_weight_fraction: float = spec(1.0, lo=0.0, hi=2.0)  # w: 1 = the rotors hold the whole weight in contact
+    position_feedback_scale: list[float] = spec(factory=lambda: [1.0, 1.0, 0.0], length=3, lo=0.0, hi=2.0)  # S_p
+    acceleration_scale: list[float] = spec(factory=lambda: [1.0, 1.0, 0.0], length=3, lo=0.0, hi=2.0)  # S_a (x y z)
+    attitude_feedback_scale: float = spec(1.0, lo=0.0, hi=2.0)  # s_R

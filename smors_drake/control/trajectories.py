@@ -23,26 +23,27 @@ from pydrake.trajectories import PiecewisePolynomial
 from smors_drake.control.references import REFERENCE_SIZE, attitudes_from_velocities
 from smors_drake.layout import REFERENCE
 from smors_drake.params import STANDARD_GRAVITY_MPS2
+from smors_drake.yaml_io import spec
 
 
 @dataclasses.dataclass
 class BouncingBallConfig:
     """The ball that the hub follows (paper, section Experiments)."""
 
-    gravity_fraction: float = 0.3  # gamma: g' = gamma * 9.81 m/s^2 (Fig. 3: 0.3)
-    forward_speed_mps: float = 2.5  # constant speed along x_W
-    release_height_m: float = 0.45  # hover height of the release (ball centre) [m]
-    ball_radius_m: float = 0.25  # centre height at first touch [m]
-    contact_frequency_radps: float = 9.0  # w_b = sqrt(k/m) of the ball in contact [rad/s]
-    damping_ratio: float = 0.0  # zeta of the contact; 0 = elastic (periodic bounces)
-    start_time_s: float = 0.0  # release time; the ball hovers (moving forward) before it [s]
+    gravity_fraction: float = spec(0.3, lo=0.0, hi=1.0)  # gamma: g' = gamma * 9.81 m/s^2 (Fig. 3: 0.3)
+    forward_speed_mps: float = spec(2.5, lo=0.0, hi=10.0)  # constant speed along x_W
+    release_height_m: float = spec(0.45, lo=0.05, hi=10.0)  # hover height of the release (ball centre) [m]
+    ball_radius_m: float = spec(0.25, lo=0.01, hi=10.0)  # centre height at first touch [m] (< release height)
+    contact_frequency_radps: float = spec(9.0, lo=0.1, hi=200.0)  # w_b = sqrt(k/m) of the ball in contact [rad/s]
+    damping_ratio: float = spec(0.0, lo=0.0, hi=0.99)  # zeta of the contact; 0 = elastic (periodic bounces)
+    start_time_s: float = spec(0.0, lo=0.0, hi=600.0)  # release time; the ball hovers (moving forward) before it [s]
     # Desired attitude. "velocity" (the paper): x_d along v_d everywhere, which swings the pitch
     # through twice the landing angle during each short contact. "velocity_level_in_contact": the
     # same pitch scaled by a quintic smoothstep of the ball's height, 1 above
     # ball_radius_m + level_band_m, 0 (level) in contact, so the legs land and push off level.
     # "level": R_d = I throughout (the legs always land and push off level).
-    attitude: str = "velocity"
-    level_band_m: float = 0.05  # [m] height band above first touch over which the pitch levels out
+    attitude: str = spec("velocity", choices=("velocity", "velocity_level_in_contact", "level"))
+    level_band_m: float = spec(0.05, lo=0.001, hi=1.0)  # [m] height band above first touch over which the pitch levels
 
 
 ATTITUDES = ("velocity", "velocity_level_in_contact", "level")

@@ -50,6 +50,7 @@ from pydrake.multibody.tree import (
 
 from smors_drake import pcc
 from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
+from smors_drake.yaml_io import spec
 
 
 class _DropDeformableHalfSpaceWarning(logging.Filter):
@@ -75,16 +76,17 @@ class PlantSettings:
     """How the plant is simulated (the scenario's ``plant`` section): a typed subset of Drake's
     ``MultibodyPlantConfig`` plus the numerics of the PCC chord constraint."""
 
-    time_step_s: float = 0.002  # discrete plant step h [s] (the paper's Simscape step)
-    gravity_mps2: float = STANDARD_GRAVITY_MPS2  # along -z_W [m/s^2]
-    contact_model: str = "hydroelastic_with_fallback"  # CONTACT_MODELS
-    discrete_contact_approximation: str = "lagged"  # DISCRETE_CONTACT_APPROXIMATIONS (SAP with Hunt-Crossley)
+    time_step_s: float = spec(0.002, lo=1e-5, hi=0.01)  # discrete plant step h [s] (the paper's Simscape step)
+    gravity_mps2: float = spec(STANDARD_GRAVITY_MPS2, lo=0.0, hi=100.0)  # along -z_W [m/s^2]
+    contact_model: str = spec("hydroelastic_with_fallback", choices=CONTACT_MODELS)
+    # SAP with Hunt-Crossley ("lagged") or the other SAP-family approximations
+    discrete_contact_approximation: str = spec("lagged", choices=DISCRETE_CONTACT_APPROXIMATIONS)
     # Implicit PD actuator per segment that holds the chord relation d = L sin(q/2)/q [N/m, N s/m].
     # At 1e8 N/m the chord mode (~60 kHz) is far above the fastest bending mode (~110 Hz) and SAP
     # treats it as near-rigid; the 1e6 N/m of DRAKE-NOTES left the plant 1.2% off the exactly
     # constrained dynamics at any step. Damping ~ critical for the ~30 g chord mass.
-    chord_stiffness_N_per_m: float = 1.0e8
-    chord_damping_Ns_per_m: float = 3000.0
+    chord_stiffness_N_per_m: float = spec(1.0e8, lo=1e4, hi=1e12)
+    chord_damping_Ns_per_m: float = spec(3000.0, lo=0.0, hi=1e7)
 
 
 @dataclasses.dataclass

@@ -18,18 +18,19 @@ from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from smors_drake.model.plant import SOFT_ARMS
+from smors_drake.yaml_io import spec
 
 
 @dataclasses.dataclass
 class ContactSensorConfig:
     """The tip-contact sensor (scenario: ``controller.contact_sensor``)."""
 
-    period_s: float = 0.002  # sampling period [s] (a whole multiple of the plant step)
-    force_on_N: float = 2.0  # N: a tip pushed harder than this is on the ground (a third of its share of the weight)
-    force_off_N: float = 0.5  # N: all tips below this: in the air again (hysteresis against chatter)
-    blend_time_s: float = 0.02  # s: the contact phase ramps between 0 and 1 over this time
-    latency_s: float = 0.0  # s: delay of the force measurement (rounded to whole periods)
-    noise_std_N: float = 0.0  # N: standard deviation of Gaussian noise on each force sample
+    period_s: float = spec(0.002, lo=1e-5, hi=0.1)  # sampling period [s] (a whole multiple of the plant step)
+    force_on_N: float = spec(2.0, lo=0.01, hi=1000.0)  # N: a tip pushed harder is on the ground (1/3 its share)
+    force_off_N: float = spec(0.5, lo=0.0, hi=1000.0)  # N: all tips below this: in the air again (hysteresis)
+    blend_time_s: float = spec(0.02, lo=0.0, hi=1.0)  # s: the contact phase ramps between 0 and 1 over this time
+    latency_s: float = spec(0.0, lo=0.0, hi=0.1)  # s: delay of the force measurement (rounded to whole periods)
+    noise_std_N: float = spec(0.0, lo=0.0, hi=100.0)  # N: standard deviation of Gaussian noise on each force sample
 
 
 def tip_normal_forces(contact_results, tip_geometries: dict) -> np.ndarray:

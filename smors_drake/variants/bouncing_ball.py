@@ -8,13 +8,13 @@ the comparison with the paper to the report.
 
 import dataclasses
 import html
-import math
 
 import numpy as np
 
 from smors_drake import paper
-from smors_drake.control.trajectories import ATTITUDES, BouncingBallConfig
+from smors_drake.control.trajectories import BouncingBallConfig
 from smors_drake.scenario import ReferenceVariant, register_reference
+from smors_drake.yaml_io import spec
 
 # Ryll & Katzschmann, ICRA 2022, section Experiments (Fig. 3)
 PAPER_JUMP = {
@@ -31,32 +31,22 @@ PAPER_JUMP = {
 class BouncingBall(BouncingBallConfig, ReferenceVariant):
     """The paper's bouncing-ball reference; the ball starts at (start_xy_m, release_height_m)."""
 
-    start_xy_m: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])  # x, y of the ball at t = 0 [m]
+    start_xy_m: list[float] = spec(factory=lambda: [0.0, 0.0], length=2, lo=-1000.0, hi=1000.0)  # ball x, y at t=0 [m]
     # Tip depth of each soft arm below its root [m], held throughout; empty = that of the rest shape.
-    arm_tip_depth_m: list[float] = dataclasses.field(default_factory=list)
+    arm_tip_depth_m: list[float] = spec(factory=list, length=3, lo=-0.3, hi=0.3, allow_empty=True)
 
     def validate(self, check, key, loaded):
-        for name, ok, allowed in (
-            ("gravity_fraction", 0 <= self.gravity_fraction <= 1, "0 <= gamma <= 1"),
-            ("forward_speed_mps", 0 <= self.forward_speed_mps <= 10, "0 <= v <= 10 m/s"),
-            ("release_height_m", 0 < self.release_height_m <= 10, "0 < z_0 <= 10 m"),
-            ("ball_radius_m", 0 < self.ball_radius_m < self.release_height_m,
-             f"0 < r < release_height_m = {self.release_height_m}"),
-            ("contact_frequency_radps", 0 < self.contact_frequency_radps <= 200, "0 < w_b <= 200 rad/s"),
-            ("damping_ratio", 0 <= self.damping_ratio < 1, "0 <= zeta < 1"),
-            ("start_time_s", 0 <= self.start_time_s, ">= 0 s"),
-            ("level_band_m", 0 < self.level_band_m <= 1, "0 < band <= 1 m"),
-        ):
-            value = getattr(self, name)
-            check.require(isinstance(value, float | int) and math.isfinite(value) and ok, f"{key}.{name}", value,
-                          allowed)
-        check.choice(f"{key}.attitude", self.attitude, ATTITUDES)
+        # The ranges of each key are checked by the schema (yaml_io.spec); here: the relations between keys.
         if check.errors:
             return
+        check.require(self.ball_radius_m < self.release_height_m, f"{key}.ball_radius_m", self.ball_radius_m,
+                      f"< release_height_m = {self.release_height_m} m (the ball is released in the air)")
         if self.gravity_fraction > 0 and self.attitude != "level":
             check.require(self.forward_speed_mps > 0, f"{key}.forward_speed_mps", self.forward_speed_mps,
                           f"> 0 with attitude {self.attitude!r} (x_d follows the velocity: with no forward speed it "
                           "flips between straight up and down); or attitude: level")
+        if check.errors:
+            return
         from smors_drake.control.trajectories import DeformableBall
 
         ball = DeformableBall(self, loaded.scenario.plant.gravity_mps2)
@@ -67,10 +57,6 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
                           f"a ball stiff enough to keep the hub above the ground: at the bottom of a bounce the "
                           f"reference hub height is {lowest:.3f} m, below the hub's half height {half:.3f} m "
                           "(raise contact_frequency_radps or ball_radius_m, or lower release_height_m)")
-        check.vector(f"{key}.start_xy_m", self.start_xy_m, 2)
-        if self.arm_tip_depth_m:
-            check.vector(f"{key}.arm_tip_depth_m", self.arm_tip_depth_m, 3, -0.3, 0.3,
-                         "empty or 3 values in (-0.3, 0.3) m")
 
     def _start(self) -> np.ndarray:
         return np.array([self.start_xy_m[0], self.start_xy_m[1], self.release_height_m], dtype=float)

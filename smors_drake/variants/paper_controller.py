@@ -7,9 +7,10 @@ plant step; the discrete plant holds its inputs over a step already).
 
 import dataclasses
 
-from smors_drake.control.gains import ALLOCATIONS, ARM_CONTROLS, ContactLaw, ControllerGains
+from smors_drake.control.gains import ALLOCATIONS, ContactLaw, ControllerGains
 from smors_drake.scenario import ControllerVariant, register_controller
 from smors_drake.systems.contact_sensor import ContactSensorConfig
+from smors_drake.yaml_io import spec
 
 
 @register_controller
@@ -17,8 +18,8 @@ from smors_drake.systems.contact_sensor import ContactSensorConfig
 class PaperController(ControllerVariant):
     """The paper's closed-loop controller (section Control), made well posed."""
 
-    allocation: str = "pseudoinverse"  # or "bounded" (QP within thrust and tendon limits)
-    period_s: float = 0.002  # sampling period [s], a whole multiple of the plant step
+    allocation: str = spec("pseudoinverse", choices=ALLOCATIONS)  # or "bounded" (QP within thrust, tendon limits)
+    period_s: float = spec(0.002, lo=1e-5, hi=0.1)  # sampling period [s], a whole multiple of the plant step
     gains: ControllerGains = dataclasses.field(default_factory=ControllerGains)
     # What the law does while the legs are on the ground; disabled = the paper's law throughout.
     contact_law: ContactLaw = dataclasses.field(default_factory=ContactLaw)
@@ -26,47 +27,22 @@ class PaperController(ControllerVariant):
     contact_sensor: ContactSensorConfig = dataclasses.field(default_factory=ContactSensorConfig)
 
     def validate(self, check, key, loaded):
-        check.choice(f"{key}.allocation", self.allocation, ALLOCATIONS)
-        if check.number(f"{key}.period_s", self.period_s, 0.0, 0.1, lo_open=True, allowed="0 < T_c <= 0.1 s"):
-            h = loaded.time_step_s
-            n = round(self.period_s / h) if h > 0 else 0
-            check.require(n >= 1 and abs(n * h - self.period_s) <= 1e-12, f"{key}.period_s", self.period_s,
-                          f"a whole multiple of the plant step {h!r} s")
-        g = self.gains
-        for name in ("k_p", "k_v", "k_R", "k_w"):
-            check.vector(f"{key}.gains.{name}", getattr(g, name), 3, 0.0, float("inf"), "3 positive numbers")
-            if all(isinstance(v, float | int) for v in getattr(g, name)):
-                check.require(all(v > 0 for v in getattr(g, name)), f"{key}.gains.{name}", getattr(g, name),
-                              "3 positive numbers")
-        for name in ("k_p_arm", "k_d_arm"):
-            check.positive(f"{key}.gains.{name}", getattr(g, name))
-        check.choice(f"{key}.gains.arm_control", g.arm_control, ARM_CONTROLS)
-        check.nonnegative(f"{key}.gains.k_imp_arm_Nm_per_m", g.k_imp_arm_Nm_per_m)
-        check.nonnegative(f"{key}.gains.d_imp_arm_Nms_per_m", g.d_imp_arm_Nms_per_m)
-        check.vector(f"{key}.gains.bounded_task_weights", g.bounded_task_weights, 3, 0.0, float("inf"),
-                     "3 positive numbers [position, attitude, arm]")
-        if all(isinstance(v, float | int) for v in g.bounded_task_weights):
-            check.require(all(v > 0 for v in g.bounded_task_weights), f"{key}.gains.bounded_task_weights",
-                          g.bounded_task_weights, "3 positive numbers [position, attitude, arm]")
+        # The ranges of each key are checked by the schema (yaml_io.spec); here: the relations between keys.
         check.require(loaded.scenario.arm_model == "pcc", "arm_model", loaded.scenario.arm_model,
                       "pcc with a controller (its model is the soft vehicle's)")
-        law, sensor = self.contact_law, self.contact_sensor
-        check.number(f"{key}.contact_law.hold_weight_fraction", law.hold_weight_fraction, 0.0, 2.0,
-                     allowed="0 <= w <= 2 (1: the rotors hold the weight)")
-        for name in ("position_feedback_scale", "acceleration_scale"):
-            check.vector(f"{key}.contact_law.{name}", getattr(law, name), 3, 0.0, 2.0, "3 numbers in [0, 2]")
-        check.number(f"{key}.contact_law.attitude_feedback_scale", law.attitude_feedback_scale, 0.0, 2.0)
-        if law.enabled and check.positive(f"{key}.contact_sensor.period_s", sensor.period_s):
-            h = loaded.time_step_s
-            n = round(sensor.period_s / h) if h > 0 else 0
-            check.require(n >= 1 and abs(n * h - sensor.period_s) <= 1e-12, f"{key}.contact_sensor.period_s",
-                          sensor.period_s, f"a whole multiple of the plant step {h!r} s")
-        if check.positive(f"{key}.contact_sensor.force_on_N", sensor.force_on_N):
-            check.number(f"{key}.contact_sensor.force_off_N", sensor.force_off_N, 0.0, sensor.force_on_N,
-                         allowed=f"0 <= off <= contact_sensor.force_on_N = {sensor.force_on_N}")
-        check.nonnegative(f"{key}.contact_sensor.blend_time_s", sensor.blend_time_s)
-        check.number(f"{key}.contact_sensor.latency_s", sensor.latency_s, 0.0, 0.1, allowed="0 <= latency <= 0.1 s")
-        check.nonnegative(f"{key}.contact_sensor.noise_std_N", sensor.noise_std_N)
+        if check.errors:
+            return
+        h = loaded.time_step_s
+        periods = [("period_s", self.period_s)]
+        if self.contact_law.enabled:
+            periods.append(("contact_sensor.period_s", self.contact_sensor.period_s))
+        for name, period in periods:
+            n = round(period / h)
+            check.require(n >= 1 and abs(n * h - period) <= 1e-9 * period, f"{key}.{name}", period,
+                          f"a whole multiple of the plant step {h!r} s")
+        sensor = self.contact_sensor
+        check.require(sensor.force_off_N <= sensor.force_on_N, f"{key}.contact_sensor.force_off_N",
+                      sensor.force_off_N, f"<= contact_sensor.force_on_N = {sensor.force_on_N} N (hysteresis)")
 
     def add_to_builder(self, builder, ctx, reference_port):
         from pydrake.systems.primitives import ZeroOrderHold

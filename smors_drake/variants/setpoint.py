@@ -5,6 +5,7 @@ import dataclasses
 import numpy as np
 
 from smors_drake.scenario import ReferenceVariant, register_reference
+from smors_drake.yaml_io import spec
 
 
 @register_reference
@@ -12,17 +13,13 @@ from smors_drake.scenario import ReferenceVariant, register_reference
 class Setpoint(ReferenceVariant):
     """A constant reference: hub pose and soft-arm tip depths."""
 
-    position_m: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 1.0])  # p_d in W
-    rpy_deg: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # R_d as roll, pitch, yaw
+    position_m: list[float] = spec(factory=lambda: [0.0, 0.0, 1.0], length=3, lo=-1000.0, hi=1000.0)  # p_d in W
+    # R_d as roll, pitch, yaw
+    rpy_deg: list[float] = spec(factory=lambda: [0.0, 0.0, 0.0], length=3, lo=-180.0, hi=180.0)
     # Tip depth of each soft arm below its root [m]; empty = that of the rest shape.
-    arm_tip_depth_m: list[float] = dataclasses.field(default_factory=list)
+    arm_tip_depth_m: list[float] = spec(factory=list, length=3, lo=-0.3, hi=0.3, allow_empty=True)
 
     def validate(self, check, key, loaded):
-        check.vector(f"{key}.position_m", self.position_m, 3)
-        check.vector(f"{key}.rpy_deg", self.rpy_deg, 3)
-        if self.arm_tip_depth_m:
-            check.vector(f"{key}.arm_tip_depth_m", self.arm_tip_depth_m, 3, -0.3, 0.3,
-                         "empty or 3 values in (-0.3, 0.3) m")
         if check.errors:
             return
         from smors_drake.so3 import rotation_angle_deg, rotation_from_rpy_deg
