@@ -85,7 +85,9 @@ class RotorParams:
 class SegmentParams:
     """One constant-curvature segment of a soft arm (eq. armKinematics)."""
 
-    length_m: float = spec(NAN, lo=0.01, hi=1.0)  # L_{j,i}, arc length (nominal, inextensible)
+    # L_{j,i}, arc length (nominal, inextensible). Up to 0.5 m: with a 1 m leg (segment 2) the closed loop
+    # diverged (the option matrix, tests/option_matrix.py); beyond ~0.2 m the "pfl" arm law saturates the tendons.
+    length_m: float = spec(NAN, lo=0.01, hi=0.5)
     mass_kg: float = spec(NAN, lo=0.001, hi=2.0)  # lumped at the chord midpoint (augmented model)
     bending_stiffness_Nm_per_rad: float = spec(NAN, lo=0.1, hi=1000.0)  # k: elastic energy 1/2 k (q - q0)^2
     bending_damping_Nms_per_rad: float = spec(NAN, lo=0.0, hi=10.0)  # d: dissipation d qdot^2
@@ -157,6 +159,20 @@ class VehicleParams:
         return self.hub.mass_kg + 6 * self.rotor.mass_kg + 3 * arm
 
 
+def rotor_disc_spacing_m(p: VehicleParams) -> float:
+    """The smallest distance [m] between two rotor centres with the soft arms at their rest shape."""
+    import types
+
+    import numpy as np
+
+    from smors_drake.model.kinematics import body_frame_points
+
+    q = np.array([p.per_segment("rest_curvature_rad")])
+    centres = body_frame_points(types.SimpleNamespace(params=p), q)["p_BP"][0]
+    d = np.linalg.norm(centres[:, None, :] - centres[None, :, :], axis=-1)
+    return float(d[~np.eye(6, dtype=bool)].min())
+
+
 def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
     """Raise ParameterError listing every invalid value (one line each): the ranges of the schema
     (``spec``) and the relations between keys."""
@@ -172,6 +188,11 @@ def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
         k = p.contact
         c.require(k.dynamic_friction <= k.static_friction, "contact.dynamic_friction", k.dynamic_friction,
                   f"0 <= mu_d <= contact.static_friction = {k.static_friction}")
+        if not c.errors:
+            gap = rotor_disc_spacing_m(p)
+            c.require(2 * r.propeller_radius_m <= gap, "rotor.propeller_radius_m", r.propeller_radius_m,
+                      f"<= {gap / 2:.3f} m for this vehicle: half the distance between the nearest two rotor "
+                      "centres at the rest shape (the propeller discs must not overlap)")
     c.raise_if_any()
 
 

@@ -332,3 +332,15 @@ def check_schema(check: "Checker", obj, prefix: str = "") -> None:
             continue
         elif isinstance(value, int | float):
             check.number(key, value, lo, hi, s["lo_open"], s["hi_open"], s["allowed"])
+
+
+def schema_leaves(schema, prefix: str = ""):
+    """Yield (key, type, spec or None) for every leaf field of the dataclass ``schema``, recursing
+    into its dataclass sections (not into Drake configs or variant parts)."""
+    for name, typ in _fields(schema).items():
+        key = f"{prefix}{name}"
+        if dataclasses.is_dataclass(typ):
+            yield from schema_leaves(typ, key + ".")
+            continue
+        f = next(f for f in dataclasses.fields(schema) if f.name == name)
+        yield key, typ, field_spec(f)

@@ -12,12 +12,15 @@ ARM_CONTROLS = ("pfl", "impedance")
 class ControllerGains:
     """Diagonal gains of the paper's controller (per axis where a list)."""
 
-    k_p: list[float] = spec(factory=lambda: [16.0, 16.0, 16.0], length=3, lo=0.01, hi=1e4)  # 1/s^2
-    k_v: list[float] = spec(factory=lambda: [8.0, 8.0, 8.0], length=3, lo=0.01, hi=1e3)  # 1/s
+    # Ranges: the hover of diagrams/hover.yaml linearised and sampled at 2 ms stays stable with each gain
+    # alone at either end (tests/option_matrix.py --linearize: k_p 3e3, k_p_arm 1e5, k_v and k_d_arm 1e3,
+    # k_w 1e3 and 0.01 were not).
+    k_p: list[float] = spec(factory=lambda: [16.0, 16.0, 16.0], length=3, lo=0.01, hi=1e3)  # 1/s^2
+    k_v: list[float] = spec(factory=lambda: [8.0, 8.0, 8.0], length=3, lo=0.01, hi=400.0)  # 1/s
     k_R: list[float] = spec(factory=lambda: [100.0, 100.0, 100.0], length=3, lo=0.01, hi=1e4)  # 1/s^2
-    k_w: list[float] = spec(factory=lambda: [20.0, 20.0, 20.0], length=3, lo=0.01, hi=1e3)  # 1/s
-    k_p_arm: float = spec(400.0, lo=0.01, hi=1e5)  # 1/s^2
-    k_d_arm: float = spec(40.0, lo=0.01, hi=1e3)  # 1/s
+    k_w: list[float] = spec(factory=lambda: [20.0, 20.0, 20.0], length=3, lo=0.1, hi=400.0)  # 1/s
+    k_p_arm: float = spec(400.0, lo=0.01, hi=3e4)  # 1/s^2
+    k_d_arm: float = spec(40.0, lo=0.01, hi=400.0)  # 1/s
     # "pfl": the arm tip depths are tasks of the feedback linearisation (9 tasks).
     # "impedance": each tendon is a spring-damper on its tip depth about the hover torque,
     #   tau_i = tau_hover + k_imp (w_d - w) + d_imp (w_d' - w'), and the six thrusts alone

@@ -193,7 +193,9 @@ def run_metrics(result) -> dict:
     m.update(impulse_metrics(result, contact_masks(result).any(axis=1)))
     loaded = result.loaded
     for part in loaded.parts():
-        m.update(part.metrics(result))
+        extra = dict(part.metrics(result))
+        m.setdefault("warnings", []).extend(extra.pop("warnings", []))
+        m.update(extra)
     m["controller_kind"] = loaded.scenario.controller.kind()
     m["reference_kind"] = loaded.scenario.reference.kind() if loaded.scenario.reference is not None else ""
     m["parameter_hash"] = parameter_hash(loaded)

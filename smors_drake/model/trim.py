@@ -66,7 +66,10 @@ def solve_hover_trim(params: VehicleParams, p_WB, quat_WB, tip_depth_m=None, mod
     sol = least_squares(residual, x0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
     res = float(np.abs(residual(sol.x) / scale).max())
     depths = ", ".join(f"{d:.3f}" for d in target)
-    if res > tol or not np.all(np.isfinite(sol.x)):
+    # The equations of motion balance spring torques k (q - q0): a converged solve leaves ~1e-16 rad of q, so
+    # the tolerance scales with the stiffest spring (1e5 N m/rad left 4e-12 N m).
+    limit = tol * max(1.0, max(params.per_segment("bending_stiffness_Nm_per_rad")))
+    if res > limit or not np.all(np.isfinite(sol.x)):
         raise TrimInfeasible(f"no hover trim with the soft-arm tips at depths [{depths}] m below their roots "
                              f"(the rest shape's: [{', '.join(f'{d:.3f}' for d in rest_tip_depths(params))}] m): "
                              f"the arms cannot hold that shape in the air (residual {res:.3g})")

@@ -44,6 +44,34 @@ class PaperController(ControllerVariant):
         check.require(sensor.force_off_N <= sensor.force_on_N, f"{key}.contact_sensor.force_off_N",
                       sensor.force_off_N, f"<= contact_sensor.force_on_N = {sensor.force_on_N} N (hysteresis)")
 
+    def metrics(self, result) -> dict:
+        """With PFL arms: the stability of this controller linearised at a level hover of this vehicle
+        (translation-invariant, so at any position; the reference's tip depths), continuous and sampled at
+        period_s. An unstable hover is a warning: a short run may end ok while its actuators chatter."""
+        if self.gains.arm_control != "pfl":
+            return {}
+        import numpy as np
+
+        from smors_drake.evaluation.linearization import linearize_hover, sampled_closed_loop_eigenvalues
+        from smors_drake.yaml_io import ParameterError
+
+        loaded = result.loaded
+        depth = getattr(loaded.scenario.reference, "arm_tip_depth_m", None) or None
+        try:
+            lin = linearize_hover(loaded.params, self.gains, (0.0, 0.0, 1.0), depth,
+                                  gravity_mps2=loaded.scenario.plant.gravity_mps2)
+        except ParameterError as e:
+            return {"hover_linearization": f"not available: {e}"}
+        re = float(lin.eig_closed_loop.real.max())
+        mag = float(np.abs(sampled_closed_loop_eigenvalues(lin, self.period_s)).max())
+        m = {"hover_closed_loop_max_real_1ps": re, "hover_sampled_max_abs_eigenvalue": mag}
+        if re >= 0.0 or mag >= 1.0:
+            m["warnings"] = [f"the controller linearised at hover is unstable (largest real part {re:.4g} 1/s, "
+                             f"largest sampled |z| {mag:.4f} at period_s = {self.period_s:g} s): the actuator "
+                             "limits bound what grows, so expect chatter at the limits (smors linearize shows "
+                             "the modes)"]
+        return m
+
     def add_to_builder(self, builder, ctx, reference_port):
         from pydrake.systems.primitives import ZeroOrderHold
 

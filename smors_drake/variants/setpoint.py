@@ -40,8 +40,22 @@ class Setpoint(ReferenceVariant):
 
     def add_to_builder(self, builder, ctx):
         from smors_drake.control.references import add_setpoint_source
+        from smors_drake.model.kinematics import initial_clearance
+        from smors_drake.model.trim import TrimInfeasible
+        from smors_drake.yaml_io import ParameterError
 
-        return add_setpoint_source(builder, ctx.initial_reference).get_output_port()
+        ref = ctx.initial_reference
+        try:
+            trim = ctx.trim_at(ref.p_d, ref.R_d, ref.w_end_d)  # the hover the vehicle is asked to hold
+        except TrimInfeasible as e:
+            raise TrimInfeasible(f"{e}; at the setpoint reference.position_m = {self.position_m}, rpy_deg = "
+                                 f"{self.rpy_deg}") from None
+        lowest = initial_clearance(ctx.params, trim.state.p_WB, ref.R_d, trim.state.q_arms)
+        if lowest < 0.0:
+            raise ParameterError(f"{ctx.loaded.path}: key 'reference.position_m' = {self.position_m} (with rpy_deg "
+                                 f"{self.rpy_deg}): hovering there puts the vehicle {-1000 * lowest:.1f} mm inside "
+                                 "the ground; allowed: a setpoint with every part of the hovering vehicle above z = 0")
+        return add_setpoint_source(builder, ref).get_output_port()
 
     def figures(self, result, metrics, out):
         from smors_drake.plots.run import closed_loop_figure, passive_run_figure
