@@ -82,7 +82,8 @@ def test_linearization_matrix():
     assert not any(v for _, v in verdicts), _report(verdicts, M.judge_linearization)
 
 
-LOG_INDEPENDENT_EXCLUDED = {"log_period_s", "wall_time_s", "realtime_factor", "parameter_hash"}  # the hash: of the scenario
+# parameter_hash: the hash of the effective scenario, which holds log_period_s
+LOG_INDEPENDENT_EXCLUDED = {"log_period_s", "wall_time_s", "realtime_factor", "parameter_hash"}
 
 
 @pytest.mark.slow
