@@ -81,19 +81,12 @@ def _sweep(args) -> int:
             load_point(p)
         print(f"smors: {args.sweep}: ok ({len(points)} points); nothing written")
         return 0
-    previous = out / "sweep.yaml"
-    if out.exists() and not out.is_dir():
-        raise RunDirectoryError(f"{out} exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()):
-        same = previous.is_file() and previous.read_text() == Path(args.sweep).read_text()
-        if args.overwrite:
-            shutil.rmtree(out)  # only now: the new sweep has been read and checked
-        elif not same:
-            raise RunDirectoryError(
-                f"{out} holds other results (not this sweep's {args.sweep}); choose another --out or pass "
-                "--overwrite. The same sweep in the same directory resumes: finished points are kept."
-            )
-    rows, interrupted = S.run_energy_sweep(args.sweep, out, args.workers)
+    engine = _engine(args)
+    _prepare_out(out, args.sweep, args.overwrite, "sweep", "sweep.yaml")
+    try:
+        rows, interrupted = S.run_energy_sweep(args.sweep, out, engine=engine)
+    finally:
+        engine.close()
     S.write_sweep_outputs(out, args.sweep, interrupted)
     for r in rows:
         if r["status"] != "ok":
@@ -104,6 +97,68 @@ def _sweep(args) -> int:
         print("smors: interrupted; rerun the same command to resume", file=sys.stderr)
         return EXIT_INTERRUPTED
     return EXIT_DIVERGED if any(r["status"] == "failed" for r in rows) else 0
+
+
+def _engine(args):
+    from smors_drake.jobs.engines import engine_from_args
+
+    return engine_from_args(args.workers, args.scheduler, args.dask_local)
+
+
+def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str) -> None:
+    """An output directory that holds nothing, or the same definition's results (which resume)."""
+    from pathlib import Path
+
+    out, definition = Path(out), Path(definition)
+    previous = out / copy_name
+    if out.exists() and not out.is_dir():
+        raise RunDirectoryError(f"{out} exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()):
+        same = previous.is_file() and previous.read_text() == definition.read_text()
+        if overwrite:
+            shutil.rmtree(out)  # only now: the new definition has been read and checked
+        elif not same:
+            raise RunDirectoryError(
+                f"{out} holds other results (not this {what}'s {definition}); choose another --out or pass "
+                f"--overwrite. The same {what} in the same directory resumes: finished points are kept.")
+
+
+def _study(args) -> int:
+    from smors_drake.jobs import study as S
+
+    if not S.is_study_file(args.study):  # an energy-sweep file: the sweep job
+        args.sweep = args.study
+        return _sweep(args)
+    study = S.load_study(args.study)  # bad input fails here, before any simulation
+    if isinstance(study.design, S.CmaEs):
+        from smors_drake.jobs.optimize import check_optimization
+
+        check_optimization(study)
+        n = f"up to {study.design.evaluations} evaluations"
+    else:
+        n = f"{len(S.study_points(study))} points"  # every point's scenario is loaded and checked
+    if args.check:
+        print(f"smors: {args.study}: ok ({n}); nothing written")
+        return 0
+    engine = _engine(args)
+    _prepare_out(args.out, args.study, args.overwrite, "study", "study.yaml")
+    metrics = S.run_study(args.study, args.out, engine)
+    print(f"study {metrics['study']}: {metrics['points_finished']} of {metrics['points']} points, "
+          f"{', '.join(f'{v} {k}' for k, v in sorted(metrics['statuses'].items()))}; results "
+          f"{args.out}/results.csv, report {args.out}/report.html")
+    if metrics["status"] == "interrupted":
+        print("smors: interrupted; rerun the same command to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return EXIT_DIVERGED if metrics["statuses"].get("failed") else 0
+
+
+def _engine_arguments(parser) -> None:
+    parser.add_argument("--workers", type=_positive_int(1), default=None,
+                        help="local worker processes (default: all cores)")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="run the points on this Dask scheduler (needs the [dask] extra; README)")
+    parser.add_argument("--dask-local", type=_positive_int(1), default=None, metavar="N",
+                        help="start a Dask LocalCluster of N workers on this machine and run there")
 
 
 EXIT_HELP = """exit codes:
@@ -189,12 +244,23 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", required=True, help="sweep directory (the same sweep there resumes)")
     sweep.add_argument("--sweep", default="diagrams/studies/energy_sweep.yaml",
                        help="sweep definition file (see diagrams/studies/)")
-    sweep.add_argument("--workers", type=_positive_int(1), default=None, help="processes (default: all cores)")
+    _engine_arguments(sweep)
     sweep.add_argument("--overwrite", action="store_true", help="discard earlier results in --out (after the new "
                        "sweep file has been checked)")
     sweep.add_argument("--check", action="store_true", help="check the input (load, validate, build) and exit; "
                      "writes nothing")
     sweep.set_defaults(func=_sweep)
+    study = sub.add_parser("study", help="a design study: a grid, a Monte Carlo or a CMA-ES optimisation over "
+                           "scenario and vehicle keys (resumable, parallel, on a process pool or Dask)",
+                           epilog=EXIT_HELP)
+    study.add_argument("study", help="study file (diagrams/studies/); an energy-sweep file runs the energy sweep")
+    study.add_argument("--out", required=True, help="study directory (the same study there resumes)")
+    _engine_arguments(study)
+    study.add_argument("--overwrite", action="store_true", help="discard earlier results in --out (after the "
+                       "new study file has been checked)")
+    study.add_argument("--check", action="store_true", help="check the study and every point's scenario and exit; "
+                       "writes nothing")
+    study.set_defaults(func=_study)
     rep = sub.add_parser("report", help="(re)write DIR/report.html from a run directory")
     rep.add_argument("run_dir", help="a directory written by smors simulate, linearize or sweep")
     rep.set_defaults(func=_report)

@@ -98,7 +98,7 @@ def initial_reduced_state(loaded: LoadedScenario, trim: Trim | None = None) -> R
     if trim is not None:
         q_arms = trim.state.q_arms
     else:
-        q_arms = init.arm_curvature_rad or loaded.params.per_segment("rest_curvature_rad")
+        q_arms = init.arm_curvature_rad or loaded.true_params.per_segment("rest_curvature_rad")
     nu = np.concatenate([init.hub_velocity_mps, init.hub_angular_velocity_radps, np.zeros(6)])
     return ReducedState(init.hub_position_m, quaternion_from_rpy_deg(init.hub_rpy_deg), q_arms, nu)
 
@@ -108,7 +108,7 @@ def check_initial_state(loaded: LoadedScenario, trim: Trim | None) -> None:
     from smors_drake.model.kinematics import initial_clearance
 
     state = initial_reduced_state(loaded, trim)
-    lowest = initial_clearance(loaded.params, state.p_WB, state.R_WB, state.q_arms)
+    lowest = initial_clearance(loaded.true_params, state.p_WB, state.R_WB, state.q_arms)
     if lowest < -1e-9:
         init = loaded.scenario.initial
         raise ParameterError(f"{loaded.path}: key 'initial.hub_position_m' = {init.hub_position_m} (with hub_rpy_deg "
@@ -121,7 +121,7 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
     s = loaded.scenario
     builder = DiagramBuilder()
     h = loaded.time_step_s
-    handles = build_plant(builder, loaded.params, s.arm_model, settings=s.plant)
+    handles = build_plant(builder, loaded.true_params, s.arm_model, settings=s.plant)  # the simulated vehicle
     plant = handles.plant
     generalized_forces = []
     if handles.is_soft:
@@ -140,14 +140,16 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
     check_initial_state(loaded, trim)
     control = s.controller.add_to_builder(builder, ctx, reference_port)
     lags = []
+    spatial_forces = []  # output ports of lists of ExternallyAppliedSpatialForce for the plant
     if control is not None:
         split = builder.AddSystem(Demultiplexer([6, 3]))
         split.set_name("control_split")
         builder.Connect(control, split.get_input_port())
-        actuators = add_actuators(builder, loaded.params, h)
+        actuators = add_actuators(builder, loaded.true_params, h)
         builder.Connect(split.get_output_port(0), actuators.thrust_command)
         builder.Connect(split.get_output_port(1), actuators.tendon_command)
-        propellers = add_propellers(builder, handles)
+        propellers = add_propellers(builder, handles, connect_forces=False)
+        spatial_forces.append(propellers.get_spatial_forces_output_port())
         builder.Connect(actuators.thrust, propellers.get_command_input_port())
         tendons = add_tendons(builder, handles)
         builder.Connect(actuators.tendon_torque, tendons.get_input_port())
@@ -158,6 +160,23 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
         ctx.logged.update(control=control, thrust=actuators.thrust, tendon_torque=actuators.tendon_torque)
         if reference_port is not None:
             ctx.logged["reference"] = reference_port
+    if s.wind_gust.active:
+        from smors_drake.systems.disturbance import HubGust
+
+        gust = builder.AddSystem(HubGust(handles.hub.index(), s.wind_gust))
+        gust.set_name("wind_gust")
+        spatial_forces.append(gust.get_output_port())
+        ctx.systems["wind_gust"] = gust
+    if len(spatial_forces) == 1:
+        builder.Connect(spatial_forces[0], plant.get_applied_spatial_force_input_port())
+    elif spatial_forces:
+        from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
+
+        mux = builder.AddSystem(ExternallyAppliedSpatialForceMultiplexer(len(spatial_forces)))
+        mux.set_name("spatial_forces")
+        for k, port in enumerate(spatial_forces):
+            builder.Connect(port, mux.get_input_port(k))
+        builder.Connect(mux.get_output_port(), plant.get_applied_spatial_force_input_port())
     # every plant step (the metrics' resolution; simulate.run thins the written logs to log_period_s)
     ctx.logged["contact_force"] = plant.get_generalized_contact_forces_output_port(handles.model_instance)
     for name, port in ctx.logged.items():

@@ -50,8 +50,10 @@ class HubParams:
     """The rigid hub: frame, battery, electronics and the three rigid arm tubes."""
 
     mass_kg: float = spec(NAN, lo=0.1, hi=20.0)
-    # Principal moments of inertia about O_B along the body axes [Ixx, Iyy, Izz].
+    # Principal moments of inertia about the hub's centre of mass along the body axes [Ixx, Iyy, Izz].
     inertia_kgm2: list[float] = spec(factory=list, lo=1e-4, hi=10.0, length=3)
+    # The hub's centre of mass in B [m] (O_B is the rotors' geometric centre): battery placement.
+    com_offset_m: list[float] = spec(factory=list, lo=-0.05, hi=0.05, length=3)
     radius_m: float = spec(NAN, lo=0.01, hi=0.5)  # collision / visual cylinder radius
     height_m: float = spec(NAN, lo=0.005, hi=0.5)  # collision / visual cylinder height (centred on O_B)
     arm_tube_radius_m: float = spec(NAN, lo=0.001, hi=0.05)  # the rigid arm tubes (drawn only; mass in mass_kg)

@@ -23,6 +23,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from smors_drake.model.plant import ARM_MODELS, PlantSettings
 from smors_drake.params import VehicleParams, load_vehicle
+from smors_drake.systems.disturbance import WindGust
 from smors_drake.yaml_io import (
     Checker,
     ParameterError,
@@ -161,6 +162,10 @@ class Scenario:
     plugins: list[str] = dataclasses.field(default_factory=list)
     # Vehicle parameter file, relative to the scenario file; empty = packaged default.
     vehicle_file: str = ""
+    # Model error: the simulated vehicle differs from the one the controller, the trims and the references
+    # know by these vehicle keys, KEY=VALUE as in --set (e.g. "hub.mass_kg=1.32"); --set true_vehicle.KEY=VALUE
+    # appends one. Empty: the plant is the vehicle the controller knows.
+    true_vehicle_overrides: list[str] = dataclasses.field(default_factory=list)
     arm_model: str = spec("pcc", choices=ARM_MODELS)  # "pcc" (soft arms) or "rigid" (arms welded at rest shape)
     duration_s: float = spec(3.0, lo=0.001, hi=600.0)
     # Sample period of the logs (state, commands, thrusts, reference) [s], rounded to a whole
@@ -172,6 +177,8 @@ class Scenario:
     simulator: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
     initial: InitialState = dataclasses.field(default_factory=InitialState)
     limits: RunLimits = dataclasses.field(default_factory=RunLimits)  # when the run has failed
+    # A 1 - cosine gust on the hub (systems.disturbance); zero duration or force: none.
+    wind_gust: WindGust = dataclasses.field(default_factory=WindGust)
     # What drives the vehicle: a registered controller kind (tag), e.g. !PaperController {...};
     # !Passive {} for none. Required in a scenario file.
     controller: typing.Any = None
@@ -185,9 +192,14 @@ class Scenario:
 @dataclasses.dataclass
 class LoadedScenario:
     scenario: Scenario
-    params: VehicleParams
+    params: VehicleParams  # the vehicle the controller, the trims and the references know
     path: Path | None
     vehicle_path: Path | None = None  # None: the packaged default vehicle
+    true_params: VehicleParams | None = None  # the simulated vehicle (None: ``params``, no model error)
+
+    def __post_init__(self):
+        if self.true_params is None:
+            self.true_params = self.params
 
     @property
     def time_step_s(self) -> float:
@@ -262,7 +274,7 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
         c.require(False, "initial.arm_curvature_rad", init.arm_curvature_rad,
                   "empty with arm_model: rigid (the rigid arms are welded at their rest shape)")
     if s.arm_model == "pcc" and not c.errors:
-        omega = stiffest_arm_mode_radps(loaded.params)
+        omega = stiffest_arm_mode_radps(loaded.true_params)
         c.require(omega * p.time_step_s <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
                   f"<= {STEP_STABILITY / omega:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "
                   f"needs omega h <= {STEP_STABILITY} (the plant's springs are explicit: omega h > 2 is unstable)")
@@ -281,17 +293,24 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
 
 
 VEHICLE_PREFIX = "vehicle."
+TRUE_VEHICLE_PREFIX = "true_vehicle."
 
 
-def split_overrides(overrides) -> tuple[list[str], list[str]]:
-    """(scenario overrides, vehicle overrides with the 'vehicle.' prefix removed)."""
-    scenario, vehicle = [], []
+def split_overrides(overrides) -> tuple[list[str], list[str], list[str]]:
+    """(scenario overrides, vehicle overrides, true-vehicle overrides; the prefixes removed from the last two)."""
+    scenario, vehicle, true = [], [], []
     for item in overrides or ():
         if not isinstance(item, str) or "=" not in item:
-            raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. reference.gravity_fraction=0.5 or "
-                                 "vehicle.rotor.tilt_rad=0.5")
-        (vehicle if item.strip().startswith(VEHICLE_PREFIX) else scenario).append(item)
-    return scenario, [item.strip()[len(VEHICLE_PREFIX):] for item in vehicle]
+            raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. reference.gravity_fraction=0.5, "
+                                 "vehicle.rotor.tilt_rad=0.5 or true_vehicle.hub.mass_kg=1.3")
+        item = item.strip()
+        if item.startswith(TRUE_VEHICLE_PREFIX):
+            true.append(item[len(TRUE_VEHICLE_PREFIX):])
+        elif item.startswith(VEHICLE_PREFIX):
+            vehicle.append(item[len(VEHICLE_PREFIX):])
+        else:
+            scenario.append(item)
+    return scenario, vehicle, true
 
 
 def apply_overrides(root, overrides, filename: str, prefix: str = "") -> None:
@@ -347,8 +366,9 @@ def load_scenario(path, duration_s: float | None = None, time_step_s: float | No
                 f"{path}: key 'controller' is required: a controller kind such as !PaperController {{...}}, or "
                 "!Passive {} for an unactuated vehicle")
     scenario = load_text(text, raw, Scenario, str(path))
-    scenario_overrides, vehicle_overrides = split_overrides(overrides)
+    scenario_overrides, vehicle_overrides, true_overrides = split_overrides(overrides)
     apply_overrides(scenario, scenario_overrides, str(path))
+    scenario.true_vehicle_overrides = list(scenario.true_vehicle_overrides) + true_overrides
     if duration_s is not None:
         scenario.duration_s = duration_s
     if time_step_s is not None:
@@ -360,7 +380,15 @@ def load_scenario(path, duration_s: float | None = None, time_step_s: float | No
 
         apply_overrides(params, vehicle_overrides, str(path), prefix=VEHICLE_PREFIX)
         validate_vehicle(params, f"{vehicle_path or 'the packaged vehicle'} (with --set vehicle.*)")
-    loaded = LoadedScenario(scenario, params, path, vehicle_path)
+    true_params = None
+    if scenario.true_vehicle_overrides:
+        from smors_drake.params import validate_vehicle
+
+        true_params = copy.deepcopy(params)
+        apply_overrides(true_params, scenario.true_vehicle_overrides, f"{path}: true_vehicle_overrides",
+                        prefix=TRUE_VEHICLE_PREFIX)
+        validate_vehicle(true_params, f"{path}: the simulated vehicle (true_vehicle_overrides)")
+    loaded = LoadedScenario(scenario, params, path, vehicle_path, true_params)
     validate_scenario(loaded, str(path))
     return loaded
 

@@ -55,6 +55,8 @@ NOT_IN_MATRIX = {
     "name": "a label", "description": "a label", "vehicle_file": "a path (the second vehicle is tested apart)",
     "plugins": "paths of plugin files (tests/test_extensions.py)",
     "controller": "the variant kind itself (each base uses one)", "reference": "the variant kind itself",
+    "true_vehicle_overrides": "model error, KEY=VALUE vehicle overrides: tests/test_study.py (and every vehicle "
+                              "key is in the matrix itself)",
     "simulator": "Drake's SimulatorConfig: every diagram is discrete (plant, motor lag, controller), so the "
                  "integrator never runs; validate_scenario checks its values",
 }

@@ -45,11 +45,15 @@ def _systems(params):
     from smors_drake.model.reduced_system import SmorsReducedSystem
     from smors_drake.model.trim import rest_tip_depths
     from smors_drake.systems.contact_sensor import ContactSensorConfig, TipContactSensor
+    from smors_drake.systems.disturbance import HubGust, StateEstimateNoise, StateNoise, WindGust
+    from smors_drake.systems.state import plant_state_layout
 
     handles = build_plant(DiagramBuilder(), params, settings=PlantSettings())
     ref = setpoint([0, 0, 1], np.eye(3), rest_tip_depths(params))
+    n = handles.plant.num_multibody_states()
     return [SmorsController(params, ControllerGains(), ref), SmorsReducedSystem(params),
-            TipContactSensor(handles, ContactSensorConfig())]
+            TipContactSensor(handles, ContactSensorConfig()), HubGust(handles.hub.index(), WindGust()),
+            StateEstimateNoise(n, plant_state_layout(handles), StateNoise(position_std_m=0.01), 0.002)]
 
 
 def _parenthesis(text: str, start: int) -> str:

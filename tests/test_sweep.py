@@ -14,6 +14,8 @@ from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
 from smors_drake.systems.rotors import hover_power_W
 
+ROOT = Path(__file__).resolve().parents[1]
+
 
 def test_hover_energy_is_hover_power_times_time():
     """Closed-loop hover for T s costs the analytic hover power of the trim thrusts times T."""
@@ -116,12 +118,23 @@ def test_a_lost_point_is_never_ok(tmp_path):
     assert summary["points_ok"] == 1 and summary["statuses"] == {"lost_tracking": 1, "ok": 1}
 
 
-def test_failed_point_is_reported_and_loses_nothing(tmp_path):
+def test_refused_and_failed_points_are_reported_and_lose_nothing(tmp_path, monkeypatch):
+    """A point whose input is refused (a ParameterError: here its file is missing) is 'refused' with the
+    message; one whose run raises anything else is 'failed' with its traceback in error.txt."""
+    import smors_drake.jobs.simulate
     from smors_drake.jobs.points import Point, run_point
 
     row = run_point(Point("jump/gamma_0.300", str(tmp_path / "missing.yaml")), str(tmp_path / "out"))
-    assert row["status"] == "failed" and "missing.yaml" in row["error"]
-    assert (tmp_path / "out" / "points" / "jump" / "gamma_0.300" / "error.txt").exists()
+    assert row["status"] == "refused" and "missing.yaml" in row["error"]
+    assert "missing.yaml" in (tmp_path / "out" / "points" / "jump" / "gamma_0.300" / "refused.txt").read_text()
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("a bug")
+
+    monkeypatch.setattr(smors_drake.jobs.simulate, "simulate_to_dir", broken)
+    row = run_point(Point("jump/gamma_0.400", str(ROOT / "diagrams" / "hover.yaml")), str(tmp_path / "out"))
+    assert row["status"] == "failed" and row["error"] == "RuntimeError: a bug"
+    assert "a bug" in (tmp_path / "out" / "points" / "jump" / "gamma_0.400" / "error.txt").read_text()
 
 
 def test_bad_sweep_file(tmp_path):

@@ -86,7 +86,7 @@ def test_ctrl_c_on_simulate_keeps_the_run_so_far(tmp_path):
     proc = subprocess.Popen(SMORS + ["simulate", str(ROOT / "diagrams/jump.yaml"), "--out", str(out)], cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True, text=True)
     stage = lambda: [p for p in tmp_path.glob(".run.partial-*") if (p / "run.log").exists()]  # noqa: E731
-    _wait_for(lambda: stage() and "scenario jump" in (stage()[0] / "run.log").read_text(), 120, "the run to start")
+    _wait_for(lambda: stage() and "simulating" in (stage()[0] / "run.log").read_text(), 120, "the run to start")
     time.sleep(1.5)
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C reaches the whole process group
     output, _ = proc.communicate(timeout=120)

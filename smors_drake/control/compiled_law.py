@@ -13,6 +13,7 @@ machine code if any of them changed since it was compiled.
 """
 
 import zlib
+from pathlib import Path
 
 import numpy as np
 from numba import njit
@@ -284,8 +285,14 @@ def warm_up() -> None:
     detected by the signatures and recompiled. A process that forks workers (sweeps) calls
     this first, so that the workers inherit the machine code.
     """
+    import sys
+
     from numba import types
 
+    here = Path(__file__).parent / "__pycache__"
+    if not any(here.glob("compiled_law.control_law-*.nbi")):
+        print("smors: compiling the controller (numba; once per installation, ~30-60 s; cached afterwards)",
+              file=sys.stderr, flush=True)
     if model.compiled_layout_signature() != model.LAYOUT_SIGNATURE:
         for name in model.KERNELS:
             getattr(model, name).recompile()

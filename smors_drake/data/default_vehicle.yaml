@@ -8,9 +8,12 @@ hub:
   # Carbon frame, 4S 3 Ah battery (~0.35 kg), flight controller, ESCs, tendon
   # winches and the three rigid arm tubes; motors and arms are counted apart.
   mass_kg: 1.2
-  # Principal inertia about O_B [Ixx, Iyy, Izz], kg m^2: a 1.2 kg flat body with
+  # Principal inertia about its centre of mass [Ixx, Iyy, Izz], kg m^2: a 1.2 kg flat body with
   # its mass spread to ~0.15 m (radius of gyration 0.10 m in-plane, 0.135 m yaw).
   inertia_kgm2: [0.012, 0.012, 0.022]
+  # m, the hub's centre of mass in B: the battery centred under the frame (robustness
+  # studies move it in the simulated vehicle only: true_vehicle.hub.com_offset_m).
+  com_offset_m: [0.0, 0.0, 0.0]
   radius_m: 0.06    # m, central plate radius (collision cylinder)
   height_m: 0.05    # m, battery stack height (collision cylinder, centred on O_B)
   arm_tube_radius_m: 0.008  # m, 16 mm carbon tubes of the rigid arms (drawn; their mass is in mass_kg)

@@ -131,7 +131,8 @@ def impulse_metrics(result, in_contact: np.ndarray) -> dict:
     """Vertical impulses over the run [N s]: rotors (in flight, in contact) and ground, and their
     shares of the weight's impulse M g T (an ideal bouncing ball's ground share is its gravity fraction)."""
     loaded = result.loaded
-    weight = loaded.params.total_mass_kg() * loaded.scenario.plant.gravity_mps2 * _steps(result) * loaded.time_step_s
+    mass = loaded.true_params.total_mass_kg()  # the simulated vehicle's
+    weight = mass * loaded.scenario.plant.gravity_mps2 * _steps(result) * loaded.time_step_s
     s = result.series
     m = {"weight_impulse_Ns": weight}
     if "ground_force_N" in s:
@@ -196,6 +197,7 @@ def run_metrics(result) -> dict:
         extra = dict(part.metrics(result))
         m.setdefault("warnings", []).extend(extra.pop("warnings", []))
         m.update(extra)
+    m["duration_s"] = loaded.scenario.duration_s  # asked; sim_time_s is what was reached
     m["controller_kind"] = loaded.scenario.controller.kind()
     m["reference_kind"] = loaded.scenario.reference.kind() if loaded.scenario.reference is not None else ""
     m["parameter_hash"] = parameter_hash(loaded)

@@ -49,7 +49,7 @@ def ground_force_indices(handles) -> np.ndarray:
 def step_series(loaded, built, times: np.ndarray, states: np.ndarray, signals: dict) -> dict:
     """The derived per-step quantities of logged samples (see the module docstring)."""
     handles = built.handles
-    params = loaded.params
+    params = loaded.true_params  # what happened: the simulated vehicle
     points = world_points(handles, states)
     cl = clearances(handles, points)
     nq = handles.plant.num_positions()

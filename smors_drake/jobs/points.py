@@ -17,7 +17,6 @@ imports), longest first, and returns one row of metrics per point.
 
 import dataclasses
 import json
-import os
 import signal
 import sys
 import time
@@ -92,6 +91,11 @@ def run_point(point: Point, out: str) -> dict:
         tmp.write_text(json.dumps(row, sort_keys=True))
         tmp.replace(target / "done.json")
         return row
+    except ParameterError as e:  # refused when built (e.g. no hover trim within the limits): judged, not failed
+        target.mkdir(parents=True, exist_ok=True)
+        (target / "refused.txt").write_text(str(e) + "\n")
+        return {"name": point.name, "status": "refused", "error": str(e).splitlines()[0],
+                "wall_time_s": time.perf_counter() - start}
     except Exception as e:  # a failed point is reported, the study goes on
         target.mkdir(parents=True, exist_ok=True)
         (target / "error.txt").write_text(traceback.format_exc())
@@ -151,44 +155,33 @@ def warm_up_workers() -> None:
 
 
 def run_points(points: list[Point], out, workers: int | None = None, progress=None,
-               recompute_changed: bool = False, on_row=None) -> tuple[list[dict], bool]:
-    """Run (or resume) ``points`` into ``out/points``; returns (rows in the points' order, interrupted)."""
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+               recompute_changed: bool = False, on_row=None, engine=None) -> tuple[list[dict], bool]:
+    """Run (or resume) ``points`` into ``out/points``; returns (rows in the points' order, interrupted).
+
+    ``engine`` (``jobs.engines``) runs the missing points: default a local process pool of ``workers``."""
+    from smors_drake.jobs.engines import ProcessPoolEngine
 
     progress = progress or sys.stderr
     out = Path(out)
     rows, todo = check_resume(out, points, recompute_changed)
-    workers = max(1, workers or os.cpu_count() or 1)
-    print(f"{len(rows)} of {len(points)} points already done, {len(todo)} to run on {min(workers, max(len(todo), 1))} "
-          f"worker(s)", file=progress)
+    engine = engine or ProcessPoolEngine(workers)
+    print(f"{len(rows)} of {len(points)} points already done, {len(todo)} to run on {engine.describe(len(todo))}",
+          file=progress)
     interrupted = False
     if todo:
-        warm_up_workers()
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), initializer=_worker_init,
-                                   mp_context=multiprocessing.get_context("fork"))
-        pending = {pool.submit(run_point, p, str(out)): p for p in sorted(todo, key=lambda p: -p.weight)}
         start = time.perf_counter()
-        try:
-            while pending:
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    pending.pop(fut)
-                    row = fut.result()
-                    rows[row["name"]] = row
-                    if on_row is not None:
-                        on_row(row)
-                    _report_progress(progress, row, len(rows), len(points), start, len(pending))
-            pool.shutdown(wait=True)
-        except KeyboardInterrupt:
-            interrupted = True
-            signal.signal(signal.SIGINT, signal.SIG_DFL)  # a second Ctrl-C exits at once
-            print(f"interrupted: stopping the workers; {len(rows)} of {len(points)} points finished", file=progress)
-            for proc in list(getattr(pool, "_processes", {}).values()):
-                if proc.is_alive():
-                    proc.terminate()
-            pool.shutdown(wait=True, cancel_futures=True)
-            signal.signal(signal.SIGINT, signal.default_int_handler)
+        n_pending = [len(todo)]
+
+        def done(row):
+            rows[row["name"]] = row
+            n_pending[0] -= 1
+            if on_row is not None:
+                on_row(row)
+            _report_progress(progress, row, len(rows), len(points), start, n_pending[0])
+
+        interrupted = engine.run(sorted(todo, key=lambda p: -p.weight), str(out), done)
+        if interrupted:
+            print(f"interrupted: stopped the workers; {len(rows)} of {len(points)} points finished", file=progress)
     return [rows[p.name] for p in points if p.name in rows], interrupted
 
 

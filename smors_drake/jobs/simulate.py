@@ -65,6 +65,7 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
             log.info("scenario %s (%s): %s arms, %.3f s at h = %.4g s", s.name, loaded.path, s.arm_model,
                      s.duration_s, loaded.time_step_s)
             built = build_diagram(loaded)
+            log.info("diagram built; simulating")
             if s.meshcat:
                 log.info("Meshcat (live): %s", built.systems["meshcat"].web_url())
             result = run(loaded, built)

@@ -203,14 +203,15 @@ def sweep_metrics(cfg: EnergySweepConfig, gaits, rows: list[dict], interrupted: 
 
 
 def run_energy_sweep(sweep_file, out, workers: int | None = None, progress=None,
-                     recompute_changed: bool = False) -> tuple[list[dict], bool]:
-    """Run (or resume) the sweep; returns (its CSV rows, interrupted). Writes sweep.yaml and energy.csv."""
+                     recompute_changed: bool = False, engine=None) -> tuple[list[dict], bool]:
+    """Run (or resume) the sweep (on ``engine``, default a pool of ``workers``); returns (its CSV rows,
+    interrupted). Writes sweep.yaml and energy.csv."""
     cfg, gaits = load_sweep(sweep_file)
     points = sweep_points(cfg, gaits)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "sweep.yaml").write_text(Path(sweep_file).read_text())
-    rows, interrupted = run_points(points, out, workers, progress, recompute_changed)
+    rows, interrupted = run_points(points, out, workers, progress, recompute_changed, engine=engine)
     table = energy_rows(points, rows)
     write_energy_csv(out, table)
     return table, interrupted

@@ -43,6 +43,7 @@ from pydrake.multibody.tree import (
     QuaternionFloatingJoint,
     RevoluteJoint,
     RevoluteSpring,
+    RotationalInertia,
     SpatialInertia,
     UnitInertia,
     WeldJoint,
@@ -139,13 +140,11 @@ class SmorsPlantHandles:
 
 
 def _hub_spatial_inertia(params: VehicleParams) -> SpatialInertia:
-    """Hub plus the three rigid-arm rotors (cylinders about their tilted propeller axes), about O_B."""
+    """Hub (its centre of mass at com_offset_m in B) plus the three rigid-arm rotors (cylinders about their
+    tilted propeller axes), about O_B."""
     Ixx, Iyy, Izz = params.hub.inertia_kgm2
-    M = SpatialInertia(
-        params.hub.mass_kg,
-        np.zeros(3),
-        UnitInertia(Ixx / params.hub.mass_kg, Iyy / params.hub.mass_kg, Izz / params.hub.mass_kg),
-    )
+    M = SpatialInertia.MakeFromCentralInertia(params.hub.mass_kg, np.asarray(params.hub.com_offset_m, float),
+                                              RotationalInertia(Ixx, Iyy, Izz))
     for i in RIGID_ARMS:
         R_BP, p_BP = pcc.rigid_arm_pose(i, params.rotor.rigid_arm_length_m, params.rotor.tilt_rad)
         M += rotor_spatial_inertia(params, R_BP[:, 2]).Shift(-p_BP)

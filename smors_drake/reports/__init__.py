@@ -11,10 +11,11 @@ from pathlib import Path
 def _writers():
     from smors_drake.reports.html import write_run_report, write_study_report
     from smors_drake.reports.linearization import write_linearization_report
+    from smors_drake.reports.study import write_design_study_report
     from smors_drake.reports.sweep import write_sweep_report
 
     return {"simulate": write_run_report, "linearize": write_linearization_report, "sweep": write_sweep_report,
-            "study": write_study_report}
+            "study": write_study_report, "design_study": write_design_study_report}
 
 
 def write_report_for(run_dir) -> Path:

@@ -20,10 +20,10 @@ from smors_drake import pcc
 from smors_drake.model.plant import SOFT_ARMS, SmorsPlantHandles
 
 
-def add_propellers(builder, handles: SmorsPlantHandles) -> Propeller:
+def add_propellers(builder, handles: SmorsPlantHandles, connect_forces: bool = True) -> Propeller:
     """A Propeller system whose input ``command`` is the six thrusts f_1..f_6 [N].
 
-    Connects its spatial forces to the plant and the plant's body poses to it.
+    Connects the plant's body poses to it and (``connect_forces``) its spatial forces to the plant.
     """
     plant = handles.plant
     c_tau = handles.params.rotor.drag_torque_ratio_m
@@ -38,7 +38,8 @@ def add_propellers(builder, handles: SmorsPlantHandles) -> Propeller:
     ]
     propeller = builder.AddSystem(Propeller(infos))
     propeller.set_name("propellers")
-    builder.Connect(propeller.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
+    if connect_forces:
+        builder.Connect(propeller.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
     builder.Connect(plant.get_body_poses_output_port(), propeller.get_body_poses_input_port())
     return propeller
 

@@ -10,6 +10,7 @@ import dataclasses
 from smors_drake.control.gains import ALLOCATIONS, ContactLaw, ControllerGains
 from smors_drake.scenario import ControllerVariant, register_controller
 from smors_drake.systems.contact_sensor import ContactSensorConfig
+from smors_drake.systems.disturbance import StateNoise
 from smors_drake.yaml_io import spec
 
 
@@ -25,6 +26,8 @@ class PaperController(ControllerVariant):
     contact_law: ContactLaw = dataclasses.field(default_factory=ContactLaw)
     # The tip-contact sensor that drives the contact law (built only when it is enabled).
     contact_sensor: ContactSensorConfig = dataclasses.field(default_factory=ContactSensorConfig)
+    # Noise on the state the controller sees, redrawn every period_s (built only when any is > 0).
+    state_noise: StateNoise = dataclasses.field(default_factory=StateNoise)
 
     def validate(self, check, key, loaded):
         # The ranges of each key are checked by the schema (yaml_io.spec); here: the relations between keys.
@@ -87,7 +90,18 @@ class PaperController(ControllerVariant):
             ctx.gravity_mps2, self.contact_law))
         controller.set_name("controller")
         plant = ctx.handles.plant
-        builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
+        state = plant.get_state_output_port()
+        if self.state_noise.active:
+            from smors_drake.systems.disturbance import StateEstimateNoise
+
+            noise = builder.AddSystem(StateEstimateNoise(plant.num_multibody_states(), plant_state_layout(ctx.handles),
+                                                         self.state_noise, self.period_s,
+                                                         ctx.loaded.scenario.random_seed))
+            noise.set_name("state_estimate_noise")
+            builder.Connect(state, noise.get_input_port())
+            state = noise.get_output_port()
+            ctx.systems["state_estimate_noise"] = noise
+        builder.Connect(state, controller.GetInputPort("plant_state"))
         builder.Connect(reference_port, controller.GetInputPort("reference"))
         ctx.systems["controller"] = controller
         if self.contact_law.enabled:

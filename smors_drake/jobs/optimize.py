@@ -1,0 +1,244 @@
+"""Design optimisation: CMA-ES (the ``cma`` package) over scenario and vehicle keys, on a study's engine.
+
+The parameters are searched in the box [lo, hi] normalised to [0, 1]^n, from x0 with step
+``sigma0``; each generation's ``population`` designs run in parallel as points
+(``points/gNNN/pKK``). A design is feasible when its run ends ``ok`` and every constraint on
+its metrics holds; an infeasible one scores above every feasible one, less so the closer it
+came (rank-based CMA needs only the order). The first point is the base design (x0), so the
+report compares the best design with it. With a fixed ``seed`` a rerun asks for the same
+designs; a resumed run replays the finished generations from their points' results.
+
+``normalize_by`` (overrides such as ``reference.gravity_fraction=0.0``) also runs the base and
+the best designs under those overrides and reports the objective's ratio (the paper's Fig. 4
+normalisation: the same design in pure forward flight).
+"""
+
+import math
+import time
+
+import numpy as np
+
+from smors_drake.jobs.points import Point, run_points
+from smors_drake.yaml_io import ParameterError
+
+INFEASIBLE = 1e9  # added to the score of an infeasible design (above any feasible objective)
+
+
+def penalized(row: dict, design) -> tuple[float, bool, float]:
+    """(score, feasible, total constraint violation) of one evaluated design."""
+    if row.get("status") != "ok":
+        done = row.get("sim_time_s") or 0.0
+        total = row.get("duration_s") or 0.0
+        # a run that failed later is nearer: 1 + the fraction of its duration it did not reach
+        violation = 1.0 + (1.0 - done / total if total else 1.0)
+        return INFEASIBLE * (1.0 + violation), False, violation
+    violation = 0.0
+    for c in design.constraints:
+        value = row.get(c.metric)
+        if not isinstance(value, int | float) or not math.isfinite(value):
+            violation += 1.0
+            continue
+        scale = max(abs(c.max) if math.isfinite(c.max) else 0.0, abs(c.min) if math.isfinite(c.min) else 0.0, 1e-9)
+        violation += max(0.0, value - c.max) / scale + max(0.0, c.min - value) / scale
+    objective = row.get(design.objective)
+    if not isinstance(objective, int | float) or not math.isfinite(objective):
+        return INFEASIBLE * 3.0, False, violation + 1.0
+    if violation > 0:
+        return INFEASIBLE * (1.0 + violation), False, violation
+    return float(objective), True, 0.0
+
+
+def _base_scalar(study, key) -> float:
+    """A parameter's base value; for a list key (e.g. the gains' three axes) their mean."""
+    from smors_drake.jobs.study import base_value
+
+    value = base_value(study.base_loaded, key)
+    return float(np.mean(value)) if isinstance(value, list) else float(value)
+
+
+def assignment_of(study, x) -> dict:
+    """key -> value of a design vector x; a list key gets x in every element (one value for all axes)."""
+    from smors_drake.jobs.study import base_value
+
+    out = {}
+    for p, v in zip(study.design.parameters, x, strict=True):
+        base = base_value(study.base_loaded, p.key)
+        out[p.key] = [float(v)] * len(base) if isinstance(base, list) else float(v)
+    return out
+
+
+def _bounds(study):
+    d = study.design
+    lo = np.array([p.lo for p in d.parameters])
+    hi = np.array([p.hi for p in d.parameters])
+    x0 = np.array([p.x0 if not math.isnan(p.x0) else _base_scalar(study, p.key) for p in d.parameters])
+    for p, v in zip(d.parameters, x0, strict=True):
+        if not p.lo <= v <= p.hi:
+            raise ParameterError(f"{study.path}: design parameter {p.key}: its base value {v} is outside "
+                                 f"[{p.lo}, {p.hi}]; give x0 or widen the bounds")
+    return lo, hi, x0
+
+
+def check_optimization(study) -> None:
+    """Every parameter at both ends of its box (the others at x0) is a valid scenario: the ranges are
+    checked before anything runs."""
+    from smors_drake.jobs.study import make_point
+
+    lo, hi, x0 = _bounds(study)
+    names = [p.key for p in study.design.parameters]
+    for k, key in enumerate(names):
+        for end in (lo[k], hi[k]):
+            x = x0.copy()
+            x[k] = end
+            try:
+                make_point(study, "check", assignment_of(study, x), 0)
+            except ParameterError as e:
+                raise ParameterError(f"{study.path}: design parameter {key} = {end} (the end of its range) is "
+                                     f"refused: {e}") from None
+
+
+def _point_or_refusal(study, name, assignment, index):
+    from smors_drake.jobs.study import make_point
+
+    try:
+        return make_point(study, name, assignment, index), None
+    except ParameterError as e:
+        return None, {"name": name, "status": "refused", "error": str(e).splitlines()[0]}
+
+
+def run_optimization(study, out, engine=None, progress=None, recompute_changed: bool = False):
+    """Run (or resume) a CMA-ES study; returns (points, rows, interrupted, extra metrics)."""
+    try:
+        import cma
+    except ImportError:
+        raise ParameterError("an optimisation study needs the cma package: pip install -e '.[study]'") from None
+    from smors_drake.jobs.engines import ProcessPoolEngine
+
+    d = study.design
+    engine = engine or ProcessPoolEngine()
+    lo, hi, x0 = _bounds(study)
+    span = hi - lo
+    es = cma.CMAEvolutionStrategy(list((x0 - lo) / span), d.sigma0,
+                                  {"bounds": [0.0, 1.0], "popsize": d.population, "seed": d.seed, "verbose": -9,
+                                   "maxfevals": d.evaluations, "tolfun": 0.0, "tolx": 1e-6})
+    points, rows, history = [], [], []
+    interrupted = False
+    start = time.perf_counter()
+    base_point, _ = _point_or_refusal(study, "base", assignment_of(study, x0), 0)
+    if base_point is None:
+        raise ParameterError(f"{study.path}: the base design is refused")
+    base_rows, interrupted = run_points([base_point], out, progress=progress, recompute_changed=recompute_changed,
+                                        engine=engine)
+    points.append(base_point)
+    rows += base_rows
+    gen = 0
+    try:
+        while not interrupted and not es.stop() and len(points) - 1 < d.evaluations:
+            X = es.ask()
+            batch, refused = [], {}
+            for k, xn in enumerate(X):
+                x = lo + np.clip(np.asarray(xn), 0.0, 1.0) * span
+                assignment = assignment_of(study, x)
+                point, refusal = _point_or_refusal(study, f"g{gen:03d}/p{k:02d}", assignment, len(points) + k)
+                if point is None:
+                    fake = Point(refusal["name"], str(study.base))
+                    fake.assignment = assignment
+                    refused[k] = (fake, refusal)
+                else:
+                    batch.append((k, point))
+            done, interrupted = run_points([p for _, p in batch], out, progress=progress,
+                                           recompute_changed=recompute_changed, engine=engine)
+            if interrupted:
+                points += [p for _, p in batch]
+                rows += done
+                break
+            by_name = {r["name"]: r for r in done}
+            scores, generation = [], []
+            for k in range(len(X)):
+                if k in refused:
+                    point, row = refused[k]
+                else:
+                    point = next(p for j, p in batch if j == k)
+                    row = by_name[point.name]
+                score, feasible, violation = penalized(row, d)
+                scores.append(score)
+                points.append(point)
+                rows.append(row)
+                generation.append({"name": point.name, "score": score, "feasible": feasible,
+                                   "violation": violation, "x": point.assignment})
+            es.tell(X, scores)
+            history.append(generation)
+            gen += 1
+    except KeyboardInterrupt:
+        interrupted = True
+    extra = optimization_metrics(study, points, rows, history, x0, time.perf_counter() - start)
+    if not interrupted and d.normalize_by and extra.get("best") is not None:
+        extra["normalized"] = _normalize(study, out, extra, engine, progress, recompute_changed)
+    return points, rows, interrupted, extra
+
+
+def optimization_metrics(study, points, rows, history, x0, wall_s: float) -> dict:
+    """The best feasible design, the base design's score, the convergence history."""
+    d = study.design
+    by_name = {r["name"]: r for r in rows}
+    scored = []
+    for p in points:
+        row = by_name.get(p.name)
+        if row is None:
+            continue
+        score, feasible, violation = penalized(row, d)
+        scored.append((p, row, score, feasible))
+    feasible = [s for s in scored if s[3] and s[0].name != "base"]
+    best = min(feasible, key=lambda s: s[2]) if feasible else None
+    base = next((s for s in scored if s[0].name == "base"), None)
+    convergence = []
+    best_so_far = math.inf
+    for k, generation in enumerate(history):
+        values = [g["score"] for g in generation if g["feasible"]]
+        best_so_far = min([best_so_far, *values])
+        convergence.append({"generation": k, "evaluations": sum(len(g) for g in history[:k + 1]),
+                            "feasible": len(values), "best": min(values) if values else None,
+                            "median": float(np.median(values)) if values else None,
+                            "best_so_far": best_so_far if math.isfinite(best_so_far) else None})
+    return {
+        "optimization": {"objective": d.objective, "constraints": [c.__dict__ for c in d.constraints],
+                         "parameters": [p.__dict__ | {"base": float(v)} for p, v in zip(d.parameters, x0, strict=True)],
+                         "evaluations": sum(len(g) for g in history), "generations": len(history),
+                         "population": d.population, "sigma0": d.sigma0, "seed": d.seed, "wall_time_s": wall_s},
+        "convergence": convergence,
+        "best": None if best is None else {"name": best[0].name, "objective": best[2], "x": best[0].assignment,
+                                           "row": _scalars(best[1])},
+        "base_design": None if base is None else {"objective": base[2] if base[3] else None, "feasible": base[3],
+                                                  "status": base[1].get("status"), "x": base[0].assignment,
+                                                  "row": _scalars(base[1])},
+    }
+
+
+def _scalars(row: dict) -> dict:
+    return {k: v for k, v in row.items() if isinstance(v, int | float | str)}
+
+
+def _normalize(study, out, extra, engine, progress, recompute_changed) -> dict:
+    """The objective of the base and best designs under ``normalize_by``, and each ratio."""
+    from smors_drake.jobs.study import make_point
+
+    d = study.design
+    overrides = list(d.normalize_by)
+    saved = study.config.overrides
+    study.config.overrides = list(saved) + overrides
+    try:
+        todo = [make_point(study, f"normalize/{which}", extra[key]["x"], 0)
+                for which, key in (("base", "base_design"), ("best", "best")) if extra.get(key)]
+    finally:
+        study.config.overrides = saved
+    rows, _ = run_points(todo, out, progress=progress, recompute_changed=recompute_changed, engine=engine)
+    out_ = {"overrides": overrides}
+    for row in rows:
+        which = row["name"].split("/")[-1]
+        key = "base_design" if which == "base" else "best"
+        ref = row.get(d.objective)
+        value = extra[key]["row"].get(d.objective)
+        out_[which] = {"reference_objective": ref, "status": row.get("status"),
+                       "ratio": value / ref if isinstance(ref, float) and ref > 0 and isinstance(value, float)
+                       and row.get("status") == "ok" else None}
+    return out_

@@ -1,0 +1,168 @@
+"""The report of a design study (``smors study``): what ran, how it ended, and what it found.
+
+Every number and sentence comes from the study's own results (``results.csv``,
+``metrics.json``); every point's status links to its own report.
+"""
+
+import html
+import json
+import math
+from pathlib import Path
+
+from smors_drake import paper
+from smors_drake.reports.html import write_figure_list, write_report
+
+POINT_COLUMNS = (("status", None), ("peak_position_error_m", ".3f"), ("peak_attitude_error_deg", ".1f"),
+                 ("propeller_energy_J", ".1f"), ("distance_travelled_m", ".2f"))
+
+
+def _f(value, fmt=".3g") -> str:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return html.escape(str(value)) if value not in (None, "") else "-"
+    return format(v, fmt) if math.isfinite(v) else "-"
+
+
+def _points_table(out: Path, rows: list[dict], keys: list[str]) -> str:
+    head = "".join(f"<th>{html.escape(k)}</th>" for k in ["point", *keys]) + (
+        "<th>status</th><th>peak |e_p| [m]</th><th>peak e_R [deg]</th><th>rotor energy [J]</th>"
+        "<th>distance [m]</th><th>why not ok</th>")
+    body = []
+    for r in rows:
+        report = out / "points" / r["name"] / "report.html"
+        status = html.escape(r["status"])
+        if report.exists():
+            status = f"<a href='{html.escape(str(report.relative_to(out)))}'>{status}</a>"
+        style = "" if r["status"] == "ok" else " style='color:#b00'"
+        cells = [f"<td>{html.escape(r['name'])}</td>"] + [f"<td>{_f(r.get(k))}</td>" for k in keys]
+        cells.append(f"<td{style}>{status}</td>")
+        cells += [f"<td>{_f(r.get(k), fmt)}</td>" for k, fmt in POINT_COLUMNS[1:]]
+        cells.append(f"<td>{html.escape((r.get('error') or '')[:160])}</td>")
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    return (f"<h2>Points</h2><table><tr>{head}</tr>{''.join(body)}</table><p>Each status links to the point's "
+            "own report; <code>results.csv</code> holds every scalar metric of every point.</p>")
+
+
+def _summary(metrics: dict) -> str:
+    statuses = ", ".join(f"{n} {html.escape(s)}" for s, n in sorted(metrics.get("statuses", {}).items()))
+    rate = metrics.get("success_rate")
+    text = (f"<p>{html.escape(metrics.get('description') or '')}</p><p>Design <b>{metrics['design']}</b> over "
+            f"{', '.join('<code>' + html.escape(k) + '</code>' for k in metrics.get('keys', []))} on "
+            f"<code>{html.escape(Path(metrics['base_scenario']).name)}</code>"
+            + (f" with {', '.join('<code>' + html.escape(o) + '</code>' for o in metrics['overrides'])}"
+               if metrics.get("overrides") else "")
+            + f": {metrics['points_finished']} of {metrics['points']} points finished ({statuses}) in "
+            f"{metrics['wall_time_s']:.0f} s on {html.escape(metrics.get('engine', ''))}.")
+    if rate is not None:
+        text += f" <b>{100 * rate:.0f}%</b> of the finished points are ok (not lost, no ground strike, no divergence)."
+    text += "</p>"
+    summary = metrics.get("ok_summary") or {}
+    if summary:
+        rows = "".join(f"<tr><td>{html.escape(k)}</td>" + "".join(f"<td>{_f(v[q], '.4g')}</td>" for q in
+                                                                  ("p5", "p50", "p95", "min", "max")) + "</tr>"
+                       for k, v in summary.items())
+        text += ("<h2>Spread over the ok points</h2><table><tr><th>metric</th><th>5th percentile</th><th>median</th>"
+                 f"<th>95th percentile</th><th>min</th><th>max</th></tr>{rows}</table>")
+    return text
+
+
+def _smallest_section(metrics: dict) -> str:
+    s = metrics.get("smallest_ok")
+    if not s:
+        return ""
+    items = []
+    for g in s["groups"]:
+        where = ", ".join(f"{html.escape(k)} = {html.escape(v)}" for k, v in g["others"].items()) or "all points"
+        along = "; ".join(f"{v:g}: {html.escape(st)}" for v, st, *_ in g["along"])
+        best = (f"<b>{g['smallest']:g}</b>" if g["smallest"] is not None else "<b>none of the values</b>")
+        items.append(f"<li>{where}: the smallest {html.escape(s['key'])} that ends ok is {best} ({along})</li>")
+    return (f"<h2>Smallest {html.escape(s['key'])} that works</h2><p>Judged by the points' own limits "
+            "(lost beyond the position or attitude limit, a ground strike of the hub or a rotor).</p><ul>"
+            + "".join(items) + "</ul>")
+
+
+def _optimization_section(metrics: dict) -> str:
+    opt, best, base = metrics.get("optimization"), metrics.get("best"), metrics.get("base_design")
+    if opt is None:
+        return ""
+    objective = opt["objective"]
+    cons = "; ".join(f"{c['metric']} in [{c['min']:g}, {c['max']:g}]" for c in opt["constraints"]) or "none"
+    text = (f"<h2>Optimisation</h2><p>CMA-ES minimised <code>{html.escape(objective)}</code> over "
+            f"{len(opt['parameters'])} parameters in {opt['evaluations']} evaluations ({opt['generations']} "
+            f"generations of {opt['population']}, sigma0 {opt['sigma0']:g} of each range, seed {opt['seed']}) in "
+            f"{opt['wall_time_s'] / 60:.1f} min; feasible: status ok and {html.escape(cons)}.</p>")
+    if best is None:
+        return text + "<p><b>No feasible design was found.</b></p>"
+    rows = []
+    for p in opt["parameters"]:
+        rows.append(f"<tr><td><code>{html.escape(p['key'])}</code></td><td>[{p['lo']:g}, {p['hi']:g}]</td>"
+                    f"<td>{_f(p['base'], '.4g')}</td><td>{_f(best['x'][p['key']], '.4g')}</td></tr>")
+    for key, label, fmt in ((objective, f"objective {objective}", ".4g"),
+                            ("peak_position_error_m", "peak |e_p| [m]", ".3f"),
+                            ("peak_attitude_error_deg", "peak e_R [deg]", ".1f"),
+                            ("ground_impulse_share", "ground impulse share", ".2f")):
+        rows.append(f"<tr><td>{label}</td><td></td><td>{_f((base or {}).get('row', {}).get(key), fmt)}"
+                    f"{'' if (base or {}).get('feasible') else ' (not feasible)'}</td>"
+                    f"<td>{_f(best['row'].get(key), fmt)}</td></tr>")
+    text += ("<table><tr><th>parameter / result</th><th>range</th><th>base design</th><th>best design ("
+             f"{html.escape(best['name'])})</th></tr>{''.join(rows)}</table>")
+    base_obj = (base or {}).get("objective")
+    if base_obj:
+        text += (f"<p>The best design's {html.escape(objective)} is <b>{100 * (best['objective'] / base_obj - 1):+.1f}%"
+                 "</b> against the base design's.</p>")
+    norm = metrics.get("normalized")
+    if norm:
+        parts = []
+        for which in ("base", "best"):
+            r = norm.get(which) or {}
+            if r.get("ratio") is not None:
+                parts.append(f"{which} design {r['ratio']:.3f}")
+        text += (f"<p>Normalised by the same design with {', '.join(html.escape(o) for o in norm['overrides'])}: "
+                 f"{'; '.join(parts) or 'not available (a normalising run was not ok)'}"
+                 f" (the paper: about {paper.ENERGY_NORMALIZED_AT_FULL_GRAVITY:g} at full gravity).</p>")
+    return text
+
+
+def write_design_study_report(out) -> Path:
+    """``out/report.html`` of a design study."""
+    from smors_drake.jobs.study import read_results_csv
+
+    out = Path(out)
+    metrics = json.loads((out / "metrics.json").read_text())
+    rows = read_results_csv(out / "results.csv") if (out / "results.csv").exists() else []
+    sections = [_summary(metrics), _smallest_section(metrics), _optimization_section(metrics),
+                _points_table(out, rows, metrics.get("keys", []))]
+    return write_report(out, f"SMORS study: {metrics.get('study', out.name)}", sections, "study.yaml")
+
+
+def write_study_outputs(out) -> None:
+    """The figures (by design) and the report of a finished or partial study."""
+    from smors_drake.jobs.study import read_results_csv
+    from smors_drake.plots import study as P
+
+    out = Path(out)
+    metrics = json.loads((out / "metrics.json").read_text())
+    rows = read_results_csv(out / "results.csv")
+    keys = metrics.get("keys", [])
+    figures = []
+    for old in out.glob("*.png"):
+        old.unlink()
+    if rows and metrics["design"] == "Grid" and P.grid_figure(rows, keys, out / "grid.png"):
+        figures.append((out / "grid.png", "Peak position and attitude errors and rotor energy of the ok points "
+                                          "along the first numeric axis; not-ok points as red crosses."))
+    if rows and metrics["design"] == "MonteCarlo":
+        P.monte_carlo_figure(rows, out / "spread.png")
+        figures.append((out / "spread.png", "Histograms of the ok points' peak errors and rotor energy with their "
+                                            "5th, 50th and 95th percentiles."))
+        if P.sensitivity_figure(rows, keys, out / "sensitivity.png"):
+            figures.append((out / "sensitivity.png", "Peak position error of each ok point against each sampled "
+                                                     "key (not-ok points as red crosses on top)."))
+    if metrics.get("convergence"):
+        base = (metrics.get("base_design") or {}).get("objective")
+        P.convergence_figure(metrics["convergence"], base, metrics["optimization"]["objective"],
+                             out / "convergence.png")
+        figures.append((out / "convergence.png", "CMA-ES: best feasible objective so far, and each generation's "
+                                                 "best and median, against evaluations; dashed: the base design."))
+    write_figure_list(out, figures)
+    write_design_study_report(out)

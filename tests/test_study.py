@@ -1,0 +1,317 @@
+"""Design studies (``smors study``): expansion, validation, engines, resume, the optimiser, and the
+physics the robustness study adds (model error, a gust, a noisy state estimate)."""
+
+import csv
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from smors_drake.jobs import study as S
+from smors_drake.yaml_io import ParameterError
+
+ROOT = Path(__file__).resolve().parents[1]
+DIAGRAMS = ROOT / "diagrams"
+
+
+def _write(tmp_path, name, text) -> Path:
+    path = tmp_path / name
+    path.write_text(text.replace("BASE", str(DIAGRAMS)))
+    return path
+
+
+GRID = """
+name: g
+base_scenario: BASE/hover.yaml
+overrides: ["duration_s=0.2"]
+design: !Grid
+  axes:
+    - {key: vehicle.rotor.tilt_rad, values: [0.55, 0.611]}
+    - {key: controller.gains.k_p, choices: ["[2.25, 2.25, 2.25]", "[4.0, 4.0, 4.0]", "[9.0, 9.0, 9.0]"]}
+"""
+
+MC = """
+name: mc
+base_scenario: BASE/hover.yaml
+overrides: ["duration_s=0.2"]
+design: !MonteCarlo
+  samples: SAMPLES
+  seed: 7
+  keys:
+    - {key: true_vehicle.hub.mass_kg, kind: uniform, lo: 0.9, hi: 1.1, relative: true}
+    - {key: true_vehicle.hub.inertia_kgm2, kind: uniform, lo: 0.9, hi: 1.1, relative: true}
+    - {key: true_vehicle.hub.com_offset_m, kind: normal, mean: 0.0, std: 0.002, lo: -0.005, hi: 0.005,
+       per_element: true}
+    - {key: vehicle.contact.dynamic_friction, kind: loguniform, lo: 0.1, hi: 1.0,
+       also_keys: [vehicle.contact.static_friction]}
+"""
+
+
+def test_grid_is_the_product_of_its_axes_first_axis_slowest(tmp_path):
+    study = S.load_study(_write(tmp_path, "g.yaml", GRID))
+    points = S.study_points(study)
+    assert [p.name for p in points] == [f"p{i:04d}" for i in range(6)]
+    assert [p.assignment["vehicle.rotor.tilt_rad"] for p in points] == [0.55] * 3 + [0.611] * 3
+    assert points[1].assignment["controller.gains.k_p"] == "[4.0, 4.0, 4.0]"
+    assert "vehicle.rotor.tilt_rad=0.55" in points[0].overrides and "duration_s=0.2" in points[0].overrides
+
+
+def test_monte_carlo_is_reproducible_and_point_i_depends_only_on_seed_and_i(tmp_path):
+    small = S.study_points(S.load_study(_write(tmp_path, "a.yaml", MC.replace("SAMPLES", "3"))))
+    large = S.study_points(S.load_study(_write(tmp_path, "b.yaml", MC.replace("SAMPLES", "5"))))
+    again = S.study_points(S.load_study(_write(tmp_path, "c.yaml", MC.replace("SAMPLES", "3"))))
+    assert [p.overrides for p in small] == [p.overrides for p in again] == [p.overrides for p in large[:3]]
+    a = [p.assignment for p in large]
+    base_mass, base_inertia = 1.2, [0.012, 0.012, 0.022]  # the packaged vehicle's (data/default_vehicle.yaml)
+    for x in a:
+        factor = x["true_vehicle.hub.inertia_kgm2"][0] / base_inertia[0]
+        assert 0.9 <= x["true_vehicle.hub.mass_kg"] / base_mass <= 1.1
+        assert x["true_vehicle.hub.inertia_kgm2"] == pytest.approx([factor * b for b in base_inertia], rel=1e-12)
+        assert len(set(x["true_vehicle.hub.com_offset_m"])) == 3  # per element
+        assert all(-0.005 <= c <= 0.005 for c in x["true_vehicle.hub.com_offset_m"])
+        assert x["vehicle.contact.static_friction"] == x["vehicle.contact.dynamic_friction"]  # also_keys
+        assert 0.1 <= x["vehicle.contact.dynamic_friction"] <= 1.0
+    assert len({x["true_vehicle.hub.mass_kg"] for x in a}) == 5
+    seeds = [next(o for o in p.overrides if o.startswith("random_seed=")) for p in large]
+    assert len(set(seeds)) == 5  # each point its own noise realisation
+
+
+@pytest.mark.parametrize("change,expected", [
+    ("key: vehicle.rotor.tilt_rad", "key: vehicle.rotor.tilt_radians"),
+    ("values: [0.55, 0.611]", "values: [0.55, 3.0]"),
+    ("base_scenario: BASE/hover.yaml", "base_scenario: nowhere.yaml"),
+])
+def test_bad_studies_are_refused_naming_the_file_and_key(tmp_path, change, expected):
+    text = GRID.replace(change, expected)
+    path = _write(tmp_path, "bad.yaml", text)
+    with pytest.raises(ParameterError) as err:
+        S.study_points(S.load_study(path))
+    message = str(err.value)
+    assert str(path) in message
+    assert ("tilt_radians" in message) or ("tilt_rad" in message and "3.0" in message) or "nowhere.yaml" in message
+
+
+def _results(path) -> list[dict]:
+    with open(path) as f:
+        return [{k: v for k, v in r.items() if k not in ("wall_time_s", "realtime_factor", "resumed")}
+                for r in csv.DictReader(f)]
+
+
+THREE = """
+name: three
+base_scenario: BASE/step.yaml
+overrides: ["duration_s=0.2", "controller.state_noise={position_std_m: 0.003}"]
+design: !MonteCarlo
+  samples: 3
+  seed: 1
+  keys:
+    - {key: true_vehicle.hub.mass_kg, kind: uniform, lo: 0.9, hi: 1.1, relative: true}
+"""
+
+
+@pytest.mark.slow
+def test_process_pool_and_local_dask_cluster_give_identical_results_and_resume(tmp_path):
+    """The same 3-point study on 1 worker, 2 workers and a 2-worker LocalCluster: identical results.csv;
+    a point whose result was lost is the only one recomputed on resume."""
+    from smors_drake.jobs.engines import DaskEngine, ProcessPoolEngine
+
+    path = _write(tmp_path, "three.yaml", THREE)
+    runs = {}
+    for name, engine in (("pool1", ProcessPoolEngine(1)), ("pool2", ProcessPoolEngine(2)),
+                         ("dask2", DaskEngine(local_workers=2))):
+        S.run_study(path, tmp_path / name, engine)
+        runs[name] = _results(tmp_path / name / "results.csv")
+    assert runs["pool1"] == runs["pool2"] == runs["dask2"]
+    assert [r["status"] for r in runs["pool1"]] == ["ok"] * 3
+    (tmp_path / "pool2" / "points" / "p0001" / "done.json").unlink()
+    log = tmp_path / "progress.txt"
+    with open(log, "w") as progress:
+        S.run_study(path, tmp_path / "pool2", ProcessPoolEngine(2), progress=progress)
+    text = log.read_text()
+    assert "2 of 3 points already done, 1 to run" in text and "p0001" in text
+    assert _results(tmp_path / "pool2" / "results.csv") == runs["pool1"]
+    metrics = json.loads((tmp_path / "dask2" / "metrics.json").read_text())
+    assert metrics["job"] == "design_study" and metrics["success_rate"] == 1.0
+    assert "LocalCluster" in metrics["engine"]
+    assert (tmp_path / "dask2" / "report.html").is_file() and (tmp_path / "dask2" / "spread.png").is_file()
+
+
+class _QuadraticEngine:
+    """An engine that evaluates a closed-form objective instead of simulating (for the optimiser)."""
+
+    def __init__(self, target, span):
+        self.target, self.span, self.calls = np.asarray(target), np.asarray(span), 0
+
+    def describe(self, n):
+        return "closed form"
+
+    def close(self):
+        pass
+
+    def run(self, todo, out, done):
+        for p in todo:
+            self.calls += 1
+            x = np.array([np.mean(v) if isinstance(v, list) else v for v in p.assignment.values()])
+            f = float(np.sum(((x - self.target) / self.span) ** 2)) + 1.0  # in the box's normalised units
+            done({"name": p.name, "status": "ok", "propeller_energy_J": f,
+                  "peak_position_error_m": float(abs(x[0] - self.target[0])), "sim_time_s": 1.0, "duration_s": 1.0})
+        return False
+
+
+OPT = """
+name: opt
+base_scenario: BASE/hover.yaml
+design: !CmaEs
+  parameters:
+    - {key: vehicle.rotor.tilt_rad, lo: 0.45, hi: 0.9}
+    - {key: controller.gains.k_R, lo: 10.0, hi: 100.0}
+  objective: propeller_energy_J
+  constraints: [{metric: peak_position_error_m, max: 0.5}]
+  evaluations: 60
+  population: 6
+  seed: SEED
+"""
+
+
+def test_the_optimiser_is_reproducible_with_a_fixed_seed_and_finds_the_optimum(tmp_path):
+    from smors_drake.jobs.optimize import run_optimization
+
+    target = [0.7, 60.0]
+    results = []
+    for k, seed in enumerate((3, 3, 4)):
+        study = S.load_study(_write(tmp_path, f"o{k}.yaml", OPT.replace("SEED", str(seed))))
+        engine = _QuadraticEngine(target, [0.45, 90.0])
+        points, rows, interrupted, extra = run_optimization(study, tmp_path / f"o{k}", engine)
+        assert not interrupted and engine.calls == 61  # the base design and 60 evaluations
+        results.append(([p.assignment for p in points], extra))
+    assert results[0][0] == results[1][0]  # the same seed asks for the same designs
+    assert results[0][0] != results[2][0]
+    best = results[0][1]["best"]
+    assert best["x"]["vehicle.rotor.tilt_rad"] == pytest.approx(0.7, abs=0.02)
+    assert np.mean(best["x"]["controller.gains.k_R"]) == pytest.approx(60.0, abs=2.0)
+    conv = results[0][1]["convergence"]
+    assert [c["evaluations"] for c in conv] == [6 * (k + 1) for k in range(10)]
+    best_so_far = [c["best_so_far"] for c in conv]
+    assert all(later <= earlier for earlier, later in zip(best_so_far, best_so_far[1:], strict=False))
+
+
+def test_infeasible_designs_rank_behind_every_feasible_one():
+    from smors_drake.jobs.optimize import penalized
+
+    design = S.CmaEs(constraints=[S.Constraint(metric="peak_position_error_m", max=0.25)])
+    feasible = penalized({"status": "ok", "propeller_energy_J": 5e4, "peak_position_error_m": 0.2}, design)
+    slightly = penalized({"status": "ok", "propeller_energy_J": 10.0, "peak_position_error_m": 0.26}, design)
+    badly = penalized({"status": "ok", "propeller_energy_J": 10.0, "peak_position_error_m": 0.5}, design)
+    late = penalized({"status": "lost_tracking", "sim_time_s": 3.0, "duration_s": 4.0}, design)
+    early = penalized({"status": "lost_tracking", "sim_time_s": 1.0, "duration_s": 4.0}, design)
+    assert feasible[1] and not slightly[1]
+    assert feasible[0] < slightly[0] < badly[0] < late[0] < early[0]
+
+
+# --- the physics the robustness study adds ---------------------------------------------------
+
+def _run(path, overrides, duration):
+    from smors_drake.diagram import build_diagram
+    from smors_drake.scenario import load_scenario
+    from smors_drake.simulate import run
+
+    loaded = load_scenario(path, duration_s=duration, overrides=overrides)
+    built = build_diagram(loaded)
+    return loaded, built, run(loaded, built)
+
+
+def test_a_gust_gives_the_vehicle_its_impulse():
+    """Passive, falling from rest high in the air (no contact within the run): after a 1 - cosine gust of
+    peak F over T, the centre of mass moves at F T / 2 / M - g t e_z (the arms' motion and the torque of a
+    force at O_B do not change linear momentum). (In zero gravity SAP failed to converge the moment any
+    applied force began, even 0.01 N, while an initial velocity ran fine: a pydrake 1.51 limitation.)"""
+    F, T, t_end = np.array([2.0, -1.0, 0.5]), 0.3, 0.5
+    loaded, built, result = _run(DIAGRAMS / "drop.yaml", [
+        "initial.hub_position_m=[0, 0, 3.0]",
+        f"wind_gust={{force_N: [{F[0]}, {F[1]}, {F[2]}], start_s: 0.1, duration_s: {T}}}"], t_end)
+    assert result.status == "ok"
+    plant = built.handles.plant
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(ctx, result.states[-1])
+    v_cm = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx)
+    M = loaded.params.total_mass_kg()
+    expected = F * T / 2 / M + np.array([0.0, 0.0, -loaded.scenario.plant.gravity_mps2 * t_end])
+    assert v_cm == pytest.approx(expected, rel=1e-3, abs=1e-5)
+
+
+def test_model_error_the_plant_is_heavier_than_the_controller_believes():
+    """Hover with the simulated hub 0.12 kg heavier than the controller's model. At steady state the rotors'
+    vertical force carries the TRUE weight (the plant is the heavier vehicle: 1e-3), which the controller,
+    believing the nominal weight, commands only by sagging below its setpoint (a PD loop, no integral
+    action). A rigid hexarotor would sag by g dM / (M k_p) = 0.27 m; measured 0.35 m: the hub's acceleration
+    error reaches the tip tasks, which bend the arms and tilt their rotors. The same mass known to the
+    controller (vehicle.*) holds the setpoint and its rotors carry that weight too."""
+    from smors_drake.params import load_vehicle
+
+    M, g = load_vehicle().total_mass_kg(), 9.80665
+    for key, sags in (("true_vehicle", True), ("vehicle", False)):
+        _, _, result = _run(DIAGRAMS / "hover.yaml", [f"{key}.hub.mass_kg=1.32"], 10.0)
+        z_err = result.states[-1][6] - 1.0  # the floating joint's z (q = [quat, xyz, ...])
+        f_z = np.asarray(result.series["rotor_force_N"])[-1][2]
+        assert f_z == pytest.approx((M + 0.12) * g, rel=1e-3)
+        if sags:
+            assert -0.45 < z_err < -g * 0.12 / (M * 2.25)
+        else:
+            assert abs(z_err) < 1e-3
+
+
+def test_the_state_estimate_noise_has_its_deviations_and_keeps_the_quaternion_unit():
+    from smors_drake.systems.disturbance import noisy_state
+
+    rng = np.random.default_rng(0)
+    layout = np.array([13, 12, 0, 0] + list(range(7, 13)) + list(range(7, 13)) + list(range(6, 12))
+                      + list(range(6, 12)))
+    x = np.zeros(25)
+    x[0] = 1.0
+    std = np.array([0.01] * 3 + [math.radians(2.0)] * 3 + [0.1] * 3 + [0.05] * 3 + [0.02] * 6)
+    samples = np.array([noisy_state(x, rng.normal(0, 1, 18) * std, layout) for _ in range(4000)])
+    assert np.allclose(np.linalg.norm(samples[:, :4], axis=1), 1.0, atol=1e-12)
+    assert samples[:, 4:7].std(axis=0) == pytest.approx([0.01] * 3, rel=0.05)
+    assert samples[:, 13 + 3:13 + 6].std(axis=0) == pytest.approx([0.1] * 3, rel=0.05)
+    angle = 2 * np.arccos(np.clip(samples[:, 0], -1, 1))
+    assert np.sqrt(np.mean(angle ** 2)) == pytest.approx(math.radians(2.0) * math.sqrt(3), rel=0.05)
+
+
+def test_robustness_points_know_the_nominal_vehicle_and_simulate_the_true_one(tmp_path):
+    """A robustness point's run directory reproduces it: scenario.yaml holds the true-vehicle overrides,
+    vehicle.yaml is the controller's (nominal) vehicle."""
+    study = S.load_study(DIAGRAMS / "studies" / "jump_robustness.yaml")
+    point = S.study_points(study)[0]
+    from smors_drake.jobs.points import load_point
+
+    loaded = load_point(point)
+    assert loaded.params.hub.mass_kg == 1.2 and loaded.true_params.hub.mass_kg != 1.2
+    assert loaded.true_params.hub.com_offset_m != [0.0, 0.0, 0.0] and loaded.params.hub.com_offset_m == [0.0] * 3
+    from smors_drake.scenario import scenario_yaml
+
+    text = scenario_yaml(loaded.scenario)
+    assert "true_vehicle_overrides" in text and "hub.mass_kg=" in text
+
+
+@pytest.mark.slow
+def test_smors_study_command_line_check_and_run(tmp_path):
+    path = _write(tmp_path, "g.yaml", GRID)
+    base = [sys.executable, "-m", "smors_drake", "study", str(path), "--out", str(tmp_path / "out")]
+    check = subprocess.run(base + ["--check"], capture_output=True, text=True, timeout=300)
+    assert check.returncode == 0 and "ok (6 points)" in check.stdout
+    assert not (tmp_path / "out").exists()
+    run = subprocess.run(base + ["--workers", "2"], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    rows = _results(tmp_path / "out" / "results.csv")
+    assert len(rows) == 6 and all(r["status"] == "ok" for r in rows)
+    assert (tmp_path / "out" / "grid.png").is_file()
+    other = _write(tmp_path, "other.yaml", GRID.replace("name: g", "name: other"))
+    refused = subprocess.run([sys.executable, "-m", "smors_drake", "study", str(other), "--out",
+                              str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+    assert refused.returncode == 2 and "holds other results" in refused.stderr
+    shutil.rmtree(tmp_path / "out")
