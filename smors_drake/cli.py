@@ -281,6 +281,21 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:  # outside a simulation (which keeps what it did): nothing half-written is left
         print("smors: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except SystemError as e:  # a Ctrl-C inside compiled (numba) code comes out wrapped like this
+        if not _caused_by_interrupt(e):
+            raise
+        print("smors: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _caused_by_interrupt(error: BaseException) -> bool:
+    seen = set()
+    while error is not None and id(error) not in seen:
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        seen.add(id(error))
+        error = error.__cause__ or error.__context__
+    return False
 
 
 if __name__ == "__main__":

@@ -11,7 +11,10 @@ A run ends with status ``ok``, ``lost_tracking`` or ``ground_strike`` (a limit m
 ``interrupted`` (Ctrl-C); in every case the logs up to the end are kept.
 """
 
+import contextlib
 import dataclasses
+import signal
+import threading
 import time
 
 import numpy as np
@@ -59,6 +62,29 @@ def _take(loggers: dict, context) -> tuple[np.ndarray, dict]:
     return times[:n], {k: v[:n] for k, v in out.items()}
 
 
+@contextlib.contextmanager
+def _deferred_interrupt():
+    """Within the block, a first Ctrl-C only sets the returned flag (the loop stops at its next check,
+    never inside Drake or the compiled law, where a KeyboardInterrupt comes out as a ``SystemError``);
+    a second one raises at once. Outside the main thread (a Dask worker) nothing is changed."""
+    flag = threading.Event()
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) in (
+            signal.SIG_IGN, None):
+        yield flag
+        return
+
+    def handler(signum, frame):
+        if flag.is_set():
+            raise KeyboardInterrupt
+        flag.set()
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield flag
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _concatenate(chunks: list[dict]) -> dict:
     if not chunks:
         return {}
@@ -71,6 +97,11 @@ def run(loaded: LoadedScenario, built: BuiltDiagram | None = None, progress=None
     ``progress``: optional callable(t_reached, duration) called at every check.
     """
     built = built or build_diagram(loaded)
+    with _deferred_interrupt() as interrupt:
+        return _run(loaded, built, progress, interrupt)
+
+
+def _run(loaded: LoadedScenario, built: BuiltDiagram, progress, interrupt: threading.Event) -> SimResult:
     diagram = built.diagram
     context = diagram.CreateDefaultContext()
     set_initial_state(built, context, initial_reduced_state(loaded, built.trim))
@@ -104,7 +135,10 @@ def run(loaded: LoadedScenario, built: BuiltDiagram | None = None, progress=None
             except RuntimeError as e:
                 status, error = "diverged", f"solver failed between t = {t:.4f} s and {t_next:.4f} s: {e}"
             except KeyboardInterrupt:
-                status, error = "interrupted", f"interrupted (Ctrl-C) at t = {context.get_time():.4f} s"
+                interrupt.set()
+            if interrupt.is_set() and status != "diverged":
+                earlier = f" (after {status}: {error})" if status != "ok" else ""
+                status, error = "interrupted", f"interrupted (Ctrl-C) at t = {context.get_time():.4f} s{earlier}"
             wall += time.perf_counter() - start
         times, data = _take(loggers, context)
         states = data.pop("__state__")
