@@ -87,17 +87,24 @@ def open_run_log(out: Path, console: bool = True, name=None) -> logging.Logger:
     logger.propagate = False
     fmt = logging.Formatter("%(asctime)s %(levelname)s %(message)s")
     handlers = [logging.FileHandler(out / "run.log")] + ([logging.StreamHandler()] if console else [])
+    drake = logging.getLogger("drake")  # pydrake's own lines (e.g. "Meshcat listening ...") in the same format
+    drake.propagate = False
     for handler in handlers:
         handler.setFormatter(fmt)
         logger.addHandler(handler)
+        drake.addHandler(handler)
     return logger
 
 
 def close_run_log(logger: logging.Logger) -> None:
-    """Close and detach the handlers of a run log."""
+    """Close and detach the handlers of a run log (and from pydrake's logger)."""
+    drake = logging.getLogger("drake")
     for handler in list(logger.handlers):
         handler.close()
         logger.removeHandler(handler)
+        drake.removeHandler(handler)
+    if not drake.handlers:
+        drake.propagate = True
 
 
 def write_metrics(out: Path, metrics: dict) -> None:
@@ -147,3 +154,70 @@ def write_csv_log(out: Path, result) -> None:
         columns.append(values)
     np.savetxt(out / "log.csv", np.hstack(columns), delimiter=",", header=",".join(header), comments="",
                fmt="%.9g")
+
+
+class ConsoleProgress:
+    """A progress bar with ETA on stderr for a run longer than ``after_s`` of wall time: one line
+    rewritten in place on a terminal, a line per quarter otherwise (batch logs stay short)."""
+
+    def __init__(self, label: str, after_s: float = 2.0, stream=None):
+        import sys
+        import time
+
+        self.label, self.after_s = label, after_s
+        self.stream = stream or sys.stderr
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.start = time.perf_counter()
+        self.shown, self.quarter = False, 0
+
+    def __call__(self, t: float, total: float) -> None:
+        import time
+
+        elapsed = time.perf_counter() - self.start
+        if elapsed < self.after_s or total <= 0:
+            return
+        frac = min(1.0, t / total)
+        eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+        bar = "#" * int(30 * frac)
+        text = f"{self.label} [{bar:<30}] {t:.2f}/{total:.2f} s simulated, {elapsed:.0f} s, ~{eta:.0f} s left"
+        if self.tty:
+            self.stream.write("\r" + text + ("\n" if frac >= 1.0 else ""))
+            self.stream.flush()
+        elif int(4 * frac) > self.quarter or (frac >= 1.0 and self.quarter < 4):
+            self.quarter = int(4 * frac)
+            print(text, file=self.stream, flush=True)
+        self.shown = True
+
+    def done(self) -> None:
+        """End the in-place line (if one was drawn) before other output."""
+        if self.shown and self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.shown = False
+
+
+SUMMARY_ROWS = (("status", "status", "{}"), ("peak |e_p| [m]", "peak_position_error_m", "{:.3f}"),
+                ("peak e_R [deg]", "peak_attitude_error_deg", "{:.1f}"),
+                ("rotor energy [J]", "propeller_energy_J", "{:.1f}"),
+                ("distance travelled [m]", "distance_travelled_m", "{:.2f}"),
+                ("ground impulse share", "ground_impulse_share", "{:.2f}"),
+                ("lowest hub / rotor [mm]", None, None),
+                ("real-time factor", "realtime_factor", "{:.2f}"))
+
+
+def summary_table(metrics: dict) -> str:
+    """A short table of a run's main results, for the end of ``smors simulate``."""
+    lines = []
+    for label, key, fmt in SUMMARY_ROWS:
+        if key is None:
+            hub, rotor = metrics.get("hub_clearance_min_m"), metrics.get("rotor_clearance_min_m")
+            if hub is None or rotor is None:
+                continue
+            text = f"{1000 * hub:.0f} / {1000 * rotor:.0f}"
+        else:
+            value = metrics.get(key)
+            if value is None:
+                continue
+            text = fmt.format(value)
+        lines.append(f"  {label:<24} {text}")
+    return "\n".join(lines)

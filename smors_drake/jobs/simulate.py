@@ -9,12 +9,15 @@ as written by the user is kept as ``scenario_source.yaml``.
 
 import copy
 import shutil
+import sys
 from pathlib import Path
 
 from smors_drake.jobs.rundir import (
+    ConsoleProgress,
     close_run_log,
     open_run_log,
     staged_run_dir,
+    summary_table,
     write_csv_log,
     write_metrics,
     write_state_log,
@@ -68,7 +71,12 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
             log.info("diagram built; simulating")
             if s.meshcat:
                 log.info("Meshcat (live): %s", built.systems["meshcat"].web_url())
-            result = run(loaded, built)
+            progress = ConsoleProgress(f"{s.name}:") if console else None
+            try:
+                result = run(loaded, built, progress=progress)
+            finally:
+                if progress is not None:
+                    progress.done()
             if result.status != "ok":
                 log.error("run %s: %s", result.status.replace("_", " "), result.error)
             write_state_log(stage, result)
@@ -92,6 +100,8 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
                      metrics["sim_time_s"], metrics["wall_time_s"], metrics["realtime_factor"],
                      metrics["pcc_residual_max_m"], metrics["status"])
             log.info("results in %s: %s", out, ", ".join(sorted(p.name for p in stage.iterdir())))
+            if console:
+                print(f"{s.name}:\n{summary_table(metrics)}", file=sys.stderr)
         finally:
             close_run_log(log)
     return metrics
