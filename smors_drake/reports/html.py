@@ -66,10 +66,16 @@ def diagram_section(run_dir: Path) -> str:
         return ("<h2>Diagram</h2><p><b>Graphviz 'dot' was not found</b>, so the diagram picture is missing "
                 "(install it, e.g. <code>apt-get install graphviz</code>, and run <code>smors report</code> "
                 "again). Its DOT source is in <code>diagram.dot</code>.</p>")
-    svg = subprocess.run([dot, "-Tsvg", str(dot_file)], capture_output=True, check=True, timeout=60).stdout
+    try:
+        svg = subprocess.run([dot, "-Tsvg", str(dot_file)], capture_output=True, check=True, timeout=60).stdout
+    except (subprocess.SubprocessError, OSError) as e:  # a report never fails a run: say what went wrong
+        return (f"<h2>Diagram</h2><p><b>Graphviz 'dot' failed</b> ({html.escape(str(e)[:200])}); the DOT source is "
+                "in <code>diagram.dot</code> (<code>smors report</code> redraws it).</p>")
     data = base64.b64encode(svg).decode("ascii")
-    return ("<h2>Diagram</h2><p>The simulated Drake Diagram (<code>GetGraphvizString</code>, depth 1).</p>"
-            f'<img src="data:image/svg+xml;base64,{data}" alt="diagram">')
+    return ("<h2>Diagram</h2><p>The simulated Drake Diagram (<code>GetGraphvizString</code>, depth 1, left to "
+            "right), at its own size: scroll it, or open it alone in a new tab to zoom.</p>"
+            "<div style='overflow:auto;max-height:36em;border:1px solid #ccc'>"
+            f'<img src="data:image/svg+xml;base64,{data}" alt="diagram" style="max-width:none"></div>')
 
 
 def write_page(run_dir: Path, title: str, body: str) -> Path:
@@ -84,7 +90,10 @@ def write_page(run_dir: Path, title: str, body: str) -> Path:
 
 
 def write_report(run_dir, title: str, sections: list[str], definition_file: str | None = None) -> Path:
-    """``run_dir/report.html``: title, status, ``sections``, metrics, figures, diagram, definition."""
+    """``run_dir/report.html``: title, status, ``sections``, metrics (grouped, with units and meanings),
+    figures, diagram, definition."""
+    from smors_drake.reports.catalog import grouped_tables
+
     run_dir = Path(run_dir)
     metrics = json.loads((run_dir / "metrics.json").read_text())
     definition = run_dir / definition_file if definition_file else None
@@ -98,7 +107,7 @@ def write_report(run_dir, title: str, sections: list[str], definition_file: str 
         f"<h1>{html.escape(title)}</h1>"
         f"<p>Status: <b>{html.escape(str(metrics.get('status', '')))}</b> "
         f"{html.escape(str(metrics.get('error', '')))}</p>" + replay + "".join(sections)
-        + "<h2>Metrics</h2>" + table(shown) + "<h2>Figures</h2>" + figures_html(run_dir)
+        + "<h2>Metrics</h2>" + grouped_tables(shown) + "<h2>Figures</h2>" + figures_html(run_dir)
         + diagram_section(run_dir)
         + (f"<h2>Definition ({html.escape(definition_file)})</h2><pre>" + html.escape(text) + "</pre>" if text else "")
     )

@@ -35,9 +35,65 @@ def linearization_section(run_dir: Path) -> str:
     )
 
 
+def summary_section(metrics: dict) -> str:
+    """What was linearised and what it says, in words computed from the metrics."""
+    re_cl, z = metrics.get("max_real_closed_loop"), metrics.get("max_abs_z_sampled")
+    stable = re_cl is not None and re_cl < 0 and z is not None and z < 1
+    verdict = ("<b>stable</b>" if stable else "<b>not stable</b>")
+    uses = "".join(f"<li>{html.escape(u)}</li>" for u in metrics.get("settings_used", []))
+    ignores = "".join(f"<li>{html.escape(u)}</li>" for u in metrics.get("settings_not_used", []))
+    return (
+        "<h2>What this says</h2><p>The soft vehicle was trimmed at hover (residual "
+        f"{metrics.get('trim_residual', float('nan')):.2g}) and its continuous reduced model linearised with "
+        f"Drake's <code>Linearize</code> (AutoDiffXd) in {metrics.get('linearize_time_s', float('nan')):.2f} s: "
+        f"{metrics.get('n_states')} states. Open loop the largest real part of its poles is "
+        f"{metrics.get('max_real_open_loop', float('nan')):.4g} 1/s (the free-floating body has zero poles). With "
+        f"the paper's controller the closed loop is {verdict}: largest real part {re_cl:.4g} 1/s, and sampled at "
+        f"its {metrics.get('control_period_s', float('nan')):g} s period the largest |z| is {z:.6f} (stable below "
+        f"1). The controllability rank is {metrics.get('controllability_rank')} of {metrics.get('n_states')}; the "
+        f"9 x 9 allocation's condition number is {metrics.get('allocation_condition_number', float('nan')):.3g}. An "
+        f"LQR on the same model places its slowest pole at {metrics.get('max_real_lqr', float('nan')):.4g} 1/s "
+        "for comparison.</p><h3>Scenario settings</h3><p>Used:</p><ul>" + uses + "</ul><p>Not used (and why):</p>"
+        "<ul>" + ignores + "</ul>"
+    )
+
+
+def modes_table(run_dir: Path) -> str:
+    """The closed-loop modes as a table: eigenvalue, natural frequency, damping ratio, dominant states."""
+    import numpy as np
+
+    from smors_drake.evaluation.linearization import label_modes
+
+    data = np.load(run_dir / "linearization.npz")
+    groups = {}  # (eigenvalue rounded, conjugate pair folded) -> [count, labels]
+    for m in label_modes(data["A_closed_loop"]):
+        lam = m["eigenvalue"]
+        imag = abs(lam.imag) if abs(lam.imag) > 1e-6 * max(abs(lam), 1.0) else 0.0  # numerical noise: real
+        key = (float(f"{lam.real:.4g}"), float(f"{imag:.4g}"))
+        entry = groups.setdefault(key, [0, {}])
+        entry[0] += 1
+        entry[1][m["label"]] = max(entry[1].get(m["label"], 0.0), m["share"])
+    rows = []
+    for (re, im), (count, labels) in groups.items():
+        n = count // 2 if im else count  # a complex pair is one mode
+        wn = float(np.hypot(re, im))
+        zeta = -re / wn if wn > 0 else float("nan")
+        eig = f"{re:.4g} +- {im:.4g}j" if im else f"{re:.4g}"
+        where = ", ".join(f"{html.escape(g)} ({100 * s:.0f}%)" for g, s in sorted(labels.items()))
+        rows.append(f"<tr><td>{eig}</td><td>{n}</td><td>{wn / (2 * np.pi):.3g}</td><td>{zeta:.3f}</td>"
+                    f"<td>{where}</td></tr>")
+    return ("<h3>Closed-loop modes</h3><p>Each distinct mode (a complex pair counted once), how many the "
+            "vehicle has, its natural frequency, damping ratio and the state groups that hold most of its "
+            "eigenvectors (share of |v|^2). Body modes follow the gains; the arm modes are the tip tasks and "
+            "the zero dynamics left to each arm's elasticity.</p><table><tr><th>eigenvalue [1/s]</th>"
+            "<th>modes</th><th>frequency [Hz]</th><th>damping ratio</th><th>dominant states</th></tr>"
+            + "".join(rows) + "</table>")
+
+
 def write_linearization_report(run_dir) -> Path:
     """``report.html`` of a ``smors linearize`` run directory."""
     run_dir = Path(run_dir)
     metrics = json.loads((run_dir / "metrics.json").read_text())
     return write_report(run_dir, f"SMORS hover linearisation: {metrics.get('scenario', run_dir.name)}",
-                        [linearization_section(run_dir)], "scenario.yaml")
+                        [summary_section(metrics), modes_table(run_dir), linearization_section(run_dir)],
+                        "scenario.yaml")
