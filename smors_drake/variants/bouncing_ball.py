@@ -106,12 +106,17 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
         }
 
     def figures(self, result, metrics, out):
-        from smors_drake.plots.jump import jump_figure
+        from smors_drake.plots.jump import jump_figure, side_view_figure
 
         paths = jump_figure(result, metrics, out / "jump")
-        return [(paths[0], "The paper's Fig. 3 for this run: a) position, b) orientation, c) position error, "
-                           "d) attitude error, e) propeller tilt by arm bending, f) propeller forces; red: any "
-                           "soft-arm tip on the ground.")]
+        side_view_figure(result, metrics, out / "side_view.png")
+        return [(paths[0], "The paper's Fig. 3 for this run: a) hub height and lateral position against the "
+                           "reference (x is in the side view), b) orientation, c) position error, d) attitude "
+                           "error, e) each soft arm's segment-1 bending (its propeller's tilt), f) propeller "
+                           "forces (bold: 10 ms average; faint: as applied per step); red: any soft-arm tip on "
+                           "the ground."),
+                (out / "side_view.png", "Side view (height exaggerated 3x): the hub's path against the reference "
+                                        "(the ball's centre), the soft-arm tips, and each touch-down.")]
 
     @classmethod
     def report_section(cls, metrics, run_dir) -> str:
