@@ -19,54 +19,124 @@ def arc_points(q: float, L: float, n: int = ARC_BEADS) -> np.ndarray:
     return np.column_stack([u, np.zeros(n), -w])
 
 
+FORCE_SCALE_M_PER_N = 0.02  # arrow length per newton of the ground's force on a tip (a tip's share of the
+# weight, ~6 N, draws 12 cm)
+FOLLOW_SPAN_M = 1.5  # a run whose hub moves farther than this is replayed with the view following it
+OVERLAY = "/drake/smors_overlay"  # under /drake, so the view's shift moves it with the vehicle's world
+
+
+def _arrow_transform(point, force):
+    """The pose of a unit arrow along +z (base at the origin) pointing along ``force`` from ``point``."""
+    from pydrake.math import RotationMatrix
+
+    f = np.asarray(force, float)
+    n = float(np.linalg.norm(f))
+    axis = f / n if n > 0 else np.array([0.0, 0.0, 1.0])
+    z = np.array([0.0, 0.0, 1.0])
+    v, c = np.cross(z, axis), float(z @ axis)
+    if np.linalg.norm(v) < 1e-9:
+        R = RotationMatrix() if c > 0 else RotationMatrix.MakeXRotation(np.pi)
+    else:
+        K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+        R = RotationMatrix(np.eye(3) + K + K @ K / (1 + c))
+    return RigidTransform(R, np.asarray(point, float))
+
+
 def write_replay(result, path, fps: float = 30.0) -> None:
     """Record the logged states at ``fps`` in Meshcat and save ``meshcat.StaticHtml()``.
 
-    Meshcat serves on localhost only; the HTML it exports embeds the scene and the
-    animation and loads nothing from the network.
+    Drawn beside the vehicle: the reference path (dashed blue, and a blue marker at the reference
+    point), the hub's own path (grey), and the ground's force on each soft-arm tip (red arrows,
+    ``FORCE_SCALE_M_PER_N``). A run that moves farther than ``FOLLOW_SPAN_M`` is replayed with the view
+    following the hub: the world (everything under /drake) is shifted back by the hub's horizontal
+    displacement while the camera stays, so the vehicle stays framed and the ground and the paths move.
+    Meshcat serves on localhost only; the HTML it exports embeds everything and loads nothing.
     """
+    from pydrake.geometry import Cylinder
+
+    from smors_drake.layout import REFERENCE
+
     loaded = result.loaded
     builder = DiagramBuilder()
     soft = loaded.scenario.arm_model == "pcc"
-    handles = build_plant(builder, loaded.params, loaded.scenario.arm_model, settings=loaded.scenario.plant,
+    params = loaded.true_params
+    handles = build_plant(builder, params, loaded.scenario.arm_model, settings=loaded.scenario.plant,
                           chord_visuals=not soft)
     meshcat = Meshcat()
-    params = MeshcatVisualizerParams()
-    params.role = Role.kIllustration
-    visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat, params)
+    vis_params = MeshcatVisualizerParams()
+    vis_params.role = Role.kIllustration
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat, vis_params)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     plant_context = handles.plant.GetMyMutableContextFromRoot(context)
     vis_context = visualizer.GetMyContextFromRoot(context)
     nq = handles.plant.num_positions()
-    # a fixed camera beside the path, looking at its middle from the side
     fq = handles.floating_joint.position_start()
+    t = result.times
     hub_path = result.states[:, fq + 4 : fq + 7] if len(result.states) else np.zeros((1, 3))
-    mid = 0.5 * (hub_path.min(axis=0) + hub_path.max(axis=0))
-    span = max(float(np.ptp(hub_path[:, 0])), 1.5)
-    meshcat.SetCameraPose(mid + np.array([0.0, -1.1 * span, 0.45 * span]), mid)
+    follow = float(np.ptp(hub_path[:, 0]) + np.ptp(hub_path[:, 1])) > FOLLOW_SPAN_M
+    start = hub_path[0]
+    if follow:  # a 3/4 view 1.8 m from the vehicle, kept while the world moves under it
+        meshcat.SetCameraPose(start + np.array([-1.0, -1.5, 0.8]), start + np.array([0.0, 0.0, -0.1]))
+        meshcat.SetProperty("/Grid", "visible", False)  # the grid would stand still while the world moves
+        for x in np.arange(np.floor(hub_path[:, 0].min()) - 2.0, hub_path[:, 0].max() + 3.0, 0.5):
+            meshcat.SetLine(f"{OVERLAY}/ground_lines/x{x:+.1f}", np.array([[x, x], [-2.0, 2.0], [0.002, 0.002]]),
+                            1.0, Rgba(0.5, 0.5, 0.45, 1.0))
+    else:
+        mid = 0.5 * (hub_path.min(axis=0) + hub_path.max(axis=0))
+        meshcat.SetCameraPose(mid + np.array([-1.2, -1.8, 1.0]), mid)
+    if len(t) > 1:
+        meshcat.SetLine(f"{OVERLAY}/hub_path", np.ascontiguousarray(hub_path.T), 1.0, Rgba(0.4, 0.4, 0.4, 1.0))
+    ref = result.signals.get("reference")
+    if ref is not None and len(ref):
+        p_d = REFERENCE.get(ref, "p_d")
+        meshcat.SetLine(f"{OVERLAY}/reference_path", np.ascontiguousarray(p_d.T), 2.0, Rgba(0.1, 0.3, 0.9, 1.0))
+        meshcat.SetObject(f"{OVERLAY}/reference_point", Sphere(0.02), Rgba(0.1, 0.3, 0.9, 0.8))
+    tips = result.built.systems.get("tip_contact_forces")
+    samples = tips.samples if tips is not None else []
+    sample_times = np.array([s[0] for s in samples])
+    red = Rgba(0.9, 0.1, 0.1, 1.0)
+    for k in range(3 if samples else 0):  # unit arrows (1 m along +z), scaled per frame
+        meshcat.SetObject(f"{OVERLAY}/tip_forces/tip{k}/shaft", Cylinder(0.006, 1.0), red)
+        meshcat.SetTransform(f"{OVERLAY}/tip_forces/tip{k}/shaft", RigidTransform([0.0, 0.0, 0.5]))
     recording = visualizer.StartRecording(set_transforms_while_recording=False)
     assert recording is not None
     orange = Rgba(0.95, 0.55, 0.1, 1.0)
     if soft:  # each soft segment as beads along its arc, animated with the recording
         for s in handles.segments:
             for b in range(ARC_BEADS):
-                meshcat.SetObject(f"/smors_arcs/arm{s.arm}_seg{s.j}/bead{b}",
-                                  Sphere(loaded.params.soft_arm.beam_radius_m), orange)
-    t = result.times
+                meshcat.SetObject(f"{OVERLAY}/arcs/arm{s.arm}_seg{s.j}/bead{b}", Sphere(params.soft_arm.beam_radius_m),
+                                  orange)
     for t_frame in np.arange(0.0, t[-1] + 1e-9, 1.0 / fps):
         k = min(int(np.searchsorted(t, t_frame)), len(t) - 1)
         context.SetTime(float(t[k]))
         handles.plant.SetPositions(plant_context, result.states[k, :nq])
         visualizer.ForcedPublish(vis_context)
+        frame = recording.frame(float(t[k]))
+        if follow:
+            shift = start - hub_path[k]
+            shift[2] = 0.0
+            recording.SetTransform(frame, "/drake", RigidTransform(shift))
+        if ref is not None and len(ref):
+            recording.SetTransform(frame, f"{OVERLAY}/reference_point", RigidTransform(p_d[k]))
+        if samples:
+            j = min(int(np.searchsorted(sample_times, t[k])), len(samples) - 1)
+            forces = samples[j][1]
+            for tip in range(3):
+                f, point = forces[3 * tip:3 * tip + 3], forces[9 + 3 * tip:12 + 3 * tip]
+                length = float(np.linalg.norm(f)) * FORCE_SCALE_M_PER_N
+                recording.SetTransform(frame, f"{OVERLAY}/tip_forces/tip{tip}", _arrow_transform(point, f))
+                recording.SetProperty(frame, f"{OVERLAY}/tip_forces/tip{tip}", "scale",
+                                      [1.0, 1.0, max(length, 1e-4)])
+                recording.SetProperty(frame, f"{OVERLAY}/tip_forces/tip{tip}", "visible", bool(length > 1e-3))
         if soft:
-            frame = recording.frame(float(t[k]))
             q = handles.plant.GetPositions(plant_context)
             for s in handles.segments:
                 X_WS = s.revolute1.frame_on_parent().CalcPoseInWorld(plant_context)
                 curvature = q[s.q_indices[0]] + q[s.q_indices[3]]
-                for b, p in enumerate(arc_points(curvature, s.length_m)):
-                    recording.SetTransform(frame, f"/smors_arcs/arm{s.arm}_seg{s.j}/bead{b}", X_WS @ RigidTransform(p))
+                for b, point in enumerate(arc_points(curvature, s.length_m)):
+                    recording.SetTransform(frame, f"{OVERLAY}/arcs/arm{s.arm}_seg{s.j}/bead{b}",
+                                           X_WS @ RigidTransform(point))
     visualizer.StopRecording()
     visualizer.PublishRecording()
     with open(path, "w") as f:

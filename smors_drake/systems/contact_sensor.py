@@ -118,3 +118,65 @@ class TipContactSensor(LeafSystem):
 
     def _calc_phase(self, context, output):
         output.SetFromVector([context.get_discrete_state(self._state).get_value()[-1]])
+
+
+def tip_contact_forces(contact_results, tip_geometries: dict) -> np.ndarray:
+    """(18,) the ground's force on each soft-arm tip [N, in W] (9) and where it acts [m, in W] (9: the
+    force-weighted centroid of its contact patches; zero where the tip has none, as its force is)."""
+    force, moment_arm, weight = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3)
+
+    def add(tip, f, point):
+        force[tip] += f
+        w = float(np.linalg.norm(f))
+        moment_arm[tip] += w * np.asarray(point)
+        weight[tip] += w
+
+    for k in range(contact_results.num_hydroelastic_contacts()):
+        info = contact_results.hydroelastic_contact_info(k)
+        surface = info.contact_surface()
+        f = info.F_Ac_W().translational()  # on the body of geometry M
+        if surface.id_M() in tip_geometries:
+            add(tip_geometries[surface.id_M()], f, surface.centroid())
+        elif surface.id_N() in tip_geometries:
+            add(tip_geometries[surface.id_N()], -f, surface.centroid())
+    for k in range(contact_results.num_point_pair_contacts()):
+        info = contact_results.point_pair_contact_info(k)
+        pair = info.point_pair()
+        f = info.contact_force()  # on body B
+        if pair.id_B in tip_geometries:
+            add(tip_geometries[pair.id_B], f, info.contact_point())
+        elif pair.id_A in tip_geometries:
+            add(tip_geometries[pair.id_A], -f, info.contact_point())
+    points = np.zeros((3, 3))
+    touched = weight > 0
+    points[touched] = moment_arm[touched] / weight[touched, None]
+    return np.concatenate([force.ravel(), points.ravel()])
+
+
+class TipContactForces(LeafSystem):
+    """The ground's force on each soft-arm tip, sampled for the replay's force arrows (every ``period_s``,
+    kept in ``samples``: display only, so it costs ~1% of a run, not the ~10% a per-step log cost).
+
+    Input ports:
+        contact_results (abstract, Drake ``ContactResults``): the plant's contact results.
+    Output ports:
+        tip_contact (18, N and m: force on tips 1, 3, 5 in W, then where each acts in W, zero when none).
+    """
+
+    def __init__(self, handles, period_s: float = 0.02):
+        super().__init__()
+        self._tips = tip_geometry_ids(handles)
+        self.samples: list[tuple[float, np.ndarray]] = []  # (t [s], tip_contact) of the last run
+        self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self._out = self.DeclareVectorOutputPort("tip_contact", 18, self._calc)
+        self.DeclareInitializationPublishEvent(self._restart)
+        self.DeclarePeriodicPublishEvent(period_s, 0.0, self._sample)
+
+    def _calc(self, context, output):
+        output.SetFromVector(tip_contact_forces(self._results.Eval(context), self._tips))
+
+    def _restart(self, context):
+        self.samples = []
+
+    def _sample(self, context):
+        self.samples.append((context.get_time(), self._out.Eval(context).copy()))
