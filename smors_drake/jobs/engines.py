@@ -41,6 +41,9 @@ class ProcessPoolEngine:
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
         warm_up_workers()
+        if not getattr(self, "_warm", False) and len(todo) > 1:  # the workers fork from a warm parent
+            warm_up_by_a_run()
+            self._warm = True
         pool = ProcessPoolExecutor(max_workers=min(self.workers, len(todo)), initializer=_worker_init,
                                    mp_context=multiprocessing.get_context("fork"))
         pending = {pool.submit(run_point, p, out): p for p in todo}
@@ -62,48 +65,125 @@ class ProcessPoolEngine:
             return True
 
 
+class _PointProcess:
+    """A child forked once from this (warmed-up) process that runs points sent to it through a pipe, one at a
+    time, in its main thread (Dask's worker processes are daemonic: multiprocessing may not start one)."""
+
+    def __init__(self):
+        import os
+        import pickle
+
+        to_child_r, to_child_w = os.pipe()
+        to_parent_r, to_parent_w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child: one thread, the worker's imports and compiled controller inherited
+            try:
+                os.close(to_child_w)
+                os.close(to_parent_r)
+                _worker_init()
+                with os.fdopen(to_child_r, "rb") as inp, os.fdopen(to_parent_w, "wb") as outp:
+                    while True:
+                        try:
+                            point, out = pickle.load(inp)
+                        except EOFError:  # the worker closed the pipe
+                            break
+                        try:
+                            row = run_point(point, out)
+                        except BaseException as e:  # noqa: BLE001 -- reported, never raised in a forked child
+                            row = {"name": point.name, "status": "failed", "error": f"{type(e).__name__}: {e}"}
+                        pickle.dump(row, outp)
+                        outp.flush()
+            finally:
+                os._exit(0)
+        os.close(to_child_r)
+        os.close(to_parent_w)
+        self.pid = pid
+        self.send, self.receive = os.fdopen(to_child_w, "wb"), os.fdopen(to_parent_r, "rb")
+
+    def run(self, point, out: str) -> dict:
+        import pickle
+
+        pickle.dump((point, out), self.send)
+        self.send.flush()
+        return pickle.load(self.receive)  # EOFError if the child died
+
+    def close(self) -> None:
+        import os
+
+        for f in (self.send, self.receive):
+            try:
+                f.close()
+            except OSError:
+                pass
+        try:
+            os.waitpid(self.pid, 0)
+        except ChildProcessError:
+            pass
+
+
+_ISOLATED = {"process": None}  # this Dask worker's point process
+
+
 def run_point_isolated(point, out: str) -> dict:
-    """``run_point`` in a child forked from this (warmed-up) worker, the row sent back through a pipe.
+    """``run_point`` in a process of its own, forked once from this (warmed-up) worker and kept.
 
     Dask runs tasks in a thread beside the worker's event loop; measured: one run in two of a study whose
     points linearise the controller (pydrake scalar conversion of Python systems) failed there with a
-    Context-System mismatch, never in a process of its own. Each point in its own forked child (as the
-    process pool's workers are) costs a fork (~10 ms) and leaves the worker untouched.
+    Context-System mismatch, never in a process of its own. A fork per point (tried first) cost ~0.5 s
+    per point (copy-on-write faults and the teardown of a large process); the kept child pays that once.
+    If the child dies (a crash in a point), the point is tried once more in a new child, then reported
+    failed.
     """
-    import os
-    import pickle
-
-    read, write = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # the child: one thread, the worker's imports and compiled controller inherited
-        code = 0
+    for _attempt in range(2):
+        if _ISOLATED["process"] is None:
+            _ISOLATED["process"] = _PointProcess()
         try:
-            os.close(read)
-            _worker_init()
-            data = pickle.dumps(run_point(point, out))
-        except BaseException as e:  # noqa: BLE001 -- reported to the parent, never raised in a forked child
-            data = pickle.dumps({"name": point.name, "status": "failed", "error": f"{type(e).__name__}: {e}"})
-            code = 1
-        with os.fdopen(write, "wb") as f:
-            f.write(data)
-        os._exit(code)
-    os.close(write)
-    with os.fdopen(read, "rb") as f:
-        data = f.read()
-    os.waitpid(pid, 0)
-    if not data:
-        return {"name": point.name, "status": "failed", "error": "the point's process died without a result"}
-    return pickle.loads(data)
+            return _ISOLATED["process"].run(point, out)
+        except (EOFError, BrokenPipeError, OSError):
+            _ISOLATED["process"].close()
+            _ISOLATED["process"] = None
+    return {"name": point.name, "status": "failed", "error": "the point's process died without a result (twice)"}
+
+
+WARM_UP_SCENARIO = """name: warm_up
+controller: !PaperController {allocation: bounded, gains: {arm_control: pfl}}
+reference: !Setpoint {position_m: [0.0, 0.0, 1.0]}
+initial: {hub_position_m: [0.0, 0.0, 1.0], start_at_hover_trim: true}
+duration_s: 0.02
+"""
+
+
+def warm_up_by_a_run() -> None:
+    """One tiny closed-loop run with its report and replay in a temporary directory: what a point does the
+    first time in a process (lazy imports, Meshcat, matplotlib's fonts, the trim's and the QP's first
+    calls) is done once here, so each point forked from this process starts warm (measured: +0.7 s per
+    point without it on a Dask worker)."""
+    import logging
+    import tempfile
+    from pathlib import Path
+
+    from smors_drake.jobs.points import Point
+
+    root = logging.getLogger()
+    handlers = list(root.handlers)
+    with tempfile.TemporaryDirectory() as tmp:
+        scenario = Path(tmp) / "warm_up.yaml"
+        scenario.write_text(WARM_UP_SCENARIO)
+        run_point(Point("warm_up", str(scenario), replay=True), tmp)
+    for handler in root.handlers[:]:  # pydrake's first log line configures the root logger: undo it here
+        if handler not in handlers:
+            root.removeHandler(handler)
 
 
 def _dask_worker_setup() -> str:
     """Run once on every Dask worker: ignore Ctrl-C from the terminal (the client decides), import
-    pydrake and load the compiled controller."""
+    pydrake, load the compiled controller and warm up by one tiny run."""
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
     except ValueError:  # not the main thread of the worker process
         pass
     warm_up_workers()
+    warm_up_by_a_run()
     return "ready"
 
 
@@ -131,6 +211,8 @@ class DaskEngine:
 
         from distributed import Client, LocalCluster
 
+        # Spawned worker processes (Dask's default): tried forking them from this warmed-up process instead,
+        # which cut the start by ~3 s, but the points' own forked children then died without a result.
         if self.address is None:
             self.cluster = LocalCluster(n_workers=self.local_workers, threads_per_worker=1, processes=True,
                                         dashboard_address=None, silence_logs=logging.ERROR)
