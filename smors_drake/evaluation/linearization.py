@@ -209,9 +209,10 @@ def names():
 
 
 def sweep(params: VehicleParams, gains: ControllerGains, rest_curvatures, tilts,
-          gravity_mps2: float = STANDARD_GRAVITY_MPS2) -> dict:
+          gravity_mps2: float = STANDARD_GRAVITY_MPS2, progress=None) -> dict:
     """Closed-loop max Re(lambda) and allocation condition number over segment-1 rest
-    curvature (it sets the trim shape) and rotor tilt alpha."""
+    curvature (it sets the trim shape) and rotor tilt alpha. ``progress``: optional
+    callable(designs done, designs) after each design."""
     import copy
 
     re = np.full((len(rest_curvatures), len(tilts)), np.nan)
@@ -224,8 +225,11 @@ def sweep(params: VehicleParams, gains: ControllerGains, rest_curvatures, tilts,
             try:
                 lin = linearize_hover(p, gains, gravity_mps2=gravity_mps2)
             except (RuntimeError, ParameterError):
-                continue  # no trim there: left blank (NaN) in the maps
-            re[a, b] = lin.eig_closed_loop.real.max()
-            cond[a, b] = allocation_condition_number(lin)
+                lin = None  # no trim there: left blank (NaN) in the maps
+            if lin is not None:
+                re[a, b] = lin.eig_closed_loop.real.max()
+                cond[a, b] = allocation_condition_number(lin)
+            if progress is not None:
+                progress(a * len(tilts) + b + 1, len(rest_curvatures) * len(tilts))
     return {"rest_curvature_rad": np.asarray(rest_curvatures), "tilt_rad": np.asarray(tilts),
             "max_real_closed_loop": re, "allocation_condition_number": cond}

@@ -1,11 +1,12 @@
 """The linearize job: trim the soft vehicle at hover, linearise it open and closed loop, analyse, report."""
 
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from smors_drake.jobs.rundir import close_run_log, open_run_log, staged_run_dir, write_metrics
+from smors_drake.jobs.rundir import ConsoleProgress, close_run_log, open_run_log, staged_run_dir, write_metrics
 from smors_drake.params import ParameterError
 
 
@@ -64,8 +65,9 @@ def check_linearization(loaded) -> tuple[list[str], list[str]]:
     return uses, ignores
 
 
-def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | None = 7) -> dict:
-    """Linearise ``loaded``'s vehicle at its setpoint into ``out``; ``sweep_points`` None skips the design sweep."""
+def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | None = 7, console: bool = True) -> dict:
+    """Linearise ``loaded``'s vehicle at its setpoint into ``out``; ``sweep_points`` None skips the design sweep.
+    ``console``: a progress bar for the sweep and a summary table at the end (on stderr)."""
     uses, ignores = check_linearization(loaded)  # everything, before anything is written
     s = loaded.scenario
     c, ref = s.controller, s.reference
@@ -75,10 +77,28 @@ def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | N
     with staged_run_dir(final, overwrite) as out:
         (out / "settings.txt").write_text("uses:\n" + "".join(f"  {u}\n" for u in uses) + "does not use:\n"
                                           + "".join(f"  {i}\n" for i in ignores))
-        return _linearize_into(loaded, gains, ref, position, c, g, out, final, sweep_points)
+        metrics = _linearize_into(loaded, gains, ref, position, c, g, out, final, sweep_points, console)
+    if console:
+        print(f"{s.name}:\n{linearization_summary(metrics)}", file=sys.stderr)
+    return metrics
 
 
-def _linearize_into(loaded, gains, ref, position, c, g, out: Path, final: Path, sweep_points) -> dict:
+def linearization_summary(metrics: dict) -> str:
+    """A short table of a linearisation's main results, for the end of ``smors linearize``."""
+    stable = metrics["max_real_closed_loop"] < 0 and metrics["max_abs_z_sampled"] < 1
+    rows = [("closed loop", "stable" if stable else "UNSTABLE"),
+            ("max Re, closed loop [1/s]", f"{metrics['max_real_closed_loop']:.4g}"),
+            ("max |z|, sampled loop", f"{metrics['max_abs_z_sampled']:.6f}"),
+            ("max Re, open loop [1/s]", f"{metrics['max_real_open_loop']:.4g}"),
+            ("controllability rank", f"{metrics['controllability_rank']} of {metrics['n_states']}"),
+            ("allocation condition", f"{metrics['allocation_condition_number']:.3g}"),
+            ("trim residual", f"{metrics['trim_residual']:.2g}")]
+    if "sweep_max_real_closed_loop_max" in metrics:
+        rows.append(("sweep: worst max Re [1/s]", f"{metrics['sweep_max_real_closed_loop_max']:.4g}"))
+    return "\n".join(f"  {label:<26} {text}" for label, text in rows)
+
+
+def _linearize_into(loaded, gains, ref, position, c, g, out: Path, final: Path, sweep_points, console) -> dict:
     from smors_drake.evaluation import linearization as L
     from smors_drake.jobs.simulate import write_effective_scenario
     from smors_drake.plots.linearization import pole_map_figure, sweep_figure
@@ -121,8 +141,11 @@ def _linearize_into(loaded, gains, ref, position, c, g, out: Path, final: Path, 
         figures = [(out / "poles.png", "Continuous poles at hover (open loop, the paper's controller, an LQR "
                                        "comparison) and the sampled closed loop's eigenvalues.")]
         if sweep_points:
+            progress = ConsoleProgress(f"{s.name}: design sweep", unit="designs") if console else None
             res = L.sweep(loaded.params, gains, np.linspace(0.0, 1.2, sweep_points),
-                          np.radians(np.linspace(20.0, 45.0, sweep_points)), gravity_mps2=g)
+                          np.radians(np.linspace(20.0, 45.0, sweep_points)), gravity_mps2=g, progress=progress)
+            if progress is not None:
+                progress.done()
             sweep_figure(res, out / "sweep.png")
             np.savez(out / "sweep.npz", **res)
             metrics["sweep_max_real_closed_loop_max"] = float(np.nanmax(res["max_real_closed_loop"]))

@@ -160,11 +160,11 @@ class ConsoleProgress:
     """A progress bar with ETA on stderr for a run longer than ``after_s`` of wall time: one line
     rewritten in place on a terminal, a line per quarter otherwise (batch logs stay short)."""
 
-    def __init__(self, label: str, after_s: float = 2.0, stream=None):
+    def __init__(self, label: str, after_s: float = 2.0, stream=None, unit: str = "s simulated"):
         import sys
         import time
 
-        self.label, self.after_s = label, after_s
+        self.label, self.after_s, self.unit = label, after_s, unit
         self.stream = stream or sys.stderr
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
         self.start = time.perf_counter()
@@ -179,7 +179,8 @@ class ConsoleProgress:
         frac = min(1.0, t / total)
         eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
         bar = "#" * int(30 * frac)
-        text = f"{self.label} [{bar:<30}] {t:.2f}/{total:.2f} s simulated, {elapsed:.0f} s, ~{eta:.0f} s left"
+        done = f"{t:.2f}/{total:.2f}" if self.unit.startswith("s ") else f"{t:.0f}/{total:.0f}"
+        text = f"{self.label} [{bar:<30}] {done} {self.unit}, {elapsed:.0f} s, ~{eta:.0f} s left"
         if self.tty:
             self.stream.write("\r" + text + ("\n" if frac >= 1.0 else ""))
             self.stream.flush()
