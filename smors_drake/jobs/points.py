@@ -175,6 +175,9 @@ def run_points(points: list[Point], out, workers: int | None = None, progress=No
         def done(row):
             rows[row["name"]] = row
             n_pending[0] -= 1
+            # what the engine ran in this invocation (a study's report compares it with its wall time)
+            engine.points_run = getattr(engine, "points_run", 0) + 1
+            engine.points_wall_s = getattr(engine, "points_wall_s", 0.0) + float(row.get("wall_time_s") or 0.0)
             if on_row is not None:
                 on_row(row)
             _report_progress(progress, row, len(rows), len(points), start, n_pending[0])

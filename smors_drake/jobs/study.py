@@ -476,5 +476,7 @@ def study_metrics(study: Study, points, table, interrupted: bool, wall_s: float,
         "points": len(points), "points_finished": len(table), "statuses": statuses,
         "success_rate": len(ok) / len(table) if table else None, "ok_summary": summary,
         "wall_time_s": wall_s, "engine": engine.describe(len(points)),
+        "points_run_now": getattr(engine, "points_run", 0),
+        "points_wall_time_sum_s": getattr(engine, "points_wall_s", 0.0),
         "vehicle_summary": study.base_loaded.params.summary(),
     }

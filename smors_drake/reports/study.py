@@ -54,6 +54,12 @@ def _summary(metrics: dict) -> str:
                if metrics.get("overrides") else "")
             + f": {metrics['points_finished']} of {metrics['points']} points finished ({statuses}) in "
             f"{metrics['wall_time_s']:.0f} s on {html.escape(metrics.get('engine', ''))}.")
+    run_now, serial = metrics.get("points_run_now", 0), metrics.get("points_wall_time_sum_s", 0.0)
+    if run_now and metrics["wall_time_s"] > 0:
+        text += (f" The simulations of the {run_now} points run in this invocation took {serial:.0f} s between them: "
+                 f"<b>{serial / metrics['wall_time_s']:.2f} s of simulation per second</b> of the study's wall time "
+                 "(one worker doing nothing but simulate would reach 1; building each point's diagram, writing its "
+                 "results and starting the workers count against it).")
     if rate is not None:
         text += f" <b>{100 * rate:.0f}%</b> of the finished points are ok (not lost, no ground strike, no divergence)."
     text += "</p>"
