@@ -62,7 +62,7 @@ def main():
     compiled_law.warm_up()
     names = ("pool1", "pool2", "dask2")
     walls = {n: [] for n in names}
-    overheads = {n: [] for n in names}
+    overheads = {n: [] for n in names + ("dask2 once started",)}
     setups = []
     for k in range(args.repeats):
         with tempfile.TemporaryDirectory() as tmp:
@@ -81,6 +81,8 @@ def main():
                 overheads[name].append((workers * wall - _point_walls(tmp / name)) / args.points)
                 if name == "dask2":
                     setups.append(engine.setup_s)
+                    overheads["dask2 once started"].append(
+                        (workers * (wall - engine.setup_s) - _point_walls(tmp / name)) / args.points)
             same = _rows(tmp / "pool1") == _rows(tmp / "pool2") == _rows(tmp / "dask2")
         print(f"repeat {k + 1} (order {', '.join(order)}): " + ", ".join(f"{n} {walls[n][-1]:.1f} s" for n in names)
               + f"; speed-up pool2 {walls['pool1'][-1] / walls['pool2'][-1]:.2f}, dask2 "
@@ -95,7 +97,7 @@ def main():
           f"{med['dask2']:.1f} s (speed-up {statistics.median(ratiosd):.2f}; without its "
           f"{statistics.median(setups):.1f} s start {statistics.median(ratiosd_run):.2f})")
     print("engine overhead per point [s], medians: " + ", ".join(
-        f"{n} {statistics.median(overheads[n]):.3f}" for n in names))
+        f"{n} {statistics.median(v):.3f}" for n, v in overheads.items()))
 
 
 if __name__ == "__main__":
