@@ -132,7 +132,7 @@ def _optimization_section(metrics: dict) -> str:
 
 def write_design_study_report(out) -> Path:
     """``out/report.html`` of a design study."""
-    from smors_drake.jobs.study import read_results_csv
+    from smors_drake.jobs.study_results import read_results_csv
 
     out = Path(out)
     metrics = json.loads((out / "metrics.json").read_text())
@@ -144,7 +144,7 @@ def write_design_study_report(out) -> Path:
 
 def write_study_outputs(out) -> None:
     """The figures (by design) and the report of a finished or partial study."""
-    from smors_drake.jobs.study import read_results_csv
+    from smors_drake.jobs.study_results import read_results_csv
     from smors_drake.plots import study as P
 
     out = Path(out)
