@@ -121,7 +121,9 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
     s = loaded.scenario
     builder = DiagramBuilder()
     h = loaded.time_step_s
-    handles = build_plant(builder, loaded.true_params, s.arm_model, settings=s.plant)  # the simulated vehicle
+    body_contact = s.plant.body_ground_contact == "always" or not (s.limits.ground_strike and s.limits.stop)
+    handles = build_plant(builder, loaded.true_params, s.arm_model, settings=s.plant,  # the simulated vehicle
+                          body_ground_contact=body_contact)
     plant = handles.plant
     generalized_forces = []
     if handles.is_soft:

@@ -133,3 +133,17 @@ def exclude_self_collisions(handles) -> None:
     for b in bodies:
         ids.extend(plant.GetCollisionGeometriesForBody(b))
     sg.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(ids)))
+
+
+def exclude_body_ground_contact(handles) -> None:
+    """Only the tips touch the ground: the hub's and the rotor discs' collision geometries are filtered
+    against the world's (after ``Finalize``)."""
+    plant, sg = handles.plant, handles.scene_graph
+    inspector = sg.model_inspector()
+    vehicle = []
+    for b in plant.GetBodyIndices(handles.model_instance):
+        vehicle.extend(g for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))
+                       if not inspector.GetName(g).rsplit("::", 1)[-1].startswith("tip"))
+    ground = plant.GetCollisionGeometriesForBody(plant.world_body())
+    sg.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeBetween(GeometrySet(vehicle), GeometrySet(ground)))

@@ -68,6 +68,7 @@ SOFT_ARMS = (1, 3, 5)
 RIGID_ARMS = (2, 4, 6)
 ARM_MODELS = ("pcc", "rigid")
 CONTACT_MODELS = ("hydroelastic_with_fallback", "hydroelastic", "point")
+BODY_GROUND_CONTACT = ("auto", "always")
 # SAP-family approximations: the couplers and the chord PD are SAP constraints
 DISCRETE_CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
 
@@ -79,7 +80,10 @@ class PlantSettings:
 
     time_step_s: float = spec(0.002, lo=1e-5, hi=0.01)  # discrete plant step h [s] (the paper's Simscape step)
     gravity_mps2: float = spec(STANDARD_GRAVITY_MPS2, lo=0.0, hi=100.0)  # along -z_W [m/s^2]
-    contact_model: str = spec("hydroelastic_with_fallback", choices=CONTACT_MODELS)
+    # Every collision geometry has hydroelastic properties, so strict "hydroelastic" needs no fallback;
+    # strict makes a geometry without them an error instead of a silent point contact (measured with
+    # analysis/benchmark_jump.py: bit-identical to "hydroelastic_with_fallback" in the jump, same cost).
+    contact_model: str = spec("hydroelastic", choices=CONTACT_MODELS)
     # SAP with Hunt-Crossley ("lagged") or the other SAP-family approximations
     discrete_contact_approximation: str = spec("lagged", choices=DISCRETE_CONTACT_APPROXIMATIONS)
     # Implicit PD actuator per segment that holds the chord relation d = L sin(q/2)/q [N/m, N s/m].
@@ -88,6 +92,11 @@ class PlantSettings:
     # constrained dynamics at any step. Damping ~ critical for the ~30 g chord mass.
     chord_stiffness_N_per_m: float = spec(1.0e8, lo=1e4, hi=1e12)
     chord_damping_Ns_per_m: float = spec(3000.0, lo=0.0, hi=1e7)
+    # Contact of the hub and rotor discs with the ground. "auto": left out when the scenario's limits
+    # stop the run at a ground strike, which is judged at every plant step from the exact cylinders,
+    # no later than their inscribed contact meshes could touch, so the pairs can never act before the
+    # run stops (measured: the jump bit-identical, 5% less CPU per step); kept otherwise; "always" keeps them.
+    body_ground_contact: str = spec("auto", choices=BODY_GROUND_CONTACT)
 
 
 @dataclasses.dataclass
@@ -324,14 +333,16 @@ def make_plant_config(settings: PlantSettings) -> MultibodyPlantConfig:
 
 
 def build_plant(builder, params: VehicleParams, arm_model: str = "pcc", settings: PlantSettings | None = None,
-                ground: bool = True, chord_visuals: bool = True) -> SmorsPlantHandles:
+                ground: bool = True, chord_visuals: bool = True, body_ground_contact: bool = True
+                ) -> SmorsPlantHandles:
     """Add plant + SceneGraph with one finalized SMORS vehicle (and its geometry) to ``builder``.
 
     With ``arm_model="pcc"`` the plant must be discrete (time_step_s > 0) since
     coupler constraints and PD actuators are SAP constraints; call
     ``model.manifold.add_chord_reference`` to connect the chord PD reference and its reaction.
+    ``body_ground_contact`` False: only the tips touch the ground (``PlantSettings.body_ground_contact``).
     """
-    from smors_drake.model.geometry import add_ground, register_vehicle_geometry
+    from smors_drake.model.geometry import add_ground, exclude_body_ground_contact, register_vehicle_geometry
 
     settings = settings or PlantSettings()
     config = make_plant_config(settings)
@@ -346,4 +357,7 @@ def build_plant(builder, params: VehicleParams, arm_model: str = "pcc", settings
     handles.scene_graph = scene_graph
     handles.settings = settings
     register_vehicle_geometry(handles, chord_visuals)
-    return finalize(handles)
+    finalize(handles)
+    if ground and not body_ground_contact:
+        exclude_body_ground_contact(handles)
+    return handles
