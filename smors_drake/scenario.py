@@ -117,6 +117,10 @@ class ReferenceVariant(Variant):
     def add_to_builder(self, builder, ctx):
         raise NotImplementedError
 
+    def replay_marker_radius_m(self) -> float:
+        """Radius [m] of the sphere that marks the reference point in the replay."""
+        return 0.02
+
 
 CONTROLLERS: list[type] = []
 REFERENCES: list[type] = []

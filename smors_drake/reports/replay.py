@@ -45,12 +45,13 @@ def _arrow_transform(point, force):
 def write_replay(result, path, fps: float = 30.0) -> None:
     """Record the logged states at ``fps`` in Meshcat and save ``meshcat.StaticHtml()``.
 
-    Drawn beside the vehicle: the reference path (dashed blue, and a blue marker at the reference
-    point), the hub's own path (grey), and the ground's force on each soft-arm tip (red arrows,
-    ``FORCE_SCALE_M_PER_N``). A run that moves farther than ``FOLLOW_SPAN_M`` is replayed with the view
-    following the hub: the world (everything under /drake) is shifted back by the hub's horizontal
-    displacement while the camera stays, so the vehicle stays framed and the ground and the paths move.
-    Meshcat serves on localhost only; the HTML it exports embeds everything and loads nothing.
+    Drawn beside the vehicle: the reference path (blue) and a blue marker at the reference point (for
+    the bouncing ball the ball itself, translucent), the hub's own path (grey), and the ground's force
+    on each soft-arm tip (red arrows, ``FORCE_SCALE_M_PER_N``). A run that moves farther than
+    ``FOLLOW_SPAN_M`` is replayed with the view following the hub: the world (everything under
+    /drake) is shifted back by the hub's horizontal displacement while the camera stays, so the
+    vehicle stays framed and the ground and the paths move. Meshcat serves on localhost only; the
+    HTML it exports embeds everything and loads nothing.
     """
     from pydrake.geometry import Cylinder
 
@@ -91,7 +92,9 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     if ref is not None and len(ref):
         p_d = REFERENCE.get(ref, "p_d")
         meshcat.SetLine(f"{OVERLAY}/reference_path", np.ascontiguousarray(p_d.T), 2.0, Rgba(0.1, 0.3, 0.9, 1.0))
-        meshcat.SetObject(f"{OVERLAY}/reference_point", Sphere(0.02), Rgba(0.1, 0.3, 0.9, 0.8))
+        radius = loaded.scenario.reference.replay_marker_radius_m() if loaded.scenario.reference else 0.02
+        meshcat.SetObject(f"{OVERLAY}/reference_point", Sphere(radius),
+                          Rgba(0.1, 0.3, 0.9, 0.8 if radius <= 0.05 else 0.2))  # a ball: translucent
     tips = result.built.systems.get("tip_contact_forces")
     samples = tips.samples if tips is not None else []
     sample_times = np.array([s[0] for s in samples])

@@ -35,6 +35,10 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
     # Tip depth of each soft arm below its root [m], held throughout; empty = that of the rest shape.
     arm_tip_depth_m: list[float] = spec(factory=list, length=3, lo=-0.3, hi=0.3, allow_empty=True)
 
+    def replay_marker_radius_m(self) -> float:
+        """The replay draws the ball itself (translucent) at the reference point [m]."""
+        return self.ball_radius_m
+
     def validate(self, check, key, loaded):
         # The ranges of each key are checked by the schema (yaml_io.spec); here: the relations between keys.
         if check.errors:
