@@ -153,6 +153,9 @@ duration_s: 0.02
 """
 
 
+_WARM = {"done": False}  # this process has run warm_up_by_a_run (a forked worker inherits it)
+
+
 def warm_up_by_a_run() -> None:
     """One tiny closed-loop run with its report and replay in a temporary directory: what a point does the
     first time in a process (lazy imports, Meshcat, matplotlib's fonts, the trim's and the QP's first
@@ -164,6 +167,8 @@ def warm_up_by_a_run() -> None:
 
     from smors_drake.jobs.points import Point
 
+    if _WARM["done"]:
+        return
     root = logging.getLogger()
     handlers = list(root.handlers)
     with tempfile.TemporaryDirectory() as tmp:
@@ -173,6 +178,10 @@ def warm_up_by_a_run() -> None:
     for handler in root.handlers[:]:  # pydrake's first log line configures the root logger: undo it here
         if handler not in handlers:
             root.removeHandler(handler)
+    import gc
+
+    gc.collect()  # the replay's Meshcat must die here, in the thread that made it, not in a forked child
+    _WARM["done"] = True
 
 
 def _dask_worker_setup() -> str:
@@ -211,11 +220,18 @@ class DaskEngine:
 
         from distributed import Client, LocalCluster
 
-        # Spawned worker processes (Dask's default): tried forking them from this warmed-up process instead,
-        # which cut the start by ~3 s, but the points' own forked children then died without a result.
         if self.address is None:
-            self.cluster = LocalCluster(n_workers=self.local_workers, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+            # The local workers fork from this process once it is warm (as the process pool's do): measured,
+            # the cluster's start fell from ~5 s (spawned workers each import pydrake and warm up) to ~2 s,
+            # with identical results. (Forking first failed: the warm-up's Meshcat, collected later in a
+            # worker's thread, aborted it; warm_up_by_a_run now collects it in its own thread.)
+            import dask
+
+            warm_up_workers()
+            warm_up_by_a_run()
+            with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+                self.cluster = LocalCluster(n_workers=self.local_workers, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
         else:
             try:
