@@ -42,6 +42,23 @@ def _arrow_transform(point, force):
     return RigidTransform(R, np.asarray(point, float))
 
 
+def _quiet_meshcat() -> Meshcat:
+    """A Meshcat for recording only: its "listening at http://localhost:..." line is not logged (nobody
+    is meant to connect; a live viewer is the scenario's ``meshcat: true``)."""
+    import logging
+
+    drake_log = logging.getLogger("drake")
+
+    def drop(record: logging.LogRecord) -> bool:
+        return "Meshcat listening for connections" not in record.getMessage()
+
+    drake_log.addFilter(drop)
+    try:
+        return Meshcat()
+    finally:
+        drake_log.removeFilter(drop)
+
+
 def write_replay(result, path, fps: float = 30.0) -> None:
     """Record the logged states at ``fps`` in Meshcat and save ``meshcat.StaticHtml()``.
 
@@ -63,7 +80,7 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     params = loaded.true_params
     handles = build_plant(builder, params, loaded.scenario.arm_model, settings=loaded.scenario.plant,
                           chord_visuals=not soft)
-    meshcat = Meshcat()
+    meshcat = _quiet_meshcat()
     vis_params = MeshcatVisualizerParams()
     vis_params.role = Role.kIllustration
     visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat, vis_params)
