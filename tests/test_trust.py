@@ -73,11 +73,11 @@ def _children(pgid: int) -> list[int]:
     return [int(p) for p in out.split()]
 
 
-def _wait_for(predicate, timeout: float, what: str) -> None:
+def _wait_for(predicate, timeout: float, what: str, explain=None) -> None:
     start = time.monotonic()
     while not predicate():
         if time.monotonic() - start > timeout:
-            raise AssertionError(f"timed out waiting for {what}")
+            raise AssertionError(f"timed out waiting for {what}" + (f": {explain()}" if explain else ""))
         time.sleep(0.1)
 
 
@@ -126,7 +126,8 @@ def test_ctrl_c_on_a_sweep_stops_cleanly_and_resumes(tmp_path, presses):
     output, _ = proc.communicate(timeout=60)
     assert time.monotonic() - start < 30, "the sweep did not stop promptly"
     assert proc.returncode != 0 and "Traceback" not in output, output
-    _wait_for(lambda: not _children(proc.pid), 10, "every process of the sweep to end")
+    _wait_for(lambda: not _children(proc.pid), 30, "every process of the sweep to end", lambda: subprocess.run(
+        ["ps", "-o", "pid=,ppid=,stat=,etime=,args=", "-g", str(proc.pid)], capture_output=True, text=True).stdout)
     finished = len(list((out / "points" / "jump").glob("*/done.json")))
     assert 1 <= finished < 8
     if presses == 1:

@@ -184,6 +184,12 @@ def run_points(points: list[Point], out, workers: int | None = None, progress=No
 
         interrupted = engine.run(sorted(todo, key=lambda p: -p.weight), str(out), done)
         if interrupted:
+            # A point a worker finished (done.json written) while the workers were being stopped has not
+            # reached ``done``: read it from its directory, so the table holds every finished point.
+            for point in todo:
+                row = finished(out, point) if point.name not in rows else None
+                if row is not None:
+                    rows[point.name] = row
             print(f"interrupted: stopped the workers; {len(rows)} of {len(points)} points finished", file=progress)
     return [rows[p.name] for p in points if p.name in rows], interrupted
 
