@@ -92,11 +92,45 @@ def _sweep(args) -> int:
         if r["status"] != "ok":
             print(f"smors: {r['gait']} at gamma = {r['gravity_fraction']}: {r['status']}: {r['error']}",
                   file=sys.stderr)
+    if (out / "energy.csv").is_file():
+        print(_sweep_table(out / "energy.csv"), file=sys.stderr)
     print(f"energy sweep: {out / 'energy.csv'}, {out / 'energy.png'}, report {out / 'report.html'}")
     if interrupted:
         print("smors: interrupted; rerun the same command to resume", file=sys.stderr)
         return EXIT_INTERRUPTED
     return EXIT_DIVERGED if any(r["status"] == "failed" for r in rows) else 0
+
+
+def _number(text: str, fmt: str) -> str:
+    try:
+        return format(float(text), fmt)
+    except (TypeError, ValueError):
+        return "-"
+
+
+def _sweep_table(csv_path) -> str:
+    """A short table of an energy sweep's points, for the end of ``smors sweep energy``."""
+    import csv
+
+    with open(csv_path) as f:
+        rows = list(csv.DictReader(f))
+    lines = [f"  {'gait':<24} {'gamma':>5}  {'status':<14} {'E / flight':>10} {'peak |e_p| [m]':>14}"]
+    for r in rows:
+        energy, error = _number(r.get("energy_normalized"), ".3f"), _number(r.get("peak_position_error_m"), ".3f")
+        lines.append(f"  {r['gait'][:24]:<24} {_number(r['gravity_fraction'], '.2f'):>5}  {r['status']:<14} "
+                     f"{energy:>10} {error:>14}")
+    return "\n".join(lines)
+
+
+def _study_table(metrics: dict) -> str:
+    """The spread of the ok points' main metrics, for the end of ``smors study``."""
+    summary = metrics.get("ok_summary") or {}
+    if not summary:
+        return "  no ok point"
+    lines = [f"  {'over the ok points':<34} {'5th pct':>10} {'median':>10} {'95th pct':>10}"]
+    for key, v in summary.items():
+        lines.append(f"  {key:<34} {v['p5']:>10.4g} {v['p50']:>10.4g} {v['p95']:>10.4g}")
+    return "\n".join(lines)
 
 
 def _engine(args):
@@ -143,6 +177,7 @@ def _study(args) -> int:
     engine = _engine(args)
     _prepare_out(args.out, args.study, args.overwrite, "study", "study.yaml")
     metrics = S.run_study(args.study, args.out, engine)
+    print(_study_table(metrics), file=sys.stderr)
     print(f"study {metrics['study']}: {metrics['points_finished']} of {metrics['points']} points, "
           f"{', '.join(f'{v} {k}' for k, v in sorted(metrics['statuses'].items()))}; results "
           f"{args.out}/results.csv, report {args.out}/report.html")
