@@ -103,7 +103,7 @@ class ControllerVariant(Variant):
     def add_to_builder(self, builder, ctx, reference_port):
         """Add the controller to ``builder``; return its (held) control output port
         u = [f_1..f_6 (N), tau_1..tau_3 (N m)], or None for an unactuated vehicle."""
-        raise NotImplementedError
+        raise NotImplementedError(f"controller kind {type(self).__name__} must define add_to_builder")
 
 
 class ReferenceVariant(Variant):
@@ -112,10 +112,11 @@ class ReferenceVariant(Variant):
     def initial_reference(self, ctx):
         """The reference at t = 0 (a ``control.references.Reference``): where the vehicle is
         trimmed and what the arms hold."""
-        raise NotImplementedError
+        raise NotImplementedError(f"reference kind {type(self).__name__} must define initial_reference")
 
     def add_to_builder(self, builder, ctx):
-        raise NotImplementedError
+        """Add the reference to ``builder``; return its output port (the 33-vector ``layout.REFERENCE``)."""
+        raise NotImplementedError(f"reference kind {type(self).__name__} must define add_to_builder")
 
     def replay_marker_radius_m(self) -> float:
         """Radius [m] of the sphere that marks the reference point in the replay."""

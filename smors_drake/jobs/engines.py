@@ -41,9 +41,8 @@ class ProcessPoolEngine:
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
         warm_up_workers()
-        if not getattr(self, "_warm", False) and len(todo) > 1:  # the workers fork from a warm parent
+        if len(todo) > 1:  # the workers fork from a warm parent (a no-op once this process is warm)
             warm_up_by_a_run()
-            self._warm = True
         pool = ProcessPoolExecutor(max_workers=min(self.workers, len(todo)), initializer=_worker_init,
                                    mp_context=multiprocessing.get_context("fork"))
         pending = {pool.submit(run_point, p, out): p for p in todo}

@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from smors_drake.jobs.points import Point, run_points
+from smors_drake.jobs.points import Point, finished_pairs, run_points
 from smors_drake.yaml_io import ParameterError
 
 INFEASIBLE = 1e9  # added to the score of an infeasible design (above any feasible objective)
@@ -180,12 +180,8 @@ def run_optimization(study, out, engine=None, progress=None, recompute_changed: 
 def optimization_metrics(study, points, rows, history, x0, wall_s: float) -> dict:
     """The best feasible design, the base design's score, the convergence history."""
     d = study.design
-    by_name = {r["name"]: r for r in rows}
     scored = []
-    for p in points:
-        row = by_name.get(p.name)
-        if row is None:
-            continue
+    for p, row in finished_pairs(points, rows):
         score, feasible, violation = penalized(row, d)
         scored.append((p, row, score, feasible))
     feasible = [s for s in scored if s[3] and s[0].name != "base"]

@@ -109,6 +109,12 @@ def finished(out: Path, point: Point) -> dict | None:
     return json.loads(done.read_text()) if done.is_file() else None
 
 
+def finished_pairs(points: list[Point], rows: list[dict]) -> list[tuple[Point, dict]]:
+    """(point, its row) for every point that has a row, in the points' order."""
+    by_name = {r["name"]: r for r in rows}
+    return [(p, by_name[p.name]) for p in points if p.name in by_name]
+
+
 def check_resume(out: Path, points: list[Point], recompute_changed: bool) -> tuple[dict, list[Point]]:
     """(rows of the done points whose inputs are unchanged, points to run). Changed done points
     are refused (PointsChanged naming what changed) unless ``recompute_changed``."""

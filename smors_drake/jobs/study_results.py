@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from smors_drake.jobs.points import Point
+from smors_drake.jobs.points import Point, finished_pairs
 from smors_drake.jobs.study import Grid, Study, design_keys, yaml_value
 
 # The metrics every results.csv starts with (then every other scalar metric, sorted).
@@ -22,13 +22,9 @@ SKIPPED_COLUMNS = {"name", "scenario", "arm_model", "controller_kind", "referenc
 
 def result_rows(points: list[Point], rows: list[dict]) -> tuple[list[str], list[dict]]:
     """(columns, one row per finished point): name, the point's keys, the main metrics, the other scalars."""
-    by_name = {r["name"]: r for r in rows}
     keys = list(dict.fromkeys(k for p in points for k in getattr(p, "assignment", {})))
     table, others = [], set()
-    for p in points:
-        r = by_name.get(p.name)
-        if r is None:
-            continue
+    for p, r in finished_pairs(points, rows):
         row = {"name": p.name}
         for k in keys:
             v = getattr(p, "assignment", {}).get(k)

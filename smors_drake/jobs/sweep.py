@@ -13,7 +13,7 @@ import csv
 import dataclasses
 from pathlib import Path
 
-from smors_drake.jobs.points import Point, point_dir, run_points
+from smors_drake.jobs.points import Point, finished_pairs, point_dir, run_points
 from smors_drake.paper import ENERGY_NORMALIZED_AT_FULL_GRAVITY
 from smors_drake.scenario import RunLimits
 from smors_drake.yaml_io import Checker, ParameterError, load_typed
@@ -119,12 +119,8 @@ _MEASURES = (("energy_J", "energy_normalized"), ("electrical_energy_J", "electri
 
 def energy_rows(points: list[Point], rows: list[dict]) -> list[dict]:
     """One CSV row per finished point (values as numbers, '' where a point has none)."""
-    by_name = {r["name"]: r for r in rows}
     out = []
-    for p in points:
-        r = by_name.get(p.name)
-        if r is None:
-            continue
+    for p, r in finished_pairs(points, rows):
         gait, key = p.name.split("/")
         row = {"gait": gait, "gravity_fraction": float(key.split("_")[1]), "status": r.get("status", "failed"),
                "error": r.get("error", "")}
