@@ -14,8 +14,8 @@ and a commanded vehicle gets its actuators, all ports connected by name:
 
 Sampling: the discrete plant evaluates its inputs once per step and holds them over the
 step, so a control period equal to the plant step needs no hold; a controller with a
-longer period adds a ZeroOrderHold (``BuildContext.holds``), which is started at the
-command of the initial state.
+longer period adds a zero-delay ``SampleHold`` (``BuildContext.holds``: the command of x(t_k)
+acts from t_k, at every plant step), which is started at the command of the initial state.
 """
 
 import dataclasses
@@ -44,7 +44,7 @@ class BuildContext:
     handles: SmorsPlantHandles
     systems: dict  # name -> system or object, kept in BuiltDiagram.systems
     initial_reference: object = None  # control.references.Reference at t = 0 (set before the controller)
-    holds: list = dataclasses.field(default_factory=list)  # ZeroOrderHolds to start at the initial command
+    holds: list = dataclasses.field(default_factory=list)  # SampleHolds to start at the initial command
     logged: dict = dataclasses.field(default_factory=dict)  # name -> output port logged at every plant step
     _trims: dict = dataclasses.field(default_factory=dict)
 
@@ -225,12 +225,11 @@ def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None
         v[fv : fv + 3] = state.R_WB @ state.nu[3:6]
         v[fv + 3 : fv + 6] = state.nu[0:3]
         plant.SetVelocities(pc, v)
-    for zoh in built.holds:
-        # The hold's first discrete update happens at t = 0 together with the plant's first step,
-        # which uses the hold's value from before it: start it at the command for this state
-        # (Drake's default is zero, i.e. no thrust during the first plant step).
-        zc = zoh.GetMyMutableContextFromRoot(context)
-        zc.SetDiscreteState(zoh.get_input_port().Eval(zc))
+    for hold in built.holds:
+        # The hold outputs its input at t = 0 itself; its stored sample (Drake's default zero) is
+        # set to the command for this state too, so nothing reads a zero command.
+        hc = hold.GetMyMutableContextFromRoot(context)
+        hc.SetDiscreteState(hold.get_input_port().Eval(hc))
     for lag in built.lags:  # the motors start at the (saturated) command of the initial state
         lc = lag.GetMyMutableContextFromRoot(context)
         lc.SetDiscreteState(lag.get_input_port().Eval(lc))

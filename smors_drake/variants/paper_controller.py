@@ -1,8 +1,10 @@
 """``controller: !PaperController {...}``: the paper's controller (partial feedback linearisation).
 
 Connects ``control.controller.SmorsController`` to the plant state and the reference, and
-holds its command over its period (a ZeroOrderHold where the period is longer than the
-plant step; the discrete plant holds its inputs over a step already).
+holds its command over its period: a zero-delay ``systems.sample_hold.SampleHold`` where the
+period is longer than the plant step (the command of x(t_k) acts from t_k at every step size);
+at period = step the controller is connected directly, since the discrete plant holds its
+inputs over a step already.
 """
 
 import dataclasses
@@ -76,8 +78,6 @@ class PaperController(ControllerVariant):
         return m
 
     def add_to_builder(self, builder, ctx, reference_port):
-        from pydrake.systems.primitives import ZeroOrderHold
-
         from smors_drake.control.controller import SmorsController
         from smors_drake.systems.state import plant_state_layout
 
@@ -117,10 +117,12 @@ class PaperController(ControllerVariant):
             ctx.logged["tip_normal_force"] = sensor.GetOutputPort("tip_normal_force")
         control = controller.GetOutputPort("control")
         if round(self.period_s / ctx.time_step_s) > 1:
-            zoh = builder.AddSystem(ZeroOrderHold(self.period_s, 9))
-            zoh.set_name("control_zoh")
-            builder.Connect(control, zoh.get_input_port())
-            ctx.systems["control_zoh"] = zoh
-            ctx.holds.append(zoh)
-            control = zoh.get_output_port()
+            from smors_drake.systems.sample_hold import SampleHold
+
+            hold = builder.AddSystem(SampleHold(self.period_s, 9))
+            hold.set_name("control_hold")
+            builder.Connect(control, hold.get_input_port())
+            ctx.systems["control_hold"] = hold
+            ctx.holds.append(hold)
+            control = hold.get_output_port()
         return control

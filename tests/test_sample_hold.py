@@ -1,0 +1,100 @@
+"""The controller's hold: the command of the state at t_k acts from t_k, at any plant step.
+
+A step counter (a discrete system of period h whose state is the step index k) feeds the
+hold of period T = 4 h; a recorder of period h stores, at every step, the hold output the
+step read. With a zero-delay hold the step from t_k reads the counter's value at the last
+sample time, 4 floor(k / 4); Drake's ZeroOrderHold gives the value of the sample before
+whenever k is a sample index (the delay of one plant step), which the test also shows, so
+the comparison can tell the two apart.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import LogVectorOutput, ZeroOrderHold
+
+from smors_drake.diagram import build_diagram
+from smors_drake.scenario import load_scenario
+from smors_drake.systems.sample_hold import SampleHold
+
+DIAGRAMS = Path(__file__).resolve().parents[1] / "diagrams"
+
+
+H = 0.001
+RATIO = 4
+
+
+class _Counter(LeafSystem):
+    """x_{k+1} = x_k + 1 every h; output x (the index of the step about to be taken)."""
+
+    def __init__(self):
+        super().__init__()
+        self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(H, 0.0, self._step)
+        self.DeclareVectorOutputPort("k", BasicVector(1), lambda c, o: o.SetFromVector(c.get_discrete_state(0).value()))
+
+    @staticmethod
+    def _step(context, discrete_state):
+        discrete_state.set_value(0, context.get_discrete_state(0).value() + 1)
+
+
+class _Recorder(LeafSystem):
+    """Stores, at every step t_k, the input that step reads (as a discrete plant does)."""
+
+    def __init__(self):
+        super().__init__()
+        self.seen = []
+        self._u = self.DeclareVectorInputPort("u", 1)
+        self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(H, 0.0, self._update)
+
+    def _update(self, context, discrete_state):
+        self.seen.append(float(self._u.Eval(context)[0]))
+        discrete_state.set_value(0, self._u.Eval(context))
+
+
+def _read_by_steps(hold_kind: str, steps: int = 20):
+    """(what each step read, what a logger of the hold logged at each step)."""
+    builder = DiagramBuilder()
+    counter = builder.AddSystem(_Counter())
+    hold = builder.AddSystem(SampleHold(RATIO * H, 1) if hold_kind == "sample_hold" else ZeroOrderHold(RATIO * H, 1))
+    recorder = builder.AddSystem(_Recorder())
+    builder.Connect(counter.get_output_port(), hold.get_input_port())
+    builder.Connect(hold.get_output_port(), recorder.get_input_port())
+    logger = LogVectorOutput(hold.get_output_port(), builder, publish_period=H)
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo((steps - 0.5) * H)
+    return np.array(recorder.seen), logger.FindLog(sim.get_context()).data()[0]
+
+
+def test_sample_hold_has_no_delay_and_logs_what_is_applied():
+    """Also the case a state-output hold (sampled in an unrestricted update) gets wrong: the log at
+    a sample time must be the sample the step from there applies, not the one before."""
+    seen, logged = _read_by_steps("sample_hold")
+    k = np.arange(len(seen))
+    np.testing.assert_array_equal(seen, RATIO * (k // RATIO))
+    np.testing.assert_array_equal(logged[: len(seen)], seen)
+
+
+def test_zero_order_hold_would_delay_by_one_plant_step():
+    """The reason for SampleHold: Drake's ZOH gives the step at a sample time the sample before."""
+    seen, _ = _read_by_steps("zoh")
+    k = np.arange(len(seen))
+    expected = np.where(k % RATIO == 0, RATIO * (k // RATIO - 1), RATIO * (k // RATIO))
+    np.testing.assert_array_equal(seen[1:], expected[1:])  # step 0 reads the hold's default (0)
+    assert not np.array_equal(seen, RATIO * (k // RATIO))
+
+
+@pytest.mark.parametrize("h, held", [(0.0005, True), (0.002, False)])
+def test_jump_holds_its_command_only_when_the_period_is_longer_than_the_step(h, held):
+    loaded = load_scenario(DIAGRAMS / "jump.yaml", time_step_s=h)
+    built = build_diagram(loaded)
+    assert ("control_hold" in built.systems) == held
+    if held:
+        hold = built.systems["control_hold"]
+        assert isinstance(hold, SampleHold)
+        assert hold.period_s == loaded.scenario.controller.period_s
