@@ -1,25 +1,31 @@
-"""Step-size study of the forward jump: rerun it at h = 2, 1, 0.5, 0.25 and 0.125 ms.
+"""Convergence of a jump scenario in the plant step and in the tip-pad mesh.
 
-    python analysis/step_size_study.py --out runs/step_size [--scenario diagrams/jump_level.yaml]
-        [--steps 0.002 0.001 0.0005] [--overwrite]
+    python analysis/step_size_study.py --out runs/convergence [--scenario diagrams/jump.yaml]
+        [--steps 0.002 0.001 0.0005 0.00025 0.000125] [--tip-meshes 0.0075 0.00375 0.001875]
+        [--set KEY=VALUE ...] [--overwrite]
 
-Prints and writes (metrics.json, step_size.png, report.html) the peak metrics at
-each step and their relative change against the finest step. The issue's rule:
-the scenario's default h must be within 5% of the finest, or the default changes.
-The issue names 2, 1 and 0.5 ms; the two finer steps are there because the
-jump's peaks still move below 0.5 ms (measured), so 0.5 ms is no reference.
+Step study: the scenario at every step h. Each metric is compared with the run at h/4 (the
+issue's rule: the default step is converged when every metric is within 5% of its value at
+a quarter of the step, the energy within 2%). The metrics: peak and RMS position and
+attitude errors, the forward speed lost per landing (mean over the landings) and the
+propeller energy.
 
-It also measures how well posed the peaks are: the run at the default step is
-repeated with the initial forward speed raised by 1 mm/s (0.04%). A change of
-the peaks under that perturbation as large as the step-size changes means the
-closed loop, not the integrator, sets them (saturated, switching commands), and
-no step size can make them agree to 5%.
+Mesh study (``--tip-meshes``): the scenario at its default step with each tip-pad mesh
+resolution, compared with the finest mesh by the same rule; and the finest mesh at h/4.
+
+It also measures how well posed the metrics are: the run at the default step is repeated
+with the initial forward speed raised by 1 mm/s (0.04%). A change under that perturbation
+as large as the step-size changes means the closed loop, not the integrator, sets them.
+
+Writes metrics.json, convergence.png, report.html. Exit status 0 when the default step (and
+the default mesh, when studied) passes the rule, 3 when not.
 """
 
 import argparse
+import sys
 from pathlib import Path
 
-from smors_drake.evaluation.metrics import run_metrics
+from smors_drake.evaluation.convergence import RULE, convergence_metrics, passes, relative_change
 from smors_drake.jobs.rundir import prepare_run_dir, write_metrics
 from smors_drake.reports.html import write_figure_list, write_study_report
 from smors_drake.scenario import load_scenario
@@ -28,97 +34,144 @@ from smors_drake.simulate import run
 JUMP = Path(__file__).resolve().parents[1] / "diagrams" / "jump.yaml"
 STEPS = (0.002, 0.001, 0.0005, 0.00025, 0.000125)
 PERTURBATION_MPS = 1e-3
-KEYS = ("peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
-        "peak_attitude_error_deg_contact", "pcc_residual_max_m", "propeller_energy_J")
-
-
+MESH_KEY = "vehicle.contact.tip_mesh_resolution_m"
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True)
     parser.add_argument("--scenario", default=str(JUMP), help="jump scenario (default: diagrams/jump.yaml)")
-    parser.add_argument("--steps", type=float, nargs="+", default=list(STEPS),
-                        help="plant steps [s], coarsest first (default: 2, 1, 0.5, 0.25, 0.125 ms)")
+    parser.add_argument("--steps", type=float, nargs="*", default=list(STEPS),
+                        help="plant steps [s] (default: 2, 1, 0.5, 0.25, 0.125 ms)")
+    parser.add_argument("--tip-meshes", type=float, nargs="*", default=[],
+                        help="tip-pad mesh resolutions [m] for the mesh study at the default step (default: none)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="scenario or vehicle override for every run, e.g. vehicle_file=... (repeatable)")
     parser.add_argument("--overwrite", action="store_true")
     args = parser.parse_args()
-    steps = tuple(sorted(args.steps, reverse=True))
     scenario = Path(args.scenario)
     out = prepare_run_dir(args.out, args.overwrite)
-    default = load_scenario(scenario).time_step_s
-    if default not in steps:
-        raise SystemExit(f"{scenario}: its step {default} s is not one of the studied steps {steps}")
+    base = load_scenario(scenario, overrides=args.set)
+    default = base.time_step_s
+    default_mesh = base.params.contact.tip_mesh_resolution_m
+    steps = tuple(sorted(set(args.steps) | {default, default / 4}, reverse=True))
 
-    def peaks(h, dv=0.0):
-        loaded = load_scenario(scenario, time_step_s=h)
+    def metrics(h, mesh=None, dv=0.0):
+        overrides = list(args.set) + ([f"{MESH_KEY}={mesh}"] if mesh is not None else [])
+        loaded = load_scenario(scenario, time_step_s=h, overrides=overrides)
         v0 = loaded.scenario.initial.hub_velocity_mps
         loaded.scenario.initial.hub_velocity_mps = [v0[0] + dv, v0[1], v0[2]]
         result = run(loaded)
+        label = f"h = {h * 1e3:g} ms" + (f", tip mesh {mesh * 1e3:g} mm" if mesh is not None else "")
         if result.status != "ok":
-            raise SystemExit(f"the jump at h = {h} s diverged: {result.error}")
-        m = run_metrics(result)
-        return {k: m[k] for k in KEYS} | {"realtime_factor": m["realtime_factor"]}
+            raise SystemExit(f"{scenario}: the run at {label} is {result.status}: {result.error}")
+        print(f"  ran {label}: {result.wall_time_s:.1f} s", flush=True)
+        return convergence_metrics(result)
 
-    rows = {h: peaks(h) for h in steps}
-    perturbed = peaks(default, PERTURBATION_MPS)
-    sensitivity = {k: abs(perturbed[k] - rows[default][k]) / abs(rows[default][k]) for k in KEYS}
-    finest = rows[steps[-1]]
-    change = {h: {k: abs(rows[h][k] - finest[k]) / abs(finest[k]) for k in KEYS} for h in steps}
-    print(f"{'h [ms]':>7} " + " ".join(f"{k:>32}" for k in KEYS))
-    for h in steps:
-        print(f"{h * 1e3:7.2f} " + " ".join(f"{rows[h][k]:18.4g} ({100 * change[h][k]:6.2f}%)" for k in KEYS))
-    print(f"{'+1 mm/s':>7} " + " ".join(f"{perturbed[k]:18.4g} ({100 * sensitivity[k]:6.2f}%)" for k in KEYS)
+    print(f"{scenario.name}: step study over {[h * 1e3 for h in steps]} ms", flush=True)
+    rows = {h: metrics(h) for h in steps}
+    step_change = {h: relative_change(rows[h], rows[h / 4]) for h in rows if h / 4 in rows}
+    perturbed = metrics(default, dv=PERTURBATION_MPS)
+    sensitivity = relative_change(perturbed, rows[default])
+    keys = list(RULE)
+    print(f"{'h [ms]':>8} " + " ".join(f"{k:>28}" for k in keys) + "   change vs h/4")
+    for h in sorted(rows, reverse=True):
+        ch = step_change.get(h)
+        print(f"{h * 1e3:8.4g} " + " ".join(
+            f"{rows[h][k]:18.4g}" + (f" ({100 * ch[k]:5.1f}%)" if ch else " " * 9) for k in keys))
+    print(f"{'+1 mm/s':>8} " + " ".join(f"{perturbed[k]:18.4g} ({100 * sensitivity[k]:5.1f}%)" for k in keys)
           + f"   <- h = {default * 1e3:g} ms, initial speed +{PERTURBATION_MPS:g} m/s, change against unperturbed")
-    peak_keys = [k for k in KEYS if k.startswith("peak")]
-    worst = max(change[default][k] for k in peak_keys)
-    worst_sensitivity = max(sensitivity[k] for k in peak_keys)
-    verdict = "within" if worst <= 0.05 else "NOT within"
-    print(f"{scenario.name}: default h = {default * 1e3:g} ms: worst peak-metric change against h = "
-          f"{steps[-1] * 1e3:g} ms is {100 * worst:.1f}% ({verdict} 5%); a {PERTURBATION_MPS * 1e3:g} mm/s "
-          f"initial-speed change moves the peaks by up to {100 * worst_sensitivity:.1f}%")
-    metrics = {
-        "job": "study", "scenario": "step_size_study",
-        "study_of": scenario.name,
-        "status": "ok",
-        "default_step_s": default,
-        "perturbation_mps": PERTURBATION_MPS,
-        "metrics_perturbed": perturbed,
+    step_ok = passes(step_change[default])
+    worst = max(step_change[default][k] / RULE[k] for k in keys)
+    print(f"{scenario.name}: default h = {default * 1e3:g} ms against h/4: "
+          + ", ".join(f"{k} {100 * step_change[default][k]:.1f}%" for k in keys)
+          + f" -> {'converged' if step_ok else 'NOT converged'} (rule: 5%, energy 2%)")
+
+    mesh_rows, mesh_change, mesh_ok = {}, {}, None
+    if args.tip_meshes:
+        meshes = sorted(set(args.tip_meshes) | {default_mesh}, reverse=True)
+        print(f"mesh study at h = {default * 1e3:g} ms over {[m * 1e3 for m in meshes]} mm", flush=True)
+        mesh_rows = {m: rows[default] if m == default_mesh else metrics(default, mesh=m) for m in meshes}
+        finest = meshes[-1]
+        mesh_rows_fine_step = metrics(default / 4, mesh=finest)
+        mesh_change = {m: relative_change(mesh_rows[m], mesh_rows[finest]) for m in meshes}
+        fine_step_change = relative_change(mesh_rows[finest], mesh_rows_fine_step)
+        for m in meshes:
+            print(f"{m * 1e3:6.4g} mm " + " ".join(f"{mesh_rows[m][k]:12.4g} ({100 * mesh_change[m][k]:5.1f}%)"
+                                                   for k in keys) + f"  RTF {mesh_rows[m]['realtime_factor']:.2f}")
+        print("finest mesh, h/4: " + " ".join(f"{mesh_rows_fine_step[k]:12.4g} ({100 * fine_step_change[k]:5.1f}%)"
+                                               for k in keys))
+        mesh_ok = passes(mesh_change[default_mesh])
+        print(f"default tip mesh {default_mesh * 1e3:g} mm against {finest * 1e3:g} mm: "
+              f"{'converged' if mesh_ok else 'NOT converged'}")
+
+    write_metrics(out, {
+        "job": "study", "scenario": "convergence_study", "study_of": scenario.name, "status": "ok",
+        "overrides": list(args.set), "rule": RULE,
+        "default_step_s": default, "default_tip_mesh_m": default_mesh,
+        "metrics_by_step": {str(h): rows[h] for h in sorted(rows, reverse=True)},
+        "relative_change_vs_quarter_step": {str(h): c for h, c in step_change.items()},
+        "default_step_converged": step_ok, "default_worst_change_over_tolerance": worst,
+        "perturbation_mps": PERTURBATION_MPS, "metrics_perturbed": perturbed,
         "relative_change_under_perturbation": sensitivity,
-        "worst_peak_change_under_perturbation": worst_sensitivity,
-        "steps_s": list(steps),
-        "metrics_by_step": {str(h): rows[h] for h in steps},
-        "relative_change_vs_finest": {str(h): change[h] for h in steps},
-        "default_worst_peak_change": worst,
-        "default_within_5_percent": bool(worst <= 0.05),
-    }
-    write_metrics(out, metrics)
+        "metrics_by_tip_mesh": {str(m): r for m, r in mesh_rows.items()},
+        "relative_change_vs_finest_mesh": {str(m): c for m, c in mesh_change.items()},
+        "default_tip_mesh_converged": mesh_ok,
+    })
+    _figure(out, scenario.name, default, rows, step_change, sensitivity, default_mesh, mesh_change)
+    (out / "scenario.yaml").write_text(scenario.read_text())
+    write_study_report(out)
+    print(f"wrote {out}")
+    sys.exit(0 if step_ok and mesh_ok is not False else 3)
+
+
+def _figure(out, name, default, rows, step_change, sensitivity, default_mesh, mesh_change):
     import matplotlib
 
     matplotlib.use("Agg")  # a batch script: files only
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for k in peak_keys:
-        ax.plot([h * 1e3 for h in steps], [100 * change[h][k] for h in steps], "o-", label=k)
-    ax.axhline(5.0, color="red", ls=":", lw=2, zorder=3, label="5% rule")
-    ax.axhline(100 * worst_sensitivity, color="gray", ls="--",
-               label=f"largest peak change for +{PERTURBATION_MPS * 1e3:g} mm/s initial speed "
-               f"(h = {default * 1e3:g} ms)")
+    panels = 2 if mesh_change else 1
+    fig, axes = plt.subplots(1, panels, figsize=(6.5 * panels, 4.2), squeeze=False)
+    ax = axes[0, 0]
+    hs = sorted(step_change, reverse=True)
+    for k in RULE:
+        ax.plot([h * 1e3 for h in hs], [100 * step_change[h][k] for h in hs], "o-", label=k)
+    ax.axhline(5.0, color="red", ls=":", lw=2, label="rule: 5% (energy 2%)")
+    ax.axhline(2.0, color="red", ls=":", lw=1)
+    ax.axvline(default * 1e3, color="k", lw=0.8, ls="--", label=f"default h = {default * 1e3:g} ms")
+    worst_sens = 100 * max(sensitivity.values())
+    ax.axhline(worst_sens, color="gray", ls="--", label=f"largest change for +1 mm/s initial speed ({worst_sens:.1f}%)")
     ax.set_xscale("log")
-    ax.set_xticks([h * 1e3 for h in steps], [f"{h * 1e3:g}" for h in steps])
+    ax.set_xticks([h * 1e3 for h in hs], [f"{h * 1e3:g}" for h in hs])
     ax.minorticks_off()
     ax.set_xlabel("plant step h [ms]")
-    ax.set_ylabel(f"change against h = {steps[-1] * 1e3:g} ms [%]")
-    ax.set_title(f"{scenario.name}: convergence of the peak metrics with the step", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.set_ylabel("change against the run at h/4 [%]")
+    ax.set_title(f"{name}: convergence in the plant step", fontsize=9)
+    ax.legend(fontsize=6)
     ax.grid(alpha=0.3, which="both")
+    caption = ("Relative change of each metric of the rule against the run at a quarter of the step, over the "
+               "plant step; red: the rule's tolerances; dashed grey: the largest change under a 1 mm/s change of "
+               "the initial speed.")
+    if mesh_change:
+        ax = axes[0, 1]
+        ms = sorted(mesh_change, reverse=True)
+        for k in RULE:
+            ax.plot([m * 1e3 for m in ms], [100 * mesh_change[m][k] for m in ms], "o-", label=k)
+        ax.axhline(5.0, color="red", ls=":", lw=2)
+        ax.axhline(2.0, color="red", ls=":", lw=1)
+        ax.axvline(default_mesh * 1e3, color="k", lw=0.8, ls="--", label=f"default {default_mesh * 1e3:g} mm")
+        ax.set_xscale("log")
+        ax.set_xticks([m * 1e3 for m in ms], [f"{m * 1e3:g}" for m in ms])
+        ax.minorticks_off()
+        ax.set_xlabel("tip-pad mesh resolution [mm]")
+        ax.set_ylabel(f"change against {ms[-1] * 1e3:g} mm [%]")
+        ax.set_title(f"convergence in the tip mesh at h = {default * 1e3:g} ms", fontsize=9)
+        ax.legend(fontsize=6)
+        ax.grid(alpha=0.3, which="both")
+        caption += " Right: the same against the finest tip-pad mesh, at the default step."
     fig.tight_layout()
-    fig.savefig(out / "step_size.png", dpi=110)
+    fig.savefig(out / "convergence.png", dpi=110)
     plt.close(fig)
-    (out / "scenario.yaml").write_text(scenario.read_text())
-    write_figure_list(out, [(out / "step_size.png", "Change of each peak metric against the finest step, over "
-                                                    "the plant step; dashed: the largest change under a 1 mm/s "
-                                                    "change of the initial speed.")])
-    write_study_report(out)
-    print(f"wrote {out}")
+    write_figure_list(out, [(out / "convergence.png", caption)])
 
 
 if __name__ == "__main__":

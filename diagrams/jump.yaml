@@ -7,10 +7,11 @@ vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
 plant:
-  # s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): the peaks are within 3%
-  # of h = 0.125 ms here, while at the paper's 2 ms the peak position error comes out 42% low
-  # (0.27 m against 0.46 m; 1 ms: 0.34, 0.5 ms: 0.37). The controller still runs every 2 ms.
-  time_step_s: 0.00025
+  # s: 0.5 ms, by the convergence rule (analysis/step_size_study.py): every metric within 5%, the
+  # energy within 2%, of the run at h/4 (measured against 0.125 ms: peak position and attitude errors
+  # 1.6% and 0.1%, RMS 4.0% and 3.2%, speed lost per landing 3.4%, energy 0.2%). At 1 ms the peak
+  # position error is 13% low, at the paper's 2 ms 24%. The controller still runs every 2 ms.
+  time_step_s: 0.0005
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
   hub_rpy_deg: [0.0, 0.0, 0.0]

@@ -11,9 +11,9 @@ vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
 plant:
-  # s: 0.5 ms, by the step-size rule (analysis/step_size_study.py): every peak within 4.0% and
-  # the energy within 0.4% of h = 0.125 ms at this gravity fraction (0.3), within 0.6% and
-  # 0.0% at full gravity. At 1 ms one peak is 5.2% off (0.3), at 2 ms the energy 6% (1.0).
+  # s: 0.5 ms, by the convergence rule (analysis/step_size_study.py): every metric within 2.9%, the
+  # energy within 0.1%, of h/4 at this gravity fraction (0.3); at full gravity within 3.1% and 0.5%.
+  # 2 ms passes at 0.3 (within 2.8% of 0.5 ms) but not at full gravity (energy 5.4%, RMS position 11%).
   time_step_s: 0.0005
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height

@@ -10,9 +10,10 @@ vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
 plant:
-  # s: 0.25 ms, by the step-size rule (analysis/step_size_study.py): within 0.2% of
-  # h = 0.125 ms (at 0.5 ms the flight peaks are 6% off; the contact position peak is within
-  # 0.3% at every step from 2 ms down)
+  # s: 0.25 ms, by the convergence rule (analysis/step_size_study.py): every metric within 3.4%, the
+  # energy within 0.2%, of h/4. At 0.5 ms the peaks, RMS errors and energy pass (within 1.6%), but the
+  # speed lost per landing is 12.5% off: a short rebound after the first landing loses -0.045 m/s
+  # at 0.5 ms against +0.003 m/s at 0.125 ms.
   time_step_s: 0.00025
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height

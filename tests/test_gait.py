@@ -177,19 +177,18 @@ def test_contact_law_at_zero_gains_is_gravity_compensation(params):
                                    rtol=1e-9, atol=1e-9)
 
 
-def test_efficient_gait_meets_the_step_size_rule():
-    """jump_efficient.yaml's default step (0.5 ms) gives every peak within 5% and the energy within 2%
-    of h = 0.125 ms (measured 4.0% and 0.4%; at full gravity 0.6% and 0.0%)."""
-    keys = ("peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
-            "peak_attitude_error_deg_contact")
+def test_efficient_gait_meets_the_convergence_rule():
+    """jump_efficient.yaml's default step (0.5 ms) passes the convergence rule against h/4 = 0.125 ms
+    (evaluation.convergence: each metric within 5%, the energy within 2%; measured 0.2, 1.7, 1.9, 2.9, 2.9
+    and 0.1%; even 2 ms passes against 0.5 ms, within 2.8%)."""
+    from smors_drake.evaluation.convergence import convergence_metrics, failures, relative_change
+
     default = load_scenario(EFFICIENT)
     assert default.time_step_s == 0.0005
-    coarse = run_metrics(run(default))
-    fine = run_metrics(run(load_scenario(EFFICIENT, time_step_s=0.000125)))
-    for k in keys:
-        assert abs(coarse[k] - fine[k]) <= 0.05 * fine[k], (k, coarse[k], fine[k])
-    assert coarse["propeller_energy_J"] == pytest.approx(fine["propeller_energy_J"], rel=0.02)
+    coarse = convergence_metrics(run(default))
+    fine = convergence_metrics(run(load_scenario(EFFICIENT, time_step_s=default.time_step_s / 4)))
     assert coarse["status"] == fine["status"] == "ok"
+    assert not failures(relative_change(coarse, fine)), (coarse, fine)
 
 
 def test_metrics_do_not_depend_on_the_log_period():

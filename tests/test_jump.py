@@ -120,7 +120,7 @@ def test_default_jump_metrics(jump_run):
             assert np.isfinite(m[key]), key
     assert len(m["contact_intervals_s"]) >= 3  # it lands on every bounce
     assert sorted(m["first_touch_order"]) == [1, 3, 5]
-    assert m["pcc_residual_max_m"] < 5e-4  # measured 7e-6 m at the default 0.25 ms, 4.8e-4 m at 2 ms
+    assert m["pcc_residual_max_m"] < 5e-4  # measured 2.0e-5 m at the default 0.5 ms, 4.4e-4 m at 2 ms
     assert m["commands_outside_limits_fraction"] == 0.0  # bounded allocation
     assert 0.0 < m["peak_position_error_m_contact"] < 1.0 and m["peak_attitude_error_deg"] < 45
 
@@ -174,22 +174,26 @@ def test_replay_draws_the_arcs():
         np.testing.assert_allclose(steps, steps[0], rtol=1e-12)
 
 
-def test_default_jump_meets_the_step_size_rule(jump_run):
-    """The main job's default step (0.25 ms) gives every peak within 5% of h = 0.125 ms (measured
-    0.9%); at the paper's 2 ms the peak position error is 41% low, so the default is not 2 ms."""
-    from smors_drake.evaluation.metrics import run_metrics as jump_metrics
+def test_default_jump_meets_the_convergence_rule():
+    """The main job's default step (0.5 ms) passes the convergence rule against h/4 = 0.125 ms: peak
+    and RMS position and attitude errors and the speed lost per landing within 5%, energy within 2%
+    (measured 1.6, 0.1, 4.0, 3.2, 3.4 and 0.2%); at the paper's 2 ms the peak position error is 24%
+    low and the RMS 19.5%, so the default is not 2 ms."""
+    from smors_drake.evaluation.convergence import convergence_metrics, failures, relative_change
 
-    keys = ("peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
-            "peak_attitude_error_deg_contact")
-    assert load_scenario(JUMP).time_step_s == 0.00025
-    default = json.loads((jump_run / "metrics.json").read_text())
-    finest = jump_metrics(run(load_scenario(JUMP, time_step_s=0.000125)))
-    for k in keys:
-        assert abs(default[k] - finest[k]) <= 0.05 * abs(finest[k]), (k, default[k], finest[k])
+    default = load_scenario(JUMP)
+    assert default.time_step_s == 0.0005
+    coarse = convergence_metrics(run(default))
+    fine = convergence_metrics(run(load_scenario(JUMP, time_step_s=default.time_step_s / 4)))
+    assert coarse["status"] == fine["status"] == "ok"
+    assert coarse["landings"] == fine["landings"] >= 3
+    assert not failures(relative_change(coarse, fine)), (coarse, fine)
 
 
 def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
-    """jump_level.yaml is a copy of jump.yaml; this keeps the copy from drifting."""
+    """jump_level.yaml is a copy of jump.yaml but for its attitude and its step (each scenario's own
+    by the convergence rule: 0.25 ms, where 0.5 ms fails on the speed lost per landing); this keeps
+    the copy from drifting."""
     import dataclasses
 
     main_job = load_scenario(JUMP).scenario
@@ -198,4 +202,6 @@ def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
     variant = dataclasses.replace(variant, name=main_job.name, description=main_job.description)
     variant.reference.attitude = main_job.reference.attitude
     variant.reference.level_band_m = main_job.reference.level_band_m
+    assert variant.plant.time_step_s == 0.00025
+    variant.plant.time_step_s = main_job.plant.time_step_s
     assert scenario_yaml(variant) == scenario_yaml(main_job)

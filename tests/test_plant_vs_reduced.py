@@ -72,3 +72,27 @@ def test_plant_converges_to_reduced_dynamics(params, reference):
     assert errors[1] < 0.06, errors
     assert errors[0] / errors[1] > 2.5, errors
     assert q_errors[1] < 1e-3, q_errors  # rad, measured 1.7e-4
+
+
+def test_plant_within_five_percent_at_the_jump_step(params, reference):
+    """At the jump scenarios' default step (0.5 ms) the plant is within 5% of the exact reduced model.
+
+    Drake's discrete step sets q_{n+1} = q_n + h N(q_n) v_{n+1}: v_{n+1} is the velocity *over*
+    the step, which is the staggered (half-step) velocity of symplectic Euler, second-order
+    accurate as the velocity at t_{n+1} - h/2. Compared there, the 12 reduced velocities after
+    10 ms are within 2.0% of the reduced model at h = 0.5 ms (measured; 1.97% at 0.25 ms), against
+    15% when read as velocities at T, a first-order lag of h/2 that the staggered reading takes
+    out and a model error would not. The curvatures, at whole steps, are within 2.5e-3 rad
+    (0.4% of their 0.63 rad change).
+    """
+    state, nu_T, q_T = reference
+    h = 0.0005
+    model = ReducedPccModel(params)
+    nu_half, _ = integrate_reduced(model, state, U, T_COMPARE - h / 2)
+    change = np.abs(nu_T - state.nu).max()
+    q_plant, nu_plant = _plant_run(params, state, h)
+    staggered = np.abs(nu_plant - nu_half).max() / change
+    at_T = np.abs(nu_plant - nu_T).max() / change
+    assert staggered < 0.05, staggered
+    assert at_T > 2 * staggered, (at_T, staggered)  # the h/2 lag is the dominant error at T
+    assert np.abs(q_plant - q_T).max() < 5e-3, np.abs(q_plant - q_T).max()

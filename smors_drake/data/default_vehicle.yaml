@@ -90,9 +90,11 @@ contact:
   tip_hydroelastic_modulus_Pa: 5.0e5
   # Pa, hub shell and propeller guards (stiff plastic seen through a thin skin).
   body_hydroelastic_modulus_Pa: 1.0e7
-  # m, resolution hints of the compliant meshes: half the tip pad radius (18 faces per pad);
-  # the hub and the rotor discs only matter if they strike the ground.
-  tip_mesh_resolution_m: 0.0075
+  # m, resolution hints of the compliant meshes: a quarter of the tip pad radius, by the mesh study of
+  # analysis/step_size_study.py --tip-meshes (the jump at 0.5 ms: every metric within 1% of a 1.875 mm mesh;
+  # half the radius, 7.5 mm, was 5% off in peak position error), at 15% more CPU per step than 7.5 mm.
+  # The hub and the rotor discs only matter if they strike the ground.
+  tip_mesh_resolution_m: 0.00375
   body_mesh_resolution_m: 0.02
   rotor_mesh_resolution_m: 0.05
   # s/m, Hunt-Crossley: rubber on concrete has a restitution of ~0.5 at 1 m/s.
