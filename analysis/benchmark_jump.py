@@ -1,16 +1,17 @@
-"""Benchmark: the main job (diagrams/jump.yaml at its default step), its plant's contact settings side
-by side, and what writing its outputs costs.
+"""Benchmark: the main job (diagrams/jump.yaml) at its default step against the old default, and what
+writing its outputs costs.
 
     python analysis/benchmark_jump.py [--repeats 3] [--duration 4.0]
 
-Interleaved in one run, ``--repeats`` times each: the jump with the contact settings of before
-(``hydroelastic_with_fallback``, the hub and rotor discs paired with the ground), with strict
-``hydroelastic`` only, and with today's defaults (strict, tips only: ``plant.body_ground_contact:
-auto`` under limits that stop at a ground strike). Printed: real-time factor of the simulation
-and CPU time of the process per plant step (medians; the CPU time is less sensitive to other
-load on a shared machine), each configuration's CPU-time ratio to the first (median of the
-per-repeat ratios), whether their logged states are bit-identical, and, for the defaults, the
-wall time of each output the job writes (medians).
+Interleaved in one run, ``--repeats`` times each: the jump as it was simulated before issue #12's
+convergence work (h = 0.25 ms, 7.5 mm tip mesh), at today's step with the old mesh, and at today's
+defaults (h = 0.5 ms, 3.75 mm tip mesh: the converged step and mesh of analysis/step_size_study.py); all
+three with the zero-delay control hold of today (its cost is within the noise: ~12 us per step).
+Printed: real-time factor of the simulation, CPU time of the process per plant step and per
+simulated second (medians; the CPU time is less sensitive to other load on a shared machine), each
+configuration's CPU per simulated second relative to the first (median of the per-repeat ratios),
+and, for the defaults, the wall time of each output the job writes (``jobs.simulate.write_run_outputs``
+with its timing dict: the job's own code, log.csv included as ``--csv`` writes it), medians.
 Prints only; nothing here is asserted.
 """
 
@@ -20,46 +21,18 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 from smors_drake.diagram import build_diagram
-from smors_drake.evaluation.metrics import run_metrics
-from smors_drake.jobs.rundir import write_csv_log, write_metrics, write_state_log
-from smors_drake.reports.html import write_figure_list, write_run_report
-from smors_drake.reports.replay import write_replay
+from smors_drake.jobs.simulate import write_run_outputs
 from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
 
 JUMP = Path(__file__).resolve().parents[1] / "diagrams" / "jump.yaml"
+OLD_MESH = "vehicle.contact.tip_mesh_resolution_m=0.0075"
 CONFIGS = {
-    "fallback, hub+rotors+tips": ["plant.contact_model=hydroelastic_with_fallback", "plant.body_ground_contact=always"],
-    "strict, hub+rotors+tips": ["plant.contact_model=hydroelastic", "plant.body_ground_contact=always"],
-    "strict, tips only (default)": [],
+    "h 0.25 ms, 7.5 mm tips (before)": ["plant.time_step_s=0.00025", OLD_MESH],
+    "h 0.5 ms, 7.5 mm tips": [OLD_MESH],
+    "h 0.5 ms, 3.75 mm tips (default)": [],
 }
-
-
-def _outputs(result, out: Path) -> dict:
-    """Wall time [s] of each output of ``smors simulate``, written as the job writes them."""
-    times = {}
-
-    def timed(name, f):
-        start = time.perf_counter()
-        value = f()
-        times[name] = time.perf_counter() - start
-        return value
-
-    timed("log.npz", lambda: write_state_log(out, result))
-    metrics = timed("metrics", lambda: {"job": "simulate"} | run_metrics(result))
-    write_metrics(out, metrics)
-    timed("log.csv", lambda: write_csv_log(out, result))
-    timed("diagram.dot", lambda: (out / "diagram.dot").write_text(result.built.diagram.GetGraphvizString(max_depth=1)))
-    s = result.loaded.scenario
-    source = s.reference if s.reference is not None else s.controller
-    figures = timed("figures", lambda: source.figures(result, metrics, out))
-    timed("replay.html", lambda: write_replay(result, out / "replay.html"))
-    write_figure_list(out, figures)
-    timed("report.html", lambda: write_run_report(out))
-    return times
 
 
 def main():
@@ -76,8 +49,8 @@ def main():
     rtf = {name: [] for name in CONFIGS}
     build = {name: [] for name in CONFIGS}
     us_per_step = {name: [] for name in CONFIGS}  # CPU time of the process per plant step (less load-sensitive)
+    cpu_per_s = {name: [] for name in CONFIGS}  # CPU time per simulated second
     outputs = []
-    states = {}
     for k in range(args.repeats):
         names = list(CONFIGS)
         names = names[k % len(names):] + names[:k % len(names)]
@@ -91,21 +64,22 @@ def main():
             cpu = time.process_time() - cpu
             rtf[name].append(result.realtime_factor)
             us_per_step[name].append(1e6 * cpu / round(result.sim_time_s / loaded.time_step_s))
-            states[name] = result.states
+            cpu_per_s[name].append(cpu / result.sim_time_s)
             if name.endswith("(default)"):
                 with tempfile.TemporaryDirectory() as tmp:
-                    outputs.append(_outputs(result, Path(tmp)))
+                    timings = {}
+                    write_run_outputs(Path(tmp), result, csv=True, timings=timings)
+                    outputs.append(timings)
         print(f"repeat {k + 1}: " + ", ".join(f"{n} {rtf[n][-1]:.2f}x ({us_per_step[n][-1]:.0f} us CPU per step)"
                                               for n in CONFIGS), flush=True)
     base = next(iter(CONFIGS))
-    print(f"\njump.yaml, {args.duration:g} s at its default step, medians of {args.repeats} (real-time factor of the "
-          "simulation; build = diagram build):")
+    print(f"\njump.yaml, {args.duration:g} s, medians of {args.repeats} (real-time factor of the simulation; "
+          "build = diagram build):")
     for name in CONFIGS:
-        ratio = statistics.median(a / b for a, b in zip(us_per_step[name], us_per_step[base], strict=True))
-        same = np.array_equal(states[name], states[base])
-        print(f"  {name:<30} {statistics.median(rtf[name]):.2f}x real time, {statistics.median(us_per_step[name]):.0f} "
-              f"us CPU per plant step ({ratio:.2f} of the first), build "
-              f"{statistics.median(build[name]):.2f} s, states bit-identical to the first: {same}")
+        ratio = statistics.median(a / b for a, b in zip(cpu_per_s[name], cpu_per_s[base], strict=True))
+        print(f"  {name:<34} {statistics.median(rtf[name]):.2f}x real time, {statistics.median(us_per_step[name]):.0f} "
+              f"us CPU per plant step, {statistics.median(cpu_per_s[name]):.2f} s CPU per simulated s "
+              f"({ratio:.2f} of the first), build {statistics.median(build[name]):.2f} s")
     print("outputs of the default configuration [s], medians: " + ", ".join(
         f"{key} {statistics.median(o[key] for o in outputs):.2f}" for key in outputs[0])
           + f"; all {statistics.median(sum(o.values()) for o in outputs):.2f}")

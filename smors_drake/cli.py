@@ -33,7 +33,7 @@ def _simulate(args) -> int:
     text = None
     if args.set:
         text = open(args.scenario).read() + "".join(f"\n# command-line override: {s}" for s in args.set) + "\n"
-    metrics = simulate_to_dir(loaded, args.out, args.overwrite, scenario_text=text)
+    metrics = simulate_to_dir(loaded, args.out, args.overwrite, scenario_text=text, csv=args.csv)
     return EXIT_CODES.get(metrics["status"], EXIT_DIVERGED)
 
 
@@ -256,6 +256,8 @@ def make_parser() -> argparse.ArgumentParser:
                      "is complete")
     sim.add_argument("--duration", type=float, default=None, help="override duration_s [s]")
     sim.add_argument("--time-step", type=float, default=None, help="override plant.time_step_s [s]")
+    sim.add_argument("--csv", action="store_true", help="also write log.csv (log.npz as text, with a header of "
+                     "names [units])")
     _set_argument(sim)
     sim.add_argument("--check", action="store_true", help="check the input (load, validate, build) and exit; "
                      "writes nothing")

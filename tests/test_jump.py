@@ -126,16 +126,27 @@ def test_default_jump_metrics(jump_run):
 
 
 def test_jump_outputs_exist_and_report_is_offline(jump_run):
-    for name in ("jump.png", "jump.svg", "replay.html", "report.html", "log.npz", "log.csv", "run.log",
-                 "diagram.dot"):
+    for name in ("jump.png", "jump.svg", "replay.html", "report.html", "log.npz", "run.log", "diagram.dot"):
         assert (jump_run / name).stat().st_size > 0, name
+    assert not (jump_run / "log.csv").exists()  # on request only (--csv)
     report = (jump_run / "report.html").read_text()
     assert "http:" not in report and "https:" not in report and 'src="//' not in report
     assert "paper" in report and "replay.html" in report
-    header = (jump_run / "log.csv").open().readline()
-    assert header.startswith("time [s],hub_floating_qw [1]") and "thrust[0] [N]" in header
     replay = (jump_run / "replay.html").read_text()
     assert "<script" in replay and 'src="http' not in replay
+
+
+def test_csv_log_on_request(tmp_path):
+    """--csv adds log.csv: the logged time, plant state and signals of log.npz, with names and units."""
+    out = tmp_path / "run"
+    assert main(["simulate", JUMP, "--out", str(out), "--duration", "0.02", "--csv"]) == 0
+    header = (out / "log.csv").open().readline()
+    assert header.startswith("time [s],hub_floating_qw [1]") and "thrust[0] [N]" in header
+    rows = np.loadtxt(out / "log.csv", delimiter=",", skiprows=1)
+    logged = np.load(out / "log.npz")
+    # written with 9 significant digits
+    np.testing.assert_allclose(rows[:, 0], logged["time_s"], rtol=1e-8, atol=0)
+    np.testing.assert_allclose(rows[:, 1 : 1 + logged["state"].shape[1]], logged["state"], rtol=1e-8, atol=0)
 
 
 def test_report_command_rewrites_report(jump_run):

@@ -46,17 +46,56 @@ def write_effective_scenario(out: Path, loaded, source_text: str | None = None) 
         (out / "scenario_source.yaml").write_text(source_text)
 
 
+def write_run_outputs(out: Path, result, replay: bool = True, csv: bool = False, log=None,
+                      timings: dict | None = None) -> dict:
+    """Write a finished run's outputs into ``out`` (log.npz, metrics.json, diagram.dot, the figures, the
+    replay, report.html; log.csv only with ``csv``) and return its metrics.
+
+    ``timings``: if given, filled with the wall time [s] of each output (``analysis/benchmark_jump.py``).
+    """
+    import time
+
+    from smors_drake.evaluation.metrics import run_metrics
+    from smors_drake.reports.html import write_figure_list, write_run_report
+
+    def timed(name, f):
+        start = time.perf_counter()
+        value = f()
+        if timings is not None:
+            timings[name] = time.perf_counter() - start
+        return value
+
+    timed("log.npz", lambda: write_state_log(out, result))
+    metrics = timed("metrics", lambda: {"job": "simulate"} | run_metrics(result))
+    write_metrics(out, metrics)
+    if log is not None:
+        for warning in metrics.get("warnings", []):
+            log.warning(warning)
+    if csv:
+        timed("log.csv", lambda: write_csv_log(out, result))
+    timed("diagram.dot", lambda: (out / "diagram.dot").write_text(result.built.diagram.GetGraphvizString(max_depth=1)))
+    s = result.loaded.scenario
+    source = s.reference if s.reference is not None else s.controller
+    figures = timed("figures", lambda: source.figures(result, metrics, out))
+    if replay:
+        from smors_drake.reports.replay import write_replay
+
+        timed("replay.html", lambda: write_replay(result, out / "replay.html"))
+    write_figure_list(out, figures)
+    timed("report.html", lambda: write_run_report(out))
+    return metrics
+
+
 def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, scenario_text: str | None = None,
-                    console: bool = True) -> dict:
+                    console: bool = True, csv: bool = False) -> dict:
     """Simulate ``loaded`` and write everything a person opens into ``out``; returns the metrics.
 
     A run that fails (diverged, lost tracking, ground strike, interrupted) still writes its log
     up to the end, its metrics (status, error) and figures. The directory appears only when all
-    of it is written (``jobs.rundir.staged_run_dir``).
+    of it is written (``jobs.rundir.staged_run_dir``). ``csv``: also write log.csv (the same data
+    as log.npz, as text).
     """
     from smors_drake.diagram import build_diagram
-    from smors_drake.evaluation.metrics import run_metrics
-    from smors_drake.reports.html import write_figure_list, write_run_report
     from smors_drake.simulate import run
 
     out = Path(out)
@@ -79,22 +118,9 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
                     progress.done()
             if result.status != "ok":
                 log.error("run %s: %s", result.status.replace("_", " "), result.error)
-            write_state_log(stage, result)
-            metrics = {"job": "simulate"} | run_metrics(result)
-            write_metrics(stage, metrics)
-            for warning in metrics.get("warnings", []):
-                log.warning(warning)
-            write_csv_log(stage, result)
-            (stage / "diagram.dot").write_text(result.built.diagram.GetGraphvizString(max_depth=1))
-            source = s.reference if s.reference is not None else s.controller
-            figures = source.figures(result, metrics, stage)
+            metrics = write_run_outputs(stage, result, replay=replay, csv=csv, log=log)
             if replay:
-                from smors_drake.reports.replay import write_replay
-
-                write_replay(result, stage / "replay.html")
                 log.info("Meshcat replay: %s", out / "replay.html")
-            write_figure_list(stage, figures)
-            write_run_report(stage)
             log.info("report: %s", out / "report.html")
             log.info("simulated %.3f s in %.2f s wall (real-time factor %.2f); PCC residual max %.3g m; status %s",
                      metrics["sim_time_s"], metrics["wall_time_s"], metrics["realtime_factor"],
