@@ -142,3 +142,15 @@ def test_bad_sweep_file(tmp_path):
     f.write_text("gravity_fractions: [0.5, 1.5]\n")
     with pytest.raises(Exception, match="gravity_fractions"):
         S.load_sweep(f)
+
+
+def test_energy_curve_breaks_at_points_that_are_not_ok():
+    """The Fig. 4 line never joins two ok points across a lost one (it would read as an energy there)."""
+    from smors_drake.plots.sweep import curve
+
+    rows = [{"gravity_fraction": "0.3", "status": "ok", "energy_normalized": "1.0"},
+            {"gravity_fraction": "0.1", "status": "ok", "energy_normalized": "1.04"},
+            {"gravity_fraction": "0.2", "status": "lost_tracking", "energy_normalized": ""}]
+    gammas, values = curve(rows, "energy_normalized")
+    assert gammas == [0.1, 0.2, 0.3]
+    assert values[0] == 1.04 and np.isnan(values[1]) and values[2] == 1.0

@@ -17,6 +17,14 @@ def _value(row, key):
         return np.nan
 
 
+def curve(rows: list[dict], key: str) -> tuple[list, list]:
+    """(gravity fractions, values of ``key``) of one gait's rows in gamma order, NaN at the points that are
+    not ok: a line drawn through them breaks there, so no segment spans a failed point."""
+    mine = sorted(rows, key=lambda r: _value(r, "gravity_fraction"))
+    return ([_value(r, "gravity_fraction") for r in mine],
+            [_value(r, key) if r["status"] == "ok" else np.nan for r in mine])
+
+
 def energy_figure(rows: list[dict], path, gaits: list[str]) -> None:
     """Normalised energy over the gravity fraction, one curve per gait (rows of energy.csv).
 
@@ -28,13 +36,11 @@ def energy_figure(rows: list[dict], path, gaits: list[str]) -> None:
     for k, gait in enumerate(gaits):
         color = _COLORS[k % len(_COLORS)]
         mine = [r for r in rows if r["gait"] == gait]
-        ok = [r for r in mine if r["status"] == "ok"]
-        g_ok = [_value(r, "gravity_fraction") for r in ok]
         for axis, key, style, label in ((ax, "energy_normalized", "o-", f"{gait} (momentum theory)"),
                                         (ax2, "energy_normalized", "o-", f"{gait}: momentum theory"),
                                         (ax2, "electrical_energy_normalized", "s--", f"{gait}: electrical"),
                                         (ax2, "thrust_impulse_normalized", "^:", f"{gait}: thrust impulse")):
-            axis.plot(g_ok, [_value(r, key) for r in ok], style, color=color, ms=5, lw=1.5, label=label)
+            axis.plot(*curve(mine, key), style, color=color, ms=5, lw=1.5, label=label)
         for r in mine:  # not ok: stopped where it failed, so its energy is not comparable: marked on a strip
             if r["status"] == "ok":
                 continue
