@@ -1,11 +1,12 @@
 """The controller's hold: the command of the state at t_k acts from t_k, at any plant step.
 
 A step counter (a discrete system of period h whose state is the step index k) feeds the
-hold of period T = 4 h; a recorder of period h stores, at every step, the hold output the
+hold of period T = n h; a recorder of period h stores, at every step, the hold output the
 step read. With a zero-delay hold the step from t_k reads the counter's value at the last
-sample time, 4 floor(k / 4); Drake's ZeroOrderHold gives the value of the sample before
+sample time, n floor(k / n); Drake's ZeroOrderHold gives the value of the sample before
 whenever k is a sample index (the delay of one plant step), which the test also shows, so
-the comparison can tell the two apart.
+the comparison can tell the two apart. Steps such as 0.002 / 3 are the case where k T and
+(k n) h differ in the last bit.
 """
 
 from pathlib import Path
@@ -25,15 +26,18 @@ DIAGRAMS = Path(__file__).resolve().parents[1] / "diagrams"
 
 H = 0.001
 RATIO = 4
+# (controller period T, plant step h): T = n h in exact arithmetic; in binary k T and (k n) h differ for
+# 0.002 / 3 at 512 of 1500 samples in 3 s
+PERIODS = [(0.004, 0.001), (0.002, 0.002 / 3), (0.002, 0.0004), (0.002, 0.0005)]
 
 
 class _Counter(LeafSystem):
     """x_{k+1} = x_k + 1 every h; output x (the index of the step about to be taken)."""
 
-    def __init__(self):
+    def __init__(self, h=H):
         super().__init__()
         self.DeclareDiscreteState(1)
-        self.DeclarePeriodicDiscreteUpdateEvent(H, 0.0, self._step)
+        self.DeclarePeriodicDiscreteUpdateEvent(h, 0.0, self._step)
         self.DeclareVectorOutputPort("k", BasicVector(1), lambda c, o: o.SetFromVector(c.get_discrete_state(0).value()))
 
     @staticmethod
@@ -44,40 +48,47 @@ class _Counter(LeafSystem):
 class _Recorder(LeafSystem):
     """Stores, at every step t_k, the input that step reads (as a discrete plant does)."""
 
-    def __init__(self):
+    def __init__(self, h=H):
         super().__init__()
         self.seen = []
         self._u = self.DeclareVectorInputPort("u", 1)
         self.DeclareDiscreteState(1)
-        self.DeclarePeriodicDiscreteUpdateEvent(H, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(h, 0.0, self._update)
 
     def _update(self, context, discrete_state):
         self.seen.append(float(self._u.Eval(context)[0]))
         discrete_state.set_value(0, self._u.Eval(context))
 
 
-def _read_by_steps(hold_kind: str, steps: int = 20):
+def _read_by_steps(hold_kind: str, steps: int = 20, period=RATIO * H, h=H):
     """(what each step read, what a logger of the hold logged at each step)."""
     builder = DiagramBuilder()
-    counter = builder.AddSystem(_Counter())
-    hold = builder.AddSystem(SampleHold(RATIO * H, 1) if hold_kind == "sample_hold" else ZeroOrderHold(RATIO * H, 1))
-    recorder = builder.AddSystem(_Recorder())
+    counter = builder.AddSystem(_Counter(h))
+    hold = builder.AddSystem(SampleHold(period, h, 1) if hold_kind == "sample_hold" else ZeroOrderHold(period, 1))
+    recorder = builder.AddSystem(_Recorder(h))
     builder.Connect(counter.get_output_port(), hold.get_input_port())
     builder.Connect(hold.get_output_port(), recorder.get_input_port())
-    logger = LogVectorOutput(hold.get_output_port(), builder, publish_period=H)
+    logger = LogVectorOutput(hold.get_output_port(), builder, publish_period=h)
     diagram = builder.Build()
     sim = Simulator(diagram)
-    sim.AdvanceTo((steps - 0.5) * H)
+    sim.AdvanceTo((steps - 0.5) * h)
     return np.array(recorder.seen), logger.FindLog(sim.get_context()).data()[0]
 
 
-def test_sample_hold_has_no_delay_and_logs_what_is_applied():
+@pytest.mark.parametrize("period, h", PERIODS)
+def test_sample_hold_has_no_delay_and_logs_what_is_applied(period, h):
     """Also the case a state-output hold (sampled in an unrestricted update) gets wrong: the log at
     a sample time must be the sample the step from there applies, not the one before."""
-    seen, logged = _read_by_steps("sample_hold")
+    n = round(period / h)
+    seen, logged = _read_by_steps("sample_hold", steps=round(3.0 / period) * n if n == 3 else 40, period=period, h=h)
     k = np.arange(len(seen))
-    np.testing.assert_array_equal(seen, RATIO * (k // RATIO))
+    np.testing.assert_array_equal(seen, n * (k // n))
     np.testing.assert_array_equal(logged[: len(seen)], seen)
+
+
+def test_sample_hold_refuses_a_period_that_is_not_a_whole_number_of_steps():
+    with pytest.raises(ValueError, match="whole multiple"):
+        SampleHold(0.002, 0.0003, 1)
 
 
 def test_zero_order_hold_would_delay_by_one_plant_step():

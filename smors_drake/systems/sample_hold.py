@@ -6,8 +6,7 @@ do that here: it updates at t_k together with the discrete plant, and the plant'
 t_k still reads the hold's previous value, so the command acts from t_k + h. That is a
 delay of one *plant* step, which changes with h: a step-size study then changes the
 controller along with the integrator (measured on the forward jump: the peak position
-error moved 8-14% between the two holds even at h = 0.25-0.0625 ms, and the peaks at
-h = 0.5 ms came within 1.4% of h = 0.125 ms with this hold against 6.7% with the ZOH).
+error moved 8-14% between the two holds even at h = 0.25-0.0625 ms).
 
 ``SampleHold`` outputs its input itself at the sample times t_k (direct feedthrough,
 evaluated from the same pre-step context the plant's step reads) and the stored sample
@@ -20,24 +19,35 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 
 class SampleHold(LeafSystem):
-    """Zero-delay sample-and-hold of a vector signal with period ``period_s`` (offset 0).
+    """Zero-delay sample-and-hold of a vector signal: period ``period_s`` = n ``step_s`` (n >= 1), offset 0.
 
     Input port ``u`` (size n): the signal, evaluated at the sample times only.
     Output port ``y`` (size n): u(t_k) for t_k <= t < t_k + period_s.
+
+    Its events run on the plant's own grid (period ``step_s``, the discrete plant's step), and a
+    sample is every n-th of them: an event of period T = n h would fall at k T, which for most
+    decimal steps is not bit-equal to the plant's (k n) h (e.g. 9 x 0.002 != 27 x (0.002 / 3) in
+    binary), and Drake merges events only at equal times: the plant would step first and the hold
+    store the command of the state after it.
+
+    It relies on the plant reading its inputs in its discrete update (Drake's
+    ``use_sampled_output_ports=False``, ``model.plant.make_plant_config``): with sampled output
+    ports the plant steps in an unrestricted update, before this hold's discrete update.
 
     Not an unrestricted update with a state output port (which would spare the Python call per
     step): Drake's loggers publish at t_k *before* the updates of t_k, so they would log the
     previous sample at every sample time while the plant applies the new one.
     """
 
-    def __init__(self, period_s: float, size: int):
+    def __init__(self, period_s: float, step_s: float, size: int):
         super().__init__()
-        if not period_s > 0:
-            raise ValueError(f"SampleHold: period_s must be > 0, got {period_s!r}")
-        self._period = float(period_s)
+        n = round(period_s / step_s) if step_s > 0 else 0
+        if not (n >= 1 and abs(n * step_s - period_s) <= 1e-9 * period_s):
+            raise ValueError(f"SampleHold: period_s = {period_s!r} must be a whole multiple of step_s = {step_s!r}")
+        self._period, self._step, self._n = float(period_s), float(step_s), n
         self._u = self.DeclareVectorInputPort("u", size)
         self.DeclareDiscreteState(size)
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._sample)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._step, 0.0, self._update)
         self.DeclareVectorOutputPort("y", BasicVector(size), self._output)
 
     @property
@@ -45,11 +55,12 @@ class SampleHold(LeafSystem):
         return self._period
 
     def is_sample_time(self, t: float) -> bool:
-        """Whether t is one of the sample times k period_s (to 1e-9 s; Drake's event times are k period_s)."""
-        return abs(t - round(t / self._period) * self._period) <= 1e-9
+        """Whether t is a sample time: the plant step index round(t / step_s) is a multiple of n."""
+        return round(t / self._step) % self._n == 0
 
-    def _sample(self, context, discrete_state):
-        discrete_state.set_value(0, self._u.Eval(context))
+    def _update(self, context, discrete_state):
+        if self.is_sample_time(context.get_time()):
+            discrete_state.set_value(0, self._u.Eval(context))
 
     def _output(self, context, output):
         if self.is_sample_time(context.get_time()):

@@ -70,7 +70,12 @@ class PaperController(ControllerVariant):
         re = float(lin.eig_closed_loop.real.max())
         mag = float(np.abs(sampled_closed_loop_eigenvalues(lin, self.period_s)).max())
         m = {"hover_closed_loop_max_real_1ps": re, "hover_sampled_max_abs_eigenvalue": mag}
-        if re >= 0.0 or mag >= 1.0:
+        if re >= 0.0 and mag < 1.0:
+            m["warnings"] = [f"the controller's continuous law linearised at hover is unstable (largest real part "
+                             f"{re:.4g} 1/s); sampled at period_s = {self.period_s:g} s it is stable (largest |z| "
+                             f"{mag:.4f}), which a plant step equal to the period may not resolve: check the run "
+                             "at a shorter plant step (smors linearize shows the modes)"]
+        elif re >= 0.0 or mag >= 1.0:
             m["warnings"] = [f"the controller linearised at hover is unstable (largest real part {re:.4g} 1/s, "
                              f"largest sampled |z| {mag:.4f} at period_s = {self.period_s:g} s): the actuator "
                              "limits bound what grows, so expect chatter at the limits (smors linearize shows "
@@ -119,7 +124,9 @@ class PaperController(ControllerVariant):
         if round(self.period_s / ctx.time_step_s) > 1:
             from smors_drake.systems.sample_hold import SampleHold
 
-            hold = builder.AddSystem(SampleHold(self.period_s, 9))
+            if plant.has_sampled_output_ports():  # the hold's timing needs the plant to read inputs in its step
+                raise RuntimeError("the control hold needs a plant without sampled output ports")
+            hold = builder.AddSystem(SampleHold(self.period_s, ctx.time_step_s, 9))
             hold.set_name("control_hold")
             builder.Connect(control, hold.get_input_port())
             ctx.systems["control_hold"] = hold
