@@ -201,24 +201,33 @@ def test_actuators_saturate_what_reaches_the_plant(params):
 
 
 def test_motor_lag_is_the_exact_first_order_response(params):
-    """A held command: the thrust the plant gets in step k is f_c - (f_c - f_0) exp(-k h / tau), the exact
-    response at the step's start (the lag's k-th update happens together with the plant's k-th step,
-    which still reads the value before it)."""
+    """A held command f_c from f_0: the thrust the plant gets in step k is the exact response's mean over
+    that step, f_c - (f_c - f_0) exp(-k h / tau) c with c = (tau / h)(1 - exp(-h / tau)) (the lag's k-th
+    update happens together with the plant's k-th step), and its sum over the steps is the exact impulse:
+    no delay of a plant step, at a coarse and a fine step alike."""
     from pydrake.systems.analysis import Simulator
 
     p = copy.deepcopy(params)
-    p.rotor.motor_time_constant_s = 0.05
-    h = 0.002
-    diagram, act = _actuators(p, h)
-    ctx = diagram.CreateDefaultContext()
-    act.lag.GetMyMutableContextFromRoot(ctx).SetDiscreteState(np.full(6, 2.0))
-    diagram.GetInputPort("thrust_command").FixValue(ctx, np.full(6, 6.0))
-    diagram.GetInputPort("tendon_command").FixValue(ctx, np.zeros(3))
-    sim = Simulator(diagram, ctx)
-    for k in (1, 25, 50):
-        sim.AdvanceTo(k * h - 1e-9)  # within step k - 1, after k updates (the first at t = 0)
-        np.testing.assert_allclose(diagram.GetOutputPort("thrust").Eval(ctx), 6.0 - 4.0 * np.exp(-k * h / 0.05),
-                                   rtol=1e-12)
+    tau = 0.05
+    p.rotor.motor_time_constant_s = tau
+    for h in (0.002, 0.0005):
+        diagram, act = _actuators(p, h)
+        ctx = diagram.CreateDefaultContext()
+        act.lag.GetMyMutableContextFromRoot(ctx).SetDiscreteState(np.full(6, 2.0))
+        diagram.GetInputPort("thrust_command").FixValue(ctx, np.full(6, 6.0))
+        diagram.GetInputPort("tendon_command").FixValue(ctx, np.zeros(3))
+        sim = Simulator(diagram, ctx)
+        c = (tau / h) * (1 - np.exp(-h / tau))
+        impulse = 0.0
+        n = round(0.1 / h)
+        for k in range(n):
+            if k > 0:  # just before t_k, after k updates: the value step k reads (k = 0: the initial one)
+                sim.AdvanceTo(k * h - 1e-9)
+            f = diagram.GetOutputPort("thrust").Eval(ctx)
+            np.testing.assert_allclose(f, 6.0 - 4.0 * np.exp(-k * h / tau) * c, rtol=1e-12)
+            impulse += f[0] * h
+        exact = 6.0 * 0.1 - 4.0 * tau * (1 - np.exp(-0.1 / tau))  # integral of 6 - 4 exp(-t / tau) over 0.1 s
+        assert impulse == pytest.approx(exact, rel=1e-10)
 
 
 def test_motor_lag_runs_in_closed_loop(tmp_path):

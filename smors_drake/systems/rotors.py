@@ -4,9 +4,12 @@ Whatever the allocation commands, what reaches the plant is within the vehicle's
 
 * rotors: Drake ``Saturation`` to [f_min, f_max], then, with a motor time constant tau > 0, a
   first-order lag f' = (sat(f_cmd) - f) / tau as a discrete ``LinearSystem`` updated with
-  the plant: f_{k+1} = a f_k + (1 - a) sat(f_cmd,k), a = exp(-h / tau), the exact
+  the plant: f_{k+1} = a f_k + (1 - a) u_k, u_k = sat(f_cmd,k), a = exp(-h / tau), the exact
   solution over a step in which the command is held (it is: the discrete plant holds its
-  inputs over a step, the controller's hold over its period);
+  inputs over a step, the controller's hold over its period). What the plant applies over
+  step k is the exact response's *mean* over that step, c f_k + (1 - c) u_k with
+  c = (tau / h)(1 - a): the output f_k alone would be the value at the step's start, which
+  reaches the plant a step late (a delay of h that changed with the plant step);
 * tendons: Drake ``Saturation`` to [-tau_max, tau_max].
 
 All C++: no Python runs per plant step. Rotor speed and aerodynamic power are functions of
@@ -48,6 +51,13 @@ def lag_factor(params: VehicleParams, time_step_s: float) -> float:
     return math.exp(-time_step_s / tau) if tau > 0 else 0.0
 
 
+def lag_mean_factor(params: VehicleParams, time_step_s: float) -> float:
+    """c = (tau / h)(1 - exp(-h / tau)): the weight of the step's initial thrust in the exact response's
+    mean over the step, c f_k + (1 - c) u_k (0 for ideal rotors; 1 as h / tau -> 0)."""
+    tau = params.rotor.motor_time_constant_s
+    return (tau / time_step_s) * -math.expm1(-time_step_s / tau) if tau > 0 else 0.0
+
+
 @dataclasses.dataclass
 class Actuators:
     """The actuator systems of a diagram (``add_actuators``)."""
@@ -66,9 +76,9 @@ def add_actuators(builder, params: VehicleParams, time_step_s: float) -> Actuato
     rotor_limits.set_name("rotor_saturation")
     thrust, lag = rotor_limits.get_output_port(), None
     if r.motor_time_constant_s > 0:
-        a = lag_factor(params, time_step_s)
-        lag = builder.AddSystem(LinearSystem(a * np.eye(N_ROTORS), (1.0 - a) * np.eye(N_ROTORS), np.eye(N_ROTORS),
-                                             np.zeros((N_ROTORS, N_ROTORS)), time_step_s))
+        a, c = lag_factor(params, time_step_s), lag_mean_factor(params, time_step_s)
+        eye = np.eye(N_ROTORS)
+        lag = builder.AddSystem(LinearSystem(a * eye, (1.0 - a) * eye, c * eye, (1.0 - c) * eye, time_step_s))
         lag.set_name("motor_lag")
         builder.Connect(thrust, lag.get_input_port())
         thrust = lag.get_output_port()
