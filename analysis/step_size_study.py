@@ -25,7 +25,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from smors_drake.evaluation.convergence import RULE, convergence_metrics, passes, relative_change
+from smors_drake.evaluation.convergence import RULE, convergence_metrics, failures, relative_change
 from smors_drake.jobs.rundir import prepare_run_dir, write_metrics
 from smors_drake.reports.html import write_figure_list, write_study_report
 from smors_drake.scenario import load_scenario
@@ -35,6 +35,8 @@ JUMP = Path(__file__).resolve().parents[1] / "diagrams" / "jump.yaml"
 STEPS = (0.002, 0.001, 0.0005, 0.00025, 0.000125)
 PERTURBATION_MPS = 1e-3
 MESH_KEY = "vehicle.contact.tip_mesh_resolution_m"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True)
@@ -79,13 +81,14 @@ def main() -> None:
             f"{rows[h][k]:18.4g}" + (f" ({100 * ch[k]:5.1f}%)" if ch else " " * 9) for k in keys))
     print(f"{'+1 mm/s':>8} " + " ".join(f"{perturbed[k]:18.4g} ({100 * sensitivity[k]:5.1f}%)" for k in keys)
           + f"   <- h = {default * 1e3:g} ms, initial speed +{PERTURBATION_MPS:g} m/s, change against unperturbed")
-    step_ok = passes(step_change[default])
+    step_failures = failures(rows[default], rows[default / 4])
+    step_ok = not step_failures
     worst = max(step_change[default][k] / RULE[k] for k in keys)
     print(f"{scenario.name}: default h = {default * 1e3:g} ms against h/4: "
           + ", ".join(f"{k} {100 * step_change[default][k]:.1f}%" for k in keys)
-          + f" -> {'converged' if step_ok else 'NOT converged'} (rule: 5%, energy 2%)")
+          + f" -> {'converged' if step_ok else 'NOT converged: ' + '; '.join(step_failures)} (rule: 5%, energy 2%)")
 
-    mesh_rows, mesh_change, mesh_ok = {}, {}, None
+    mesh_rows, mesh_change, mesh_ok, fine_step_change = {}, {}, None, {}
     if args.tip_meshes:
         meshes = sorted(set(args.tip_meshes) | {default_mesh}, reverse=True)
         print(f"mesh study at h = {default * 1e3:g} ms over {[m * 1e3 for m in meshes]} mm", flush=True)
@@ -99,12 +102,14 @@ def main() -> None:
                                                    for k in keys) + f"  RTF {mesh_rows[m]['realtime_factor']:.2f}")
         print("finest mesh, h/4: " + " ".join(f"{mesh_rows_fine_step[k]:12.4g} ({100 * fine_step_change[k]:5.1f}%)"
                                                for k in keys))
-        mesh_ok = passes(mesh_change[default_mesh])
+        mesh_failures = failures(mesh_rows[default_mesh], mesh_rows[finest])
+        mesh_ok = not mesh_failures
         print(f"default tip mesh {default_mesh * 1e3:g} mm against {finest * 1e3:g} mm: "
-              f"{'converged' if mesh_ok else 'NOT converged'}")
+              f"{'converged' if mesh_ok else 'NOT converged: ' + '; '.join(mesh_failures)}")
 
     write_metrics(out, {
-        "job": "study", "scenario": "convergence_study", "study_of": scenario.name, "status": "ok",
+        "job": "study", "scenario": "convergence_study", "study_of": scenario.name,
+        "status": "ok" if step_ok and mesh_ok is not False else "not_converged",
         "overrides": list(args.set), "rule": RULE,
         "default_step_s": default, "default_tip_mesh_m": default_mesh,
         "metrics_by_step": {str(h): rows[h] for h in sorted(rows, reverse=True)},
@@ -114,16 +119,35 @@ def main() -> None:
         "relative_change_under_perturbation": sensitivity,
         "metrics_by_tip_mesh": {str(m): r for m, r in mesh_rows.items()},
         "relative_change_vs_finest_mesh": {str(m): c for m, c in mesh_change.items()},
+        "finest_mesh_relative_change_vs_quarter_step": fine_step_change,
         "default_tip_mesh_converged": mesh_ok,
     })
-    _figure(out, scenario.name, default, rows, step_change, sensitivity, default_mesh, mesh_change)
+    _figure(out, scenario.name, default, step_change, sensitivity, default_mesh, mesh_change)
     (out / "scenario.yaml").write_text(scenario.read_text())
     write_study_report(out)
     print(f"wrote {out}")
     sys.exit(0 if step_ok and mesh_ok is not False else 3)
 
 
-def _figure(out, name, default, rows, step_change, sensitivity, default_mesh, mesh_change):
+def _panel(ax, changes: dict, default, label: str, xlabel: str, ylabel: str, title: str) -> None:
+    """Relative change [%] of each rule metric over x (steps or meshes [m], drawn in ms or mm), with the
+    rule's tolerances and the default marked."""
+    xs = sorted(changes, reverse=True)
+    for k in RULE:
+        ax.plot([x * 1e3 for x in xs], [100 * changes[x][k] for x in xs], "o-", label=k)
+    ax.axhline(5.0, color="red", ls=":", lw=2, label="rule: 5% (energy 2%)")
+    ax.axhline(2.0, color="red", ls=":", lw=1)
+    ax.axvline(default * 1e3, color="k", lw=0.8, ls="--", label=label)
+    ax.set_xscale("log")
+    ax.set_xticks([x * 1e3 for x in xs], [f"{x * 1e3:g}" for x in xs])
+    ax.minorticks_off()
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3, which="both")
+
+
+def _figure(out, name, default, step_change, sensitivity, default_mesh, mesh_change):
     import matplotlib
 
     matplotlib.use("Agg")  # a batch script: files only
@@ -132,41 +156,20 @@ def _figure(out, name, default, rows, step_change, sensitivity, default_mesh, me
     panels = 2 if mesh_change else 1
     fig, axes = plt.subplots(1, panels, figsize=(6.5 * panels, 4.2), squeeze=False)
     ax = axes[0, 0]
-    hs = sorted(step_change, reverse=True)
-    for k in RULE:
-        ax.plot([h * 1e3 for h in hs], [100 * step_change[h][k] for h in hs], "o-", label=k)
-    ax.axhline(5.0, color="red", ls=":", lw=2, label="rule: 5% (energy 2%)")
-    ax.axhline(2.0, color="red", ls=":", lw=1)
-    ax.axvline(default * 1e3, color="k", lw=0.8, ls="--", label=f"default h = {default * 1e3:g} ms")
+    _panel(ax, step_change, default, f"default h = {default * 1e3:g} ms", "plant step h [ms]",
+           "change against the run at h/4 [%]", f"{name}: convergence in the plant step")
     worst_sens = 100 * max(sensitivity.values())
     ax.axhline(worst_sens, color="gray", ls="--", label=f"largest change for +1 mm/s initial speed ({worst_sens:.1f}%)")
-    ax.set_xscale("log")
-    ax.set_xticks([h * 1e3 for h in hs], [f"{h * 1e3:g}" for h in hs])
-    ax.minorticks_off()
-    ax.set_xlabel("plant step h [ms]")
-    ax.set_ylabel("change against the run at h/4 [%]")
-    ax.set_title(f"{name}: convergence in the plant step", fontsize=9)
     ax.legend(fontsize=6)
-    ax.grid(alpha=0.3, which="both")
     caption = ("Relative change of each metric of the rule against the run at a quarter of the step, over the "
                "plant step; red: the rule's tolerances; dashed grey: the largest change under a 1 mm/s change of "
                "the initial speed.")
     if mesh_change:
-        ax = axes[0, 1]
-        ms = sorted(mesh_change, reverse=True)
-        for k in RULE:
-            ax.plot([m * 1e3 for m in ms], [100 * mesh_change[m][k] for m in ms], "o-", label=k)
-        ax.axhline(5.0, color="red", ls=":", lw=2)
-        ax.axhline(2.0, color="red", ls=":", lw=1)
-        ax.axvline(default_mesh * 1e3, color="k", lw=0.8, ls="--", label=f"default {default_mesh * 1e3:g} mm")
-        ax.set_xscale("log")
-        ax.set_xticks([m * 1e3 for m in ms], [f"{m * 1e3:g}" for m in ms])
-        ax.minorticks_off()
-        ax.set_xlabel("tip-pad mesh resolution [mm]")
-        ax.set_ylabel(f"change against {ms[-1] * 1e3:g} mm [%]")
-        ax.set_title(f"convergence in the tip mesh at h = {default * 1e3:g} ms", fontsize=9)
-        ax.legend(fontsize=6)
-        ax.grid(alpha=0.3, which="both")
+        finest = min(mesh_change)
+        _panel(axes[0, 1], mesh_change, default_mesh, f"default {default_mesh * 1e3:g} mm",
+               "tip-pad mesh resolution [mm]", f"change against {finest * 1e3:g} mm [%]",
+               f"convergence in the tip mesh at h = {default * 1e3:g} ms")
+        axes[0, 1].legend(fontsize=6)
         caption += " Right: the same against the finest tip-pad mesh, at the default step."
     fig.tight_layout()
     fig.savefig(out / "convergence.png", dpi=110)

@@ -181,14 +181,12 @@ def test_efficient_gait_meets_the_convergence_rule():
     """jump_efficient.yaml's default step (0.5 ms) passes the convergence rule against h/4 = 0.125 ms
     (evaluation.convergence: each metric within 5%, the energy within 2%; measured 0.2, 1.7, 1.9, 2.9, 2.9
     and 0.1%; even 2 ms passes against 0.5 ms, within 2.8%)."""
-    from smors_drake.evaluation.convergence import convergence_metrics, failures, relative_change
+    from smors_drake.evaluation.convergence import against_quarter_step
 
     default = load_scenario(EFFICIENT)
     assert default.time_step_s == 0.0005
-    coarse = convergence_metrics(run(default))
-    fine = convergence_metrics(run(load_scenario(EFFICIENT, time_step_s=default.time_step_s / 4)))
-    assert coarse["status"] == fine["status"] == "ok"
-    assert not failures(relative_change(coarse, fine)), (coarse, fine)
+    coarse, fine, failed = against_quarter_step(default)
+    assert not failed, (failed, coarse, fine)
 
 
 def test_metrics_do_not_depend_on_the_log_period():
@@ -202,3 +200,18 @@ def test_metrics_do_not_depend_on_the_log_period():
         if key in ("wall_time_s", "realtime_factor", "log_period_s", "parameter_hash", "scenario_definition"):
             continue
         assert mb[key] == value, key
+
+
+def test_second_vehicle_file_loads_and_lands(tmp_path):
+    """diagrams/vehicles/second.yaml (the README's second vehicle) is what it says beside the keys it
+    changes, and the efficient gait's first landing on it ends ok with the legs carrying weight:
+    the gait is not tuned to the default vehicle only."""
+    loaded = load_scenario(EFFICIENT, duration_s=0.8, overrides=["vehicle_file=vehicles/second.yaml"])
+    p = loaded.params
+    assert p.hub.mass_kg == 2.0 and p.rotor.tilt_rad == 0.436 and p.soft_arm.segment1.length_m == 0.28
+    assert p.contact.static_friction == 0.2
+    default = load_scenario(EFFICIENT).params
+    assert p.rotor.thrust_max_N == default.rotor.thrust_max_N  # the keys it does not name stay the default's
+    m = run_metrics(run(loaded))
+    assert m["status"] == "ok", m["error"]
+    assert m["ground_impulse_share"] > 0.05 and m["peak_position_error_m"] < 0.3

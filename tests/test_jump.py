@@ -120,7 +120,7 @@ def test_default_jump_metrics(jump_run):
             assert np.isfinite(m[key]), key
     assert len(m["contact_intervals_s"]) >= 3  # it lands on every bounce
     assert sorted(m["first_touch_order"]) == [1, 3, 5]
-    assert m["pcc_residual_max_m"] < 5e-4  # measured 2.0e-5 m at the default 0.5 ms, 4.4e-4 m at 2 ms
+    assert m["pcc_residual_max_m"] < 1e-4  # measured 2.0e-5 m at the default 0.5 ms, 4.4e-4 m at 2 ms
     assert m["commands_outside_limits_fraction"] == 0.0  # bounded allocation
     assert 0.0 < m["peak_position_error_m_contact"] < 1.0 and m["peak_attitude_error_deg"] < 45
 
@@ -185,20 +185,21 @@ def test_replay_draws_the_arcs():
         np.testing.assert_allclose(steps, steps[0], rtol=1e-12)
 
 
-def test_default_jump_meets_the_convergence_rule():
+def test_default_jump_meets_the_convergence_rule(jump_run):
     """The main job's default step (0.5 ms) passes the convergence rule against h/4 = 0.125 ms: peak
-    and RMS position and attitude errors and the speed lost per landing within 5%, energy within 2%
-    (measured 1.6, 0.1, 4.0, 3.2, 3.4 and 0.2%); at the paper's 2 ms the peak position error is 24%
-    low and the RMS 19.5%, so the default is not 2 ms."""
-    from smors_drake.evaluation.convergence import convergence_metrics, failures, relative_change
+    and RMS position and attitude errors and the speed lost per landing within 5%, energy within 2%,
+    the same landings (measured MEASURED_JUMP); at the paper's 2 ms the peak position error is
+    24% low, so the default is not 2 ms. The default run is the one the CLI wrote (its log.npz)."""
+    from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
 
     default = load_scenario(JUMP)
     assert default.time_step_s == 0.0005
-    coarse = convergence_metrics(run(default))
-    fine = convergence_metrics(run(load_scenario(JUMP, time_step_s=default.time_step_s / 4)))
-    assert coarse["status"] == fine["status"] == "ok"
-    assert coarse["landings"] == fine["landings"] >= 3
-    assert not failures(relative_change(coarse, fine)), (coarse, fine)
+    log = np.load(jump_run / "log.npz")
+    series = {k[len("step_"):]: log[k] for k in log.files if k.startswith("step_")}
+    coarse = metrics_from(json.loads((jump_run / "metrics.json").read_text()), series)
+    coarse, fine, failed = against_quarter_step(default, coarse)
+    assert coarse["landings"] >= 3
+    assert not failed, (failed, coarse, fine)
 
 
 def test_level_variant_differs_from_the_main_job_only_in_its_attitude():

@@ -15,6 +15,8 @@ which a model error does not show: a non-ideal chord constraint plateaued at
 1.2%, a missing reaction or force at more.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from helpers import integrate_reduced, random_state, reduced_from_plant
@@ -27,6 +29,7 @@ from smors_drake.model.reduced import ReducedPccModel, augmented_positions, velo
 from smors_drake.systems.actuation import add_propellers, tendon_force_matrix
 
 T_COMPARE = 0.01
+JUMP = Path(__file__).resolve().parents[1] / "diagrams" / "jump.yaml"
 U = np.array([4.0, 3.0, 2.0, 3.5, 2.5, 3.0, 0.8, -0.5, 1.2])  # N x 6, N m x 3
 
 
@@ -75,18 +78,20 @@ def test_plant_converges_to_reduced_dynamics(params, reference):
 
 
 def test_plant_within_five_percent_at_the_jump_step(params, reference):
-    """At the jump scenarios' default step (0.5 ms) the plant is within 5% of the exact reduced model.
+    """At the main job's default step (0.5 ms) the plant is within 5% of the exact reduced model.
 
     Drake's discrete step sets q_{n+1} = q_n + h N(q_n) v_{n+1}: v_{n+1} is the velocity *over*
-    the step, which is the staggered (half-step) velocity of symplectic Euler, second-order
-    accurate as the velocity at t_{n+1} - h/2. Compared there, the 12 reduced velocities after
-    10 ms are within 2.0% of the reduced model at h = 0.5 ms (measured; 1.97% at 0.25 ms), against
-    15% when read as velocities at T, a first-order lag of h/2 that the staggered reading takes
-    out and a model error would not. The curvatures, at whole steps, are within 2.5e-3 rad
-    (0.4% of their 0.63 rad change).
+    the step, the staggered (half-step) velocity of symplectic Euler, which is to be compared with
+    the exact velocity at t_{n+1} - h/2. Measured that way, the 12 reduced velocities after 10 ms
+    differ by 2.0% at h = 0.5 ms, 2.0% at 0.25 ms, 1.0% at 0.1 ms and 0.3% at 0.025 ms (not a
+    clean order between 0.5 and 0.25 ms; first order below); read as velocities at T, the plant
+    lags by h/2, 15% at 0.5 ms. The curvatures, at whole steps, are within 2.5e-3 rad (0.4% of
+    their 0.63 rad change).
     """
+    from smors_drake.scenario import load_scenario
+
     state, nu_T, q_T = reference
-    h = 0.0005
+    h = load_scenario(JUMP).time_step_s
     model = ReducedPccModel(params)
     nu_half, _ = integrate_reduced(model, state, U, T_COMPARE - h / 2)
     change = np.abs(nu_T - state.nu).max()

@@ -91,8 +91,8 @@ contact:
   # Pa, hub shell and propeller guards (stiff plastic seen through a thin skin).
   body_hydroelastic_modulus_Pa: 1.0e7
   # m, resolution hints of the compliant meshes: a quarter of the tip pad radius, by the mesh study of
-  # analysis/step_size_study.py --tip-meshes (the jump at 0.5 ms: every metric within 1% of a 1.875 mm mesh;
-  # half the radius, 7.5 mm, was 5% off in peak position error), at 15% more CPU per step than 7.5 mm.
+  # analysis/step_size_study.py --tip-meshes (README, step-size study: the jump at 0.5 ms within the
+  # convergence rule of a 1.875 mm mesh; half the radius, 7.5 mm, was not), at 15% more CPU per step.
   # The hub and the rotor discs only matter if they strike the ground.
   tip_mesh_resolution_m: 0.00375
   body_mesh_resolution_m: 0.02

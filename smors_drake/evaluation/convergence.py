@@ -17,18 +17,25 @@ REPORTED = ("pcc_residual_max_m", "realtime_factor", "status")
 
 
 def convergence_metrics(result) -> dict:
-    """The rule's metrics of one run (with the chord residual, real-time factor and status, reported only).
+    """The rule's metrics of one run (with the chord residual, real-time factor and status, reported only)."""
+    return metrics_from(run_metrics(result), result.series)
 
-    RMS errors are over every plant step; the speed lost in a landing is the hub's forward (world x)
-    speed at touch-down minus at lift-off, averaged over the run's landings (0 without one).
+
+def metrics_from(metrics: dict, series: dict) -> dict:
+    """The rule's metrics from a run's metrics (``run_metrics`` or its metrics.json) and its per-plant-step
+    series (``result.series``, or log.npz's ``step_*`` arrays without the prefix).
+
+    RMS errors are over every plant step. The speed lost in a landing is the hub's forward (world x)
+    speed at touch-down minus at lift-off, averaged over the run's landings; a contact still going on
+    when the run ends is no landing (its lift-off is not in the run), and a run without one has 0.
     """
-    m = run_metrics(result)
-    s = result.series
-    out = {k: m[k] for k in ("peak_position_error_m", "peak_attitude_error_deg", "propeller_energy_J", *REPORTED)}
-    out["rms_position_error_m"] = float(np.sqrt(np.mean(s["position_error_m"] ** 2)))
-    out["rms_attitude_error_deg"] = float(np.sqrt(np.mean(s["attitude_error_deg"] ** 2)))
-    t, vx = s["time_s"], s["hub_velocity_mps"][:, 0]
-    lost = [float(np.interp(a, t, vx) - np.interp(b, t, vx)) for a, b in m.get("contact_intervals_s", [])]
+    out = {k: metrics[k] for k in ("peak_position_error_m", "peak_attitude_error_deg", "propeller_energy_J",
+                                   *REPORTED)}
+    out["rms_position_error_m"] = float(np.sqrt(np.mean(series["position_error_m"] ** 2)))
+    out["rms_attitude_error_deg"] = float(np.sqrt(np.mean(series["attitude_error_deg"] ** 2)))
+    t, vx = series["time_s"], series["hub_velocity_mps"][:, 0]
+    ended = [(a, b) for a, b in metrics.get("contact_intervals_s", []) if b < t[-1] - 1e-9]
+    lost = [float(np.interp(a, t, vx) - np.interp(b, t, vx)) for a, b in ended]
     out["landings"] = len(lost)
     out["speed_lost_per_landing_mps"] = float(np.mean(lost)) if lost else 0.0
     return out
@@ -39,11 +46,33 @@ def relative_change(a: dict, b: dict) -> dict:
     return {k: abs(a[k] - b[k]) / max(abs(b[k]), 1e-12) for k in RULE}
 
 
-def passes(change: dict) -> bool:
-    """Whether every relative change is within the rule's tolerance."""
-    return all(change[k] <= tol for k, tol in RULE.items())
+def failures(coarse: dict, fine: dict) -> list[str]:
+    """What keeps ``coarse`` from passing the rule against ``fine``: each metric outside its tolerance
+    ('name: change% > tolerance%'), a different number of landings (the mean speed lost per landing
+    would compare different landings), a status that is not ok."""
+    change = relative_change(coarse, fine)
+    out = [f"{k}: {100 * change[k]:.1f}% > {100 * tol:g}%" for k, tol in RULE.items() if change[k] > tol]
+    if coarse["landings"] != fine["landings"]:
+        out.append(f"landings: {coarse['landings']} against {fine['landings']}")
+    out += [f"status: {m['status']}" for m in (coarse, fine) if m["status"] != "ok"]
+    return out
 
 
-def failures(change: dict) -> list[str]:
-    """The metrics outside the rule, as 'name: change% > tolerance%'."""
-    return [f"{k}: {100 * change[k]:.1f}% > {100 * tol:g}%" for k, tol in RULE.items() if change[k] > tol]
+def passes(coarse: dict, fine: dict) -> bool:
+    """Whether ``coarse`` passes the rule against ``fine``."""
+    return not failures(coarse, fine)
+
+
+def against_quarter_step(loaded, coarse: dict | None = None) -> tuple[dict, dict, list[str]]:
+    """(metrics at the scenario's step, at a quarter of it, the rule's failures): the convergence check of a
+    scenario's default step. ``coarse``: the default step's metrics if already computed."""
+    import copy
+
+    from smors_drake.simulate import run
+
+    if coarse is None:
+        coarse = convergence_metrics(run(loaded))
+    fine_loaded = copy.deepcopy(loaded)  # the same scenario, overrides and all, at a quarter of the step
+    fine_loaded.scenario.plant.time_step_s = loaded.time_step_s / 4
+    fine = convergence_metrics(run(fine_loaded))
+    return coarse, fine, failures(coarse, fine)
