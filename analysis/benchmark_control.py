@@ -29,7 +29,7 @@ from smors_drake.scenario import load_scenario
 from smors_drake.systems.actuation import add_propellers, tendon_force_matrix
 
 STEP = Path(__file__).resolve().parents[1] / "diagrams" / "step.yaml"
-H = 0.002  # s: the issues' benchmark step, whatever the scenario's own default (the jump's is 0.25 ms)
+H = 0.002  # s: the issues' benchmark step, whatever the scenario's own default (the jump's is 0.5 ms)
 
 
 def _time(diagram, context, duration):

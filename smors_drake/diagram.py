@@ -225,11 +225,9 @@ def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None
         v[fv : fv + 3] = state.R_WB @ state.nu[3:6]
         v[fv + 3 : fv + 6] = state.nu[0:3]
         plant.SetVelocities(pc, v)
-    for hold in built.holds:
-        # The hold outputs its input at t = 0 itself; its stored sample (Drake's default zero) is
-        # set to the command for this state too, so nothing reads a zero command.
-        hc = hold.GetMyMutableContextFromRoot(context)
-        hc.SetDiscreteState(hold.get_input_port().Eval(hc))
-    for lag in built.lags:  # the motors start at the (saturated) command of the initial state
-        lc = lag.GetMyMutableContextFromRoot(context)
-        lc.SetDiscreteState(lag.get_input_port().Eval(lc))
+    for system in built.holds + built.lags:
+        # A control hold outputs its input at t = 0 itself; its stored sample (Drake's default zero) is set
+        # to the command for this state too, so nothing reads a zero command. The motors start at the
+        # (saturated) command of the initial state.
+        sc = system.GetMyMutableContextFromRoot(context)
+        sc.SetDiscreteState(system.get_input_port().Eval(sc))

@@ -174,11 +174,12 @@ class Scenario:
     arm_model: str = spec("pcc", choices=ARM_MODELS)  # "pcc" (soft arms) or "rigid" (arms welded at rest shape)
     duration_s: float = spec(3.0, lo=0.001, hi=600.0)
     # Sample period of the logs (state, commands, thrusts, reference) [s], rounded to a whole
-    # number of plant steps and never below one: every plant step at h >= 1 ms; at h = 0.25 ms
-    # every fourth (a 4 s jump logged at every step writes an 18 MB CSV).
+    # number of plant steps and never below one: every plant step at h >= 1 ms; at h = 0.5 ms every
+    # second (the metrics are taken at every plant step whatever this period: evaluation.series).
     log_period_s: float = spec(0.001, lo=1e-5, hi=0.1)
     plant: PlantSettings = dataclasses.field(default_factory=PlantSettings)
-    # Drake's simulator settings; the integrator matters only for continuous states (motor lag).
+    # Drake's simulator settings; the integrator matters only for continuous states (every state of
+    # today's diagrams is discrete: plant, motor lag, controller hold).
     simulator: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
     initial: InitialState = dataclasses.field(default_factory=InitialState)
     limits: RunLimits = dataclasses.field(default_factory=RunLimits)  # when the run has failed

@@ -139,7 +139,7 @@ def test_reference_attitude_mode_is_checked():
 
 
 def test_log_period_is_whole_plant_steps_and_checked():
-    assert load_scenario("diagrams/jump.yaml").log_period_s == pytest.approx(0.001)  # 4 steps of 0.25 ms
+    assert load_scenario("diagrams/jump.yaml").log_period_s == pytest.approx(0.001)  # 2 steps of 0.5 ms
     assert load_scenario("diagrams/jump.yaml", time_step_s=0.002).log_period_s == 0.002  # never below h
     h = 0.002 / 3  # 1 ms is 1.5 steps: rounded to 2
     assert load_scenario("diagrams/jump.yaml", time_step_s=h).log_period_s == pytest.approx(2 * h)
