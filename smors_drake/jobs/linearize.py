@@ -85,9 +85,12 @@ def linearize_to_dir(loaded, out, overwrite: bool = False, sweep_points: int | N
 
 def linearization_summary(metrics: dict) -> str:
     """A short table of a linearisation's main results, for the end of ``smors linearize``."""
-    stable = metrics["max_real_closed_loop"] < 0 and metrics["max_abs_z_sampled"] < 1
-    rows = [("closed loop", "stable" if stable else "UNSTABLE"),
-            ("max Re, closed loop [1/s]", f"{metrics['max_real_closed_loop']:.4g}"),
+    continuous = metrics["max_real_closed_loop"] < 0
+    sampled = metrics["max_abs_z_sampled"] < 1
+    period = metrics.get("control_period_s", float("nan"))
+    rows = [("closed loop, continuous law", "stable" if continuous else "UNSTABLE"),
+            ("max Re, continuous [1/s]", f"{metrics['max_real_closed_loop']:.4g}"),
+            (f"closed loop, sampled {period:g} s", "stable" if sampled else "UNSTABLE"),
             ("max |z|, sampled loop", f"{metrics['max_abs_z_sampled']:.6f}"),
             ("max Re, open loop [1/s]", f"{metrics['max_real_open_loop']:.4g}"),
             ("controllability rank", f"{metrics['controllability_rank']} of {metrics['n_states']}"),
@@ -95,7 +98,7 @@ def linearization_summary(metrics: dict) -> str:
             ("trim residual", f"{metrics['trim_residual']:.2g}")]
     if "sweep_max_real_closed_loop_max" in metrics:
         rows.append(("sweep: worst max Re [1/s]", f"{metrics['sweep_max_real_closed_loop_max']:.4g}"))
-    return "\n".join(f"  {label:<26} {text}" for label, text in rows)
+    return "\n".join(f"  {label:<30} {text}" for label, text in rows)
 
 
 def _linearize_into(loaded, gains, ref, position, c, g, out: Path, final: Path, sweep_points, console) -> dict:

@@ -38,8 +38,18 @@ def linearization_section(run_dir: Path) -> str:
 def summary_section(metrics: dict) -> str:
     """What was linearised and what it says, in words computed from the metrics."""
     re_cl, z = metrics.get("max_real_closed_loop"), metrics.get("max_abs_z_sampled")
-    stable = re_cl is not None and re_cl < 0 and z is not None and z < 1
-    verdict = ("<b>stable</b>" if stable else "<b>not stable</b>")
+    period = metrics.get("control_period_s", float("nan"))
+    continuous = re_cl is not None and re_cl < 0
+    sampled = z is not None and z < 1
+    verdict = ("<b>stable</b>" if continuous else "<b>not stable</b>")
+    sampled_verdict = ("<b>stable</b>" if sampled else "<b>not stable</b>")
+    if sampled and not continuous:
+        sampled_verdict += (" although the continuous law is not: the sample-and-hold changes the fast zero "
+                            "dynamics, so this stability belongs to this period (a shorter one tends to the "
+                            "unstable continuous law), and a simulation must resolve those dynamics with a plant "
+                            "step well below the period to show it")
+    elif continuous and not sampled:
+        sampled_verdict += ": the period is too long for this law"
     uses = "".join(f"<li>{html.escape(u)}</li>" for u in metrics.get("settings_used", []))
     ignores = "".join(f"<li>{html.escape(u)}</li>" for u in metrics.get("settings_not_used", []))
     return (
@@ -48,9 +58,10 @@ def summary_section(metrics: dict) -> str:
         f"Drake's <code>Linearize</code> (AutoDiffXd) in {metrics.get('linearize_time_s', float('nan')):.2f} s: "
         f"{metrics.get('n_states')} states. Open loop the largest real part of its poles is "
         f"{metrics.get('max_real_open_loop', float('nan')):.4g} 1/s (the free-floating body has zero poles). With "
-        f"the paper's controller the closed loop is {verdict}: largest real part {re_cl:.4g} 1/s, and sampled at "
-        f"its {metrics.get('control_period_s', float('nan')):g} s period the largest |z| is {z:.6f} (stable below "
-        f"1). The controllability rank is {metrics.get('controllability_rank')} of {metrics.get('n_states')}; the "
+        f"the paper's controller as a continuous law the closed loop is {verdict}: largest real part {re_cl:.4g} "
+        f"1/s. Sampled at its {period:g} s period (zero-order hold, as the simulated controller) the largest |z| "
+        f"is {z:.6f} (stable below 1): {sampled_verdict}. The controllability rank is "
+        f"{metrics.get('controllability_rank')} of {metrics.get('n_states')}; the "
         f"9 x 9 allocation's condition number is {metrics.get('allocation_condition_number', float('nan')):.3g}. An "
         f"LQR on the same model places its slowest pole at {metrics.get('max_real_lqr', float('nan')):.4g} 1/s "
         "for comparison.</p><h3>Scenario settings</h3><p>Used:</p><ul>" + uses + "</ul><p>Not used (and why):</p>"
