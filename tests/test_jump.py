@@ -188,8 +188,8 @@ def test_replay_draws_the_arcs():
 def test_default_jump_meets_the_convergence_rule(jump_run):
     """The main job's default step (0.5 ms) passes the convergence rule against h/4 = 0.125 ms: peak
     and RMS position and attitude errors and the speed lost per landing within 5%, energy within 2%,
-    the same landings (measured MEASURED_JUMP); at the paper's 2 ms the peak position error is
-    24% low, so the default is not 2 ms. The default run is the one the CLI wrote (its log.npz)."""
+    the same landings (measured 1.6, 0.1, 4.0, 3.2, 2.9 and 0.2%); at the paper's 2 ms the peak
+    position error is 24% low, so the default is not 2 ms. The default run is the CLI's (its log.npz)."""
     from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
 
     default = load_scenario(JUMP)
