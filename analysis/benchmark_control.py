@@ -7,7 +7,9 @@ repeated; medians printed. Also the control law's own cost per call, compiled (w
 controller system runs) and Drake-evaluated (its reference implementation).
 Prints only; nothing here is asserted.
 
-    python analysis/benchmark_control.py [--repeats 5] [--duration 6]
+    python analysis/benchmark_control.py [--repeats 5] [--duration 6] [--scenario FILE] [--time-step H]
+
+``--time-step 0`` runs at the scenario's own step (the jump's converged 0.5 ms) instead of 2 ms.
 """
 
 import argparse
@@ -40,10 +42,10 @@ def _time(diagram, context, duration):
     return duration / (time.perf_counter() - start)
 
 
-def closed_loop_rtf(duration, scenario=STEP, constant_law=False):
+def closed_loop_rtf(duration, scenario=STEP, constant_law=False, h=H):
     """The closed loop; with ``constant_law`` the same diagram whose law returns the hover trim
     (every system, port and logger still runs: the difference to the full loop is the law)."""
-    loaded = load_scenario(scenario, duration_s=duration, time_step_s=H)
+    loaded = load_scenario(scenario, duration_s=duration, time_step_s=h)
     built = build_diagram(loaded)
     if constant_law:
         u_trim = built.trim.u if built.trim is not None else solve_hover_trim(
@@ -54,9 +56,9 @@ def closed_loop_rtf(duration, scenario=STEP, constant_law=False):
     return _time(built.diagram, context, duration)
 
 
-def bare_plant_rtf(duration, scenario=STEP):
+def bare_plant_rtf(duration, scenario=STEP, h=H):
     """The scenario's vehicle, hovering on constant trim inputs (no controller, no contact)."""
-    loaded = load_scenario(scenario, duration_s=duration, time_step_s=H)
+    loaded = load_scenario(scenario, duration_s=duration, time_step_s=h)
     trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
     builder = DiagramBuilder()
     handles = build_plant(builder, loaded.params, settings=loaded.scenario.plant)
@@ -103,14 +105,17 @@ def main():
     parser.add_argument("--duration", type=float, default=6.0)
     parser.add_argument("--profile", action="store_true", help="also print a cProfile of one closed-loop run")
     parser.add_argument("--scenario", default=str(STEP), help="closed-loop scenario (default: the step)")
+    parser.add_argument("--time-step", type=float, default=H,
+                        help="plant step [s] (default: 2 ms, the issues' benchmark step; 0: the scenario's own)")
     args = parser.parse_args()
+    h = args.time_step or load_scenario(args.scenario).time_step_s
     closed, bare, infra = [], [], []
     for _ in range(args.repeats):
-        closed.append(closed_loop_rtf(args.duration, args.scenario))
-        bare.append(bare_plant_rtf(args.duration, args.scenario))
-        infra.append(closed_loop_rtf(args.duration, args.scenario, constant_law=True))
+        closed.append(closed_loop_rtf(args.duration, args.scenario, h=h))
+        bare.append(bare_plant_rtf(args.duration, args.scenario, h=h))
+        infra.append(closed_loop_rtf(args.duration, args.scenario, constant_law=True, h=h))
     ratio = [b / c for c, b in zip(closed, bare, strict=True)]
-    print(f"{args.duration:g} s at h = 2 ms, {args.repeats} interleaved repeats (medians):")
+    print(f"{args.duration:g} s at h = {h * 1e3:g} ms, {args.repeats} interleaved repeats (medians):")
     name = Path(args.scenario).stem
     print(f"  closed loop ({name:>5})       real-time factor {statistics.median(closed):6.2f}  (all: "
           + ", ".join(f"{v:.2f}" for v in closed) + ")")
@@ -118,19 +123,19 @@ def main():
           + ", ".join(f"{v:.2f}" for v in bare) + ")")
     print(f"  closed-loop cost / bare-plant cost, per pair: median {statistics.median(ratio):.2f}")
     def us(rtf):
-        return H / statistics.median(rtf) * 1e6
+        return h / statistics.median(rtf) * 1e6
 
-    print(f"  per 2 ms step (medians): bare plant {us(bare):.0f} us; closed-loop diagram with a constant law "
+    print(f"  per {h * 1e3:g} ms step (medians): bare plant {us(bare):.0f} us; closed-loop diagram with a constant law "
           f"{us(infra):.0f} us (+{us(infra) - us(bare):.0f}: rotors, tendons, controller call, loggers); "
           f"full loop {us(closed):.0f} us (+{us(closed) - us(infra):.0f}: the law in the loop)")
     compiled, drake = controller_cost()
-    print(f"  control law per call (one per 2 ms step): compiled {compiled * 1e6:.0f} us "
+    print(f"  control law per call (one per 2 ms control period): compiled {compiled * 1e6:.0f} us "
           f"(used in the loop), Drake-evaluated reference {drake * 1e6:.0f} us")
     if args.profile:
         import cProfile
         import pstats
 
-        cProfile.runctx("closed_loop_rtf(d, s)", globals(), {"d": args.duration, "s": args.scenario},
+        cProfile.runctx("closed_loop_rtf(d, s, h=h)", globals(), {"d": args.duration, "s": args.scenario, "h": h},
                         "/tmp/smors_control.prof")
         pstats.Stats("/tmp/smors_control.prof").sort_stats("tottime").print_stats(15)
 
