@@ -74,11 +74,12 @@ def main() -> None:
     perturbed = metrics(default, dv=PERTURBATION_MPS)
     sensitivity = relative_change(perturbed, rows[default])
     keys = list(RULE)
-    print(f"{'h [ms]':>8} " + " ".join(f"{k:>28}" for k in keys) + "   change vs h/4")
+    print(f"{'h [ms]':>8} " + " ".join(f"{k:>28}" for k in keys) + "   (change vs h/4), speed")
     for h in sorted(rows, reverse=True):
         ch = step_change.get(h)
         print(f"{h * 1e3:8.4g} " + " ".join(
-            f"{rows[h][k]:18.4g}" + (f" ({100 * ch[k]:5.1f}%)" if ch else " " * 9) for k in keys))
+            f"{rows[h][k]:18.4g}" + (f" ({100 * ch[k]:5.1f}%)" if ch else " " * 9) for k in keys)
+            + f"   {rows[h]['realtime_factor']:.2f}x real time")
     print(f"{'+1 mm/s':>8} " + " ".join(f"{perturbed[k]:18.4g} ({100 * sensitivity[k]:5.1f}%)" for k in keys)
           + f"   <- h = {default * 1e3:g} ms, initial speed +{PERTURBATION_MPS:g} m/s, change against unperturbed")
     step_failures = failures(rows[default], rows[default / 4])
