@@ -37,3 +37,15 @@ def test_catalogue_groups_and_units():
                 break
     html = grouped_tables({"peak_position_error_m": 0.123456789, "new_metric": [1.0] * 20})
     assert "0.123457 m" in html and "<h3>Other</h3>" in html and "(20 in all)" in html
+
+
+def test_a_complete_sweep_of_lost_points_does_not_read_as_ok():
+    """The report header of a sweep or study says how many points are not ok beside its job status."""
+    from smors_drake.reports.html import points_judgement
+
+    sweep = {"status": "ok", "points": 4, "gaits": {"a": {"statuses": {"ok": 1, "lost_tracking": 1}},
+                                                    "b": {"statuses": {"ground_strike": 2}}}}
+    assert "3 of 4 points are not ok" in points_judgement(sweep)
+    study = {"status": "incomplete", "points": 3, "statuses": {"ok": 3}}
+    assert "not every point ran" in points_judgement(study) and "all 3 points are ok" in points_judgement(study)
+    assert points_judgement({"status": "ok"}) == ""  # a single run: its status says it all

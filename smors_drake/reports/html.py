@@ -106,12 +106,30 @@ def write_report(run_dir, title: str, sections: list[str], definition_file: str 
     body = (
         f"<h1>{html.escape(title)}</h1>"
         f"<p>Status: <b>{html.escape(str(metrics.get('status', '')))}</b> "
-        f"{html.escape(str(metrics.get('error', '')))}</p>" + replay + "".join(sections)
+        f"{html.escape(str(metrics.get('error', '')))}{html.escape(points_judgement(metrics))}</p>"
+        + replay + "".join(sections)
         + "<h2>Metrics</h2>" + grouped_tables(shown) + "<h2>Figures</h2>" + figures_html(run_dir)
         + diagram_section(run_dir)
         + (f"<h2>Definition ({html.escape(definition_file)})</h2><pre>" + html.escape(text) + "</pre>" if text else "")
     )
     return write_page(run_dir, title, body)
+
+
+def points_judgement(metrics: dict) -> str:
+    """For a sweep or study (metrics with ``points``): what its status means and how many points are not
+    ok, so that a complete sweep of lost points never reads as an ok result. Empty for a single run."""
+    if "points" not in metrics:
+        return ""
+    statuses = dict(metrics.get("statuses") or {})
+    for part in (metrics.get("gaits") or {}).values():  # an energy sweep: per gait
+        for status, count in (part.get("statuses") or {}).items():
+            statuses[status] = statuses.get(status, 0) + count
+    total = sum(statuses.values())
+    bad = total - statuses.get("ok", 0)
+    what = "every point ran" if metrics.get("status") == "ok" else "not every point ran"
+    judged = f"; {bad} of {total} points are not ok, each one's status in the table" if bad else (
+        f"; all {total} points are ok" if total else "")
+    return f" ({what}{judged})"
 
 
 def write_run_report(run_dir) -> Path:
