@@ -80,7 +80,7 @@ def test_sample_hold_has_no_delay_and_logs_what_is_applied(period, h):
     """Also the case a state-output hold (sampled in an unrestricted update) gets wrong: the log at
     a sample time must be the sample the step from there applies, not the one before."""
     n = round(period / h)
-    seen, logged = _read_by_steps("sample_hold", steps=round(3.0 / period) * n if n == 3 else 40, period=period, h=h)
+    seen, logged = _read_by_steps("sample_hold", steps=round(3.0 / h), period=period, h=h)  # 3 s
     k = np.arange(len(seen))
     np.testing.assert_array_equal(seen, n * (k // n))
     np.testing.assert_array_equal(logged[: len(seen)], seen)
@@ -109,3 +109,48 @@ def test_jump_holds_its_command_only_when_the_period_is_longer_than_the_step(h, 
         hold = built.systems["control_hold"]
         assert isinstance(hold, SampleHold)
         assert hold.period_s == loaded.scenario.controller.period_s
+
+
+def test_sample_grid_is_exact_to_the_plant_grid():
+    from smors_drake.systems.sample_hold import SampleGrid
+
+    grid = SampleGrid(0.002, 0.002 / 3)
+    assert grid.n == 3
+    assert all(grid.is_sample_time(k * (0.002 / 3)) == (k % 3 == 0) for k in range(4500))
+    assert not grid.is_sample_time(0.002 + 0.0001)  # within half a step of a sample, not on the grid
+
+
+@pytest.mark.parametrize("h", [0.002 / 3, 0.0004, 0.0001])
+def test_state_noise_is_redrawn_on_the_plant_grid(h):
+    """The state-estimate noise (period 2 ms) at plant steps that do not divide it in binary: a recorder of
+    period h sees a new draw exactly one plant step after every n-th step, over 3 s (with events at k T,
+    where k T and (k n) h differ in the last bit, some draws are seen a step early)."""
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from smors_drake.systems.disturbance import StateEstimateNoise, StateNoise
+
+    period = 0.002
+    n = round(period / h)
+    n_state = 10
+    layout = [3, 0, 0, 0] + [4, 5, 6, 7, 8, 9] * 4  # nq, _, fq, fv, then (4, 6) segment indices
+    builder = DiagramBuilder()
+    source = builder.AddSystem(ConstantVectorSource(np.zeros(n_state)))
+    noise = builder.AddSystem(StateEstimateNoise(n_state, layout, StateNoise(position_std_m=0.01), period, 3, h))
+    recorder = builder.AddSystem(_Recorder(h))
+    builder.Connect(source.get_output_port(), noise.get_input_port())
+    first = builder.AddSystem(_First(n_state))
+    builder.Connect(noise.get_output_port(), first.get_input_port())
+    builder.Connect(first.get_output_port(), recorder.get_input_port())
+    Simulator(builder.Build()).AdvanceTo(3.0 - 0.5 * h)
+    seen = np.array(recorder.seen)
+    changed = np.flatnonzero(np.diff(seen) != 0) + 1  # steps whose value differs from the step before
+    np.testing.assert_array_equal(changed, np.arange(1, len(seen), n))
+
+
+class _First(LeafSystem):
+    """Element 4 of the state, the hub's noisy x position (after the quaternion at fq = 0)."""
+
+    def __init__(self, n):
+        super().__init__()
+        self._u = self.DeclareVectorInputPort("u", n)
+        self.DeclareVectorOutputPort("y", BasicVector(1), lambda c, o: o.SetFromVector(self._u.Eval(c)[4:5]))

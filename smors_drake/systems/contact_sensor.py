@@ -82,7 +82,11 @@ class TipContactSensor(LeafSystem):
 
     def __init__(self, handles, config: ContactSensorConfig, seed: int = 0):
         super().__init__()
+        from smors_drake.systems.sample_hold import SampleGrid
+
         self._config = config
+        # sampled every period_s on the plant's own event grid (SampleGrid: bit-equal event times)
+        self._grid = SampleGrid(config.period_s, handles.plant.time_step(), "the tip-contact sensor")
         self._tips = tip_geometry_ids(handles)
         self._delay = max(0, round(config.latency_s / config.period_s))
         self._rng = np.random.default_rng(seed)
@@ -90,12 +94,14 @@ class TipContactSensor(LeafSystem):
         self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
         n = 3 * (self._delay + 1) + 5  # true force history (newest first), sensed force (3), indicator, phase
         self._state = self.DeclareDiscreteState(BasicVector(np.zeros(n)))
-        self.DeclarePeriodicDiscreteUpdateEvent(config.period_s, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._grid.step_s, 0.0, self._update)
         self.DeclareVectorOutputPort("tip_normal_force", 3, self._calc_force,
                                      prerequisites_of_calc={self.xd_ticket()})
         self.DeclareVectorOutputPort("contact_phase", 1, self._calc_phase, prerequisites_of_calc={self.xd_ticket()})
 
     def _update(self, context, discrete_state):
+        if not self._grid.is_sample_time(context.get_time()):
+            return  # between samples: the state stays
         x = context.get_discrete_state(self._state).get_value().copy()
         c = self._config
         forces = tip_normal_forces(self._results.Eval(context), self._tips)

@@ -118,8 +118,13 @@ class StateEstimateNoise(LeafSystem):
         sample.
     """
 
-    def __init__(self, n_state: int, layout, noise: StateNoise, period_s: float, seed: int = 0):
+    def __init__(self, n_state: int, layout, noise: StateNoise, period_s: float, seed: int = 0,
+                 step_s: float | None = None):
         super().__init__()
+        from smors_drake.systems.sample_hold import SampleGrid
+
+        # redrawn every period_s on the plant's own event grid of step_s (default: period_s itself)
+        self._grid = SampleGrid(period_s, step_s or period_s, "the state-estimate noise")
         self._layout = np.asarray(layout)
         self._rng = np.random.default_rng([seed, 7919])  # its own stream beside the contact sensor's
         self._std = np.concatenate([np.full(3, noise.position_std_m), np.full(3, math.radians(noise.attitude_std_deg)),
@@ -127,12 +132,13 @@ class StateEstimateNoise(LeafSystem):
                                     np.full(6, noise.curvature_std_rad)])
         self._x = self.DeclareVectorInputPort("plant_state", n_state)
         self._noise = self.DeclareDiscreteState(BasicVector(np.zeros(18)))
-        self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._grid.step_s, 0.0, self._update)
         self.DeclareVectorOutputPort("estimated_state", n_state, self._calc,
                                      prerequisites_of_calc={self.xd_ticket(), self.all_input_ports_ticket()})
 
     def _update(self, context, discrete_state):
-        discrete_state.get_mutable_vector(self._noise).set_value(self._rng.normal(0.0, 1.0, 18) * self._std)
+        if self._grid.is_sample_time(context.get_time()):
+            discrete_state.get_mutable_vector(self._noise).set_value(self._rng.normal(0.0, 1.0, 18) * self._std)
 
     def _calc(self, context, output):
         noise = context.get_discrete_state(self._noise).get_value()

@@ -18,21 +18,37 @@ the controller directly.
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 
+class SampleGrid:
+    """Sample times of period ``period_s`` = n ``step_s`` on the discrete plant's own event grid.
+
+    A system sampled every T = n h declares its event with period h (the plant's) and acts at every
+    n-th: an event of period T would fall at k T, which for most decimal steps is not bit-equal to the
+    plant's (k n) h (9 x 0.002 != 27 x (0.002 / 3) in binary), and Drake merges events only at equal
+    times, so the plant would step first and the system sample the state after it.
+    """
+
+    def __init__(self, period_s: float, step_s: float, who: str = "a sampled system"):
+        n = round(period_s / step_s) if step_s > 0 else 0
+        if not (n >= 1 and abs(n * step_s - period_s) <= 1e-9 * period_s):
+            raise ValueError(f"{who}: period_s = {period_s!r} must be a whole multiple of the plant step {step_s!r}")
+        self.period_s, self.step_s, self.n = float(period_s), float(step_s), n
+
+    def is_sample_time(self, t: float) -> bool:
+        """Whether t is a sample time: on the plant's grid (to 1e-9 s) at a step index that is a multiple of n."""
+        k = round(t / self.step_s)
+        return k % self.n == 0 and abs(t - k * self.step_s) <= 1e-9
+
+
 class SampleHold(LeafSystem):
     """Zero-delay sample-and-hold of a vector signal: period ``period_s`` = n ``step_s`` (n >= 1), offset 0.
 
     Input port ``u`` (size n): the signal, evaluated at the sample times only.
     Output port ``y`` (size n): u(t_k) for t_k <= t < t_k + period_s.
 
-    Its events run on the plant's own grid (period ``step_s``, the discrete plant's step), and a
-    sample is every n-th of them: an event of period T = n h would fall at k T, which for most
-    decimal steps is not bit-equal to the plant's (k n) h (e.g. 9 x 0.002 != 27 x (0.002 / 3) in
-    binary), and Drake merges events only at equal times: the plant would step first and the hold
-    store the command of the state after it.
-
-    It relies on the plant reading its inputs in its discrete update (Drake's
-    ``use_sampled_output_ports=False``, ``model.plant.make_plant_config``): with sampled output
-    ports the plant steps in an unrestricted update, before this hold's discrete update.
+    Its events run on the plant's own grid (``SampleGrid``). It relies on the plant reading its
+    inputs in its discrete update (Drake's ``use_sampled_output_ports=False``,
+    ``model.plant.make_plant_config``): with sampled output ports the plant steps in an
+    unrestricted update, before this hold's discrete update.
 
     Not an unrestricted update with a state output port (which would spare the Python call per
     step): Drake's loggers publish at t_k *before* the updates of t_k, so they would log the
@@ -41,22 +57,19 @@ class SampleHold(LeafSystem):
 
     def __init__(self, period_s: float, step_s: float, size: int):
         super().__init__()
-        n = round(period_s / step_s) if step_s > 0 else 0
-        if not (n >= 1 and abs(n * step_s - period_s) <= 1e-9 * period_s):
-            raise ValueError(f"SampleHold: period_s = {period_s!r} must be a whole multiple of step_s = {step_s!r}")
-        self._period, self._step, self._n = float(period_s), float(step_s), n
+        self._grid = SampleGrid(period_s, step_s, "SampleHold")
         self._u = self.DeclareVectorInputPort("u", size)
         self.DeclareDiscreteState(size)
-        self.DeclarePeriodicDiscreteUpdateEvent(self._step, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._grid.step_s, 0.0, self._update)
         self.DeclareVectorOutputPort("y", BasicVector(size), self._output)
 
     @property
     def period_s(self) -> float:
-        return self._period
+        return self._grid.period_s
 
     def is_sample_time(self, t: float) -> bool:
-        """Whether t is a sample time: the plant step index round(t / step_s) is a multiple of n."""
-        return round(t / self._step) % self._n == 0
+        """Whether t is a sample time (``SampleGrid.is_sample_time``)."""
+        return self._grid.is_sample_time(t)
 
     def _update(self, context, discrete_state):
         if self.is_sample_time(context.get_time()):

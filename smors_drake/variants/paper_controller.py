@@ -71,10 +71,11 @@ class PaperController(ControllerVariant):
         mag = float(np.abs(sampled_closed_loop_eigenvalues(lin, self.period_s)).max())
         m = {"hover_closed_loop_max_real_1ps": re, "hover_sampled_max_abs_eigenvalue": mag}
         if re >= 0.0 and mag < 1.0:
-            m["warnings"] = [f"the controller's continuous law linearised at hover is unstable (largest real part "
-                             f"{re:.4g} 1/s); sampled at period_s = {self.period_s:g} s it is stable (largest |z| "
-                             f"{mag:.4f}), which a plant step equal to the period may not resolve: check the run "
-                             "at a shorter plant step (smors linearize shows the modes)"]
+            if loaded.time_step_s >= self.period_s:  # a plant step shorter than the period resolves it already
+                m["warnings"] = [f"the controller's continuous law linearised at hover is unstable (largest real "
+                                 f"part {re:.4g} 1/s); sampled at period_s = {self.period_s:g} s it is stable "
+                                 f"(largest |z| {mag:.4f}), which a plant step equal to the period may not resolve: "
+                                 "check the run at a shorter plant step (smors linearize shows the modes)"]
         elif re >= 0.0 or mag >= 1.0:
             m["warnings"] = [f"the controller linearised at hover is unstable (largest real part {re:.4g} 1/s, "
                              f"largest sampled |z| {mag:.4f} at period_s = {self.period_s:g} s): the actuator "
@@ -101,7 +102,7 @@ class PaperController(ControllerVariant):
 
             noise = builder.AddSystem(StateEstimateNoise(plant.num_multibody_states(), plant_state_layout(ctx.handles),
                                                          self.state_noise, self.period_s,
-                                                         ctx.loaded.scenario.random_seed))
+                                                         ctx.loaded.scenario.random_seed, ctx.time_step_s))
             noise.set_name("state_estimate_noise")
             builder.Connect(state, noise.get_input_port())
             state = noise.get_output_port()
