@@ -129,7 +129,8 @@ def main():
           f"{us(infra):.0f} us (+{us(infra) - us(bare):.0f}: rotors, tendons, controller call, loggers); "
           f"full loop {us(closed):.0f} us (+{us(closed) - us(infra):.0f}: the law in the loop)")
     compiled, drake = controller_cost()
-    print(f"  control law per call (one per 2 ms control period): compiled {compiled * 1e6:.0f} us "
+    period = getattr(load_scenario(args.scenario).scenario.controller, "period_s", h)
+    print(f"  control law per call (one per {period * 1e3:g} ms control period): compiled {compiled * 1e6:.0f} us "
           f"(used in the loop), Drake-evaluated reference {drake * 1e6:.0f} us")
     if args.profile:
         import cProfile

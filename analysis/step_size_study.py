@@ -18,7 +18,8 @@ with the initial forward speed raised by 1 mm/s (0.04%). A change under that per
 as large as the step-size changes means the closed loop, not the integrator, sets them.
 
 Writes metrics.json, convergence.png, report.html. Exit status 0 when the default step (and
-the default mesh, when studied) passes the rule, 3 when not.
+the default mesh, when studied) passes the rule, 3 when not; a run that is not ok at any step
+stops the study with a message (status 1).
 """
 
 import argparse

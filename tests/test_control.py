@@ -228,6 +228,11 @@ def test_motor_lag_is_the_exact_first_order_response(params):
             impulse += f[0] * h
         exact = 6.0 * 0.1 - 4.0 * tau * (1 - np.exp(-0.1 / tau))  # integral of 6 - 4 exp(-t / tau) over 0.1 s
         assert impulse == pytest.approx(exact, rel=1e-10)
+        # a new command acts in the very step it arrives: (1 - c) of it at once, not a step later
+        x = diagram.GetOutputPort("thrust").Eval(ctx)  # at t = n h - 1e-9: the value step n reads
+        state = (x - (1 - c) * 6.0) / c  # the lag's state f_n
+        diagram.GetInputPort("thrust_command").FixValue(ctx, np.full(6, 3.0))
+        np.testing.assert_allclose(diagram.GetOutputPort("thrust").Eval(ctx), c * state + (1 - c) * 3.0, rtol=1e-12)
 
 
 def test_motor_lag_runs_in_closed_loop(tmp_path):
@@ -242,7 +247,11 @@ def test_motor_lag_runs_in_closed_loop(tmp_path):
     m = closed_loop_metrics(r)
     assert m["final_position_error_m"] < 0.05
     s = r.series
-    assert np.abs(s["thrust_N"] - np.clip(r.signals["control"][0, :6], 0, 99)).max() > 0  # not the command itself
+    # the applied thrust, sampled at the logged commands' times, lags the (saturated) command: not equal to it
+    p = load_scenario(scenario).params.rotor
+    logged = np.searchsorted(s["time_s"], r.times - 1e-9)
+    command = np.clip(r.signals["control"][:, :6], p.thrust_min_N, p.thrust_max_N)
+    assert np.abs(s["thrust_N"][logged] - command).max() > 0.1  # N (a 30 ms lag behind a 20 deg step)
 
 
 def test_systems_convert_to_autodiff_and_optional_input_may_be_unconnected(params, trim):

@@ -202,7 +202,7 @@ def test_metrics_do_not_depend_on_the_log_period():
         assert mb[key] == value, key
 
 
-def test_second_vehicle_file_loads_and_lands(tmp_path):
+def test_second_vehicle_file_loads_and_lands():
     """diagrams/vehicles/second.yaml (the README's second vehicle) is what it says beside the keys it
     changes, and the efficient gait's first landing on it ends ok with the legs carrying weight:
     the gait is not tuned to the default vehicle only."""
@@ -214,4 +214,4 @@ def test_second_vehicle_file_loads_and_lands(tmp_path):
     assert p.rotor.thrust_max_N == default.rotor.thrust_max_N  # the keys it does not name stay the default's
     m = run_metrics(run(loaded))
     assert m["status"] == "ok", m["error"]
-    assert m["ground_impulse_share"] > 0.05 and m["peak_position_error_m"] < 0.3
+    assert m["ground_impulse_share"] > 0.15 and m["peak_position_error_m"] < 0.3  # measured 0.26 and 0.22 m

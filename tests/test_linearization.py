@@ -124,3 +124,35 @@ def test_cli_linearize_writes_the_documented_files(tmp_path):
     assert m["linearize_time_s"] < 5.0  # measured 0.3 s
     for name in ("poles.png", "sweep.png", "report.html"):
         assert (out / name).stat().st_size > 0
+
+
+def test_continuous_and_sampled_verdicts_apart():
+    """Summary and report give the continuous law's and the sampled loop's verdicts separately, and say
+    when sampling alone makes it stable (the second vehicle's case below)."""
+    from smors_drake.jobs.linearize import linearization_summary
+    from smors_drake.reports.linearization import summary_section
+
+    base = {"max_real_open_loop": 0.0, "controllability_rank": 24, "n_states": 24, "allocation_condition_number": 6.0,
+            "trim_residual": 1e-16, "control_period_s": 0.002}
+    only_sampled = base | {"max_real_closed_loop": 27.6, "max_abs_z_sampled": 0.997}
+    text = linearization_summary(only_sampled)
+    assert "continuous law    UNSTABLE" in text and "sampled 0.002 s   stable" in text
+    assert "although the continuous law is not" in summary_section(only_sampled)
+    both = base | {"max_real_closed_loop": -1.0, "max_abs_z_sampled": 0.99}
+    assert "UNSTABLE" not in linearization_summary(both) and "although" not in summary_section(both)
+    too_slow = base | {"max_real_closed_loop": -1.0, "max_abs_z_sampled": 1.2}
+    assert "the period is too long" in summary_section(too_slow)
+
+
+def test_second_vehicle_hover_warning_depends_on_the_plant_step():
+    """On the second vehicle the continuous PFL law is unstable at hover and the 2 ms sampled loop stable
+    (measured 27.6 1/s and |z| 0.997): a run at h = 2 ms (= the period) is warned to check a shorter step,
+    a run at 0.5 ms is not (its plant resolves the mode: it hovers)."""
+    from types import SimpleNamespace
+
+    at_period = load_scenario("diagrams/hover.yaml", overrides=["vehicle_file=vehicles/second.yaml"])
+    m = at_period.scenario.controller.metrics(SimpleNamespace(loaded=at_period))
+    assert m["hover_closed_loop_max_real_1ps"] > 0 and m["hover_sampled_max_abs_eigenvalue"] < 1
+    assert any("shorter plant step" in w for w in m["warnings"])
+    finer = load_scenario("diagrams/hover.yaml", time_step_s=0.0005, overrides=["vehicle_file=vehicles/second.yaml"])
+    assert "warnings" not in finer.scenario.controller.metrics(SimpleNamespace(loaded=finer))

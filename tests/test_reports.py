@@ -46,6 +46,8 @@ def test_a_complete_sweep_of_lost_points_does_not_read_as_ok():
     sweep = {"status": "ok", "points": 4, "gaits": {"a": {"statuses": {"ok": 1, "lost_tracking": 1}},
                                                     "b": {"statuses": {"ground_strike": 2}}}}
     assert "3 of 4 points are not ok" in points_judgement(sweep)
-    study = {"status": "incomplete", "points": 3, "statuses": {"ok": 3}}
-    assert "not every point ran" in points_judgement(study) and "all 3 points are ok" in points_judgement(study)
+    study = {"status": "incomplete", "points": 4, "points_finished": 3, "statuses": {"ok": 3}}
+    assert "3 of 4 points ran" in points_judgement(study) and "all 3 points are ok" in points_judgement(study)
+    failed = {"status": "incomplete", "points": 2, "points_finished": 2, "statuses": {"ok": 1, "failed": 1}}
+    assert "every point ran; 1 of 2 points are not ok" in points_judgement(failed)
     assert points_judgement({"status": "ok"}) == ""  # a single run: its status says it all

@@ -26,15 +26,16 @@ def metrics_from(metrics: dict, series: dict) -> dict:
     series (``result.series``, or log.npz's ``step_*`` arrays without the prefix).
 
     RMS errors are over every plant step. The speed lost in a landing is the hub's forward (world x)
-    speed at touch-down minus at lift-off, averaged over the run's landings; a contact still going on
-    when the run ends is no landing (its lift-off is not in the run), and a run without one has 0.
+    speed at touch-down minus at lift-off, averaged over the run's landings; a contact that begins at
+    the run's start or still goes on at its last sample is no landing (its touch-down or lift-off is
+    not in the run), and a run without one has 0.
     """
     out = {k: metrics[k] for k in ("peak_position_error_m", "peak_attitude_error_deg", "propeller_energy_J",
                                    *REPORTED)}
     out["rms_position_error_m"] = float(np.sqrt(np.mean(series["position_error_m"] ** 2)))
     out["rms_attitude_error_deg"] = float(np.sqrt(np.mean(series["attitude_error_deg"] ** 2)))
     t, vx = series["time_s"], series["hub_velocity_mps"][:, 0]
-    ended = [(a, b) for a, b in metrics.get("contact_intervals_s", []) if b < t[-1] - 1e-9]
+    ended = [(a, b) for a, b in metrics.get("contact_intervals_s", []) if t[0] + 1e-9 < a and b < t[-1] - 1e-9]
     lost = [float(np.interp(a, t, vx) - np.interp(b, t, vx)) for a, b in ended]
     out["landings"] = len(lost)
     out["speed_lost_per_landing_mps"] = float(np.mean(lost)) if lost else 0.0

@@ -126,7 +126,8 @@ def points_judgement(metrics: dict) -> str:
             statuses[status] = statuses.get(status, 0) + count
     total = sum(statuses.values())
     bad = total - statuses.get("ok", 0)
-    what = "every point ran" if metrics.get("status") == "ok" else "not every point ran"
+    finished = metrics.get("points_finished", metrics["points"])
+    what = "every point ran" if finished >= metrics["points"] else f"{finished} of {metrics['points']} points ran"
     judged = f"; {bad} of {total} points are not ok, each one's status in the table" if bad else (
         f"; all {total} points are ok" if total else "")
     return f" ({what}{judged})"
