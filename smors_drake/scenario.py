@@ -14,6 +14,7 @@ contribute metrics, figures and a report section (``ControllerVariant``,
 any Drake object is built; errors name the file, the key and the allowed range.
 """
 
+import abc
 import copy
 import dataclasses
 import typing
@@ -72,7 +73,11 @@ class RunLimits:
 
 
 class Variant:
-    """Common base of the scenario's variant parts (a dataclass per kind, its tag its class name)."""
+    """Common base of the scenario's variant parts (a dataclass per kind, its tag its class name).
+
+    The abstract methods of ``ControllerVariant`` and ``ReferenceVariant`` are what a kind must
+    define; ``register_controller`` and ``register_reference`` refuse a class that leaves one
+    undefined, when it is registered (a plugin file: a one-line error naming the file)."""
 
     def validate(self, check: Checker, key: str, loaded: "LoadedScenario") -> None:
         """Add range errors of this part to ``check`` (``key``: where it sits, e.g. 'controller')."""
@@ -95,28 +100,28 @@ class Variant:
         return cls.__name__
 
 
-class ControllerVariant(Variant):
+class ControllerVariant(Variant, abc.ABC):
     """A controller kind: ``add_to_builder`` returns the 9-vector command port (or None)."""
 
     needs_reference = True
 
+    @abc.abstractmethod
     def add_to_builder(self, builder, ctx, reference_port):
         """Add the controller to ``builder``; return its (held) control output port
         u = [f_1..f_6 (N), tau_1..tau_3 (N m)], or None for an unactuated vehicle."""
-        raise NotImplementedError(f"controller kind {type(self).__name__} must define add_to_builder")
 
 
-class ReferenceVariant(Variant):
+class ReferenceVariant(Variant, abc.ABC):
     """A reference kind: ``add_to_builder`` returns a port of the 33-vector ``layout.REFERENCE``."""
 
+    @abc.abstractmethod
     def initial_reference(self, ctx):
         """The reference at t = 0 (a ``control.references.Reference``): where the vehicle is
         trimmed and what the arms hold."""
-        raise NotImplementedError(f"reference kind {type(self).__name__} must define initial_reference")
 
+    @abc.abstractmethod
     def add_to_builder(self, builder, ctx):
         """Add the reference to ``builder``; return its output port (the 33-vector ``layout.REFERENCE``)."""
-        raise NotImplementedError(f"reference kind {type(self).__name__} must define add_to_builder")
 
     def replay_marker_radius_m(self) -> float:
         """Radius [m] of the sphere that marks the reference point in the replay."""
@@ -132,8 +137,17 @@ def _update_union(field_name: str, kinds: list[type], optional: bool) -> None:
     Scenario.__dataclass_fields__[field_name].type = typing.Union[members]  # noqa: UP007 (built at runtime)
 
 
+def _require_complete(cls, base: type) -> None:
+    """Refuse a variant class that is not a ``base`` or leaves one of its abstract methods undefined."""
+    if not (isinstance(cls, type) and issubclass(cls, base)):
+        raise TypeError(f"{getattr(cls, '__name__', cls)!r} must be a subclass of {base.__name__}")
+    if cls.__abstractmethods__:
+        raise TypeError(f"{base.__name__} {cls.__name__} must define {', '.join(sorted(cls.__abstractmethods__))}")
+
+
 def register_controller(cls):
     """Class decorator: make ``cls`` (a dataclass, ControllerVariant) a ``controller:`` kind."""
+    _require_complete(cls, ControllerVariant)
     if cls.__name__ in {c.__name__ for c in CONTROLLERS}:
         CONTROLLERS[:] = [c for c in CONTROLLERS if c.__name__ != cls.__name__]
     CONTROLLERS.append(cls)
@@ -143,6 +157,7 @@ def register_controller(cls):
 
 def register_reference(cls):
     """Class decorator: make ``cls`` (a dataclass, ReferenceVariant) a ``reference:`` kind."""
+    _require_complete(cls, ReferenceVariant)
     if cls.__name__ in {c.__name__ for c in REFERENCES}:
         REFERENCES[:] = [c for c in REFERENCES if c.__name__ != cls.__name__]
     REFERENCES.append(cls)

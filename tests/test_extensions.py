@@ -50,3 +50,18 @@ def test_readme_controller_holds_the_altitude(tmp_path):
     z = log["state"][:, list(log["state_names"]).index("hub_floating_z")]
     # critically damped at 2 rad/s: (1 + 2 t) exp(-2 t) of the 0.1 m step is 1.7 mm at 3 s
     assert abs(z[-1] - 1.1) < 0.01 and z.max() < 1.11
+
+
+def test_a_plugin_kind_without_its_required_method_is_refused_by_name(tmp_path, capsys):
+    """A reference kind that leaves add_to_builder undefined is refused when its file is imported, in one
+    line naming the file and the method, before anything is built (no traceback)."""
+    (tmp_path / "bad.py").write_text(
+        "import dataclasses\nfrom smors_drake.scenario import ReferenceVariant, register_reference\n\n\n"
+        "@register_reference\n@dataclasses.dataclass\nclass Halfway(ReferenceVariant):\n"
+        "    def initial_reference(self, ctx):\n        return None\n")
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text("name: bad\nplugins: [bad.py]\ncontroller: !PaperController {}\nreference: !Halfway {}\n")
+    assert main(["simulate", str(scenario), "--out", str(tmp_path / "run")]) == 2
+    err = capsys.readouterr().err
+    assert "bad.py" in err and "must define add_to_builder" in err and "Traceback" not in err
+    assert not (tmp_path / "run").exists()
