@@ -109,9 +109,10 @@ def main() -> None:
         print(f"default tip mesh {default_mesh * 1e3:g} mm against {finest * 1e3:g} mm: "
               f"{'converged' if mesh_ok else 'NOT converged: ' + '; '.join(mesh_failures)}")
 
+    converged = step_ok and mesh_ok is not False  # the default step, and the default mesh if studied
     write_metrics(out, {
         "job": "study", "scenario": "convergence_study", "study_of": scenario.name,
-        "status": "ok" if step_ok and mesh_ok is not False else "not_converged",
+        "status": "ok" if converged else "not_converged",
         "overrides": list(args.set), "rule": RULE,
         "default_step_s": default, "default_tip_mesh_m": default_mesh,
         "metrics_by_step": {str(h): rows[h] for h in sorted(rows, reverse=True)},
@@ -128,7 +129,7 @@ def main() -> None:
     (out / "scenario.yaml").write_text(scenario.read_text())
     write_study_report(out)
     print(f"wrote {out}")
-    sys.exit(0 if step_ok and mesh_ok is not False else 3)
+    sys.exit(0 if converged else 3)
 
 
 def _panel(ax, changes: dict, default, label: str, xlabel: str, ylabel: str, title: str) -> None:

@@ -53,7 +53,7 @@ def _systems(params):
     n = handles.plant.num_multibody_states()
     return [SmorsController(params, ControllerGains(), ref), SmorsReducedSystem(params),
             TipContactSensor(handles, ContactSensorConfig()), HubGust(handles.hub.index(), WindGust()),
-            StateEstimateNoise(n, plant_state_layout(handles), StateNoise(position_std_m=0.01), 0.002)]
+            StateEstimateNoise(n, plant_state_layout(handles), StateNoise(position_std_m=0.01), 0.002, 0.002)]
 
 
 def _parenthesis(text: str, start: int) -> str:

@@ -135,7 +135,7 @@ def test_state_noise_is_redrawn_on_the_plant_grid(h):
     layout = [3, 0, 0, 0] + [4, 5, 6, 7, 8, 9] * 4  # nq, _, fq, fv, then (4, 6) segment indices
     builder = DiagramBuilder()
     source = builder.AddSystem(ConstantVectorSource(np.zeros(n_state)))
-    noise = builder.AddSystem(StateEstimateNoise(n_state, layout, StateNoise(position_std_m=0.01), period, 3, h))
+    noise = builder.AddSystem(StateEstimateNoise(n_state, layout, StateNoise(position_std_m=0.01), period, h, 3))
     recorder = builder.AddSystem(_Recorder(h))
     builder.Connect(source.get_output_port(), noise.get_input_port())
     first = builder.AddSystem(_First(n_state))

@@ -118,13 +118,12 @@ class StateEstimateNoise(LeafSystem):
         sample.
     """
 
-    def __init__(self, n_state: int, layout, noise: StateNoise, period_s: float, seed: int = 0,
-                 step_s: float | None = None):
+    def __init__(self, n_state: int, layout, noise: StateNoise, period_s: float, step_s: float, seed: int = 0):
         super().__init__()
         from smors_drake.systems.sample_hold import SampleGrid
 
-        # redrawn every period_s on the plant's own event grid of step_s (default: period_s itself)
-        self._grid = SampleGrid(period_s, step_s or period_s, "the state-estimate noise")
+        # redrawn every period_s on the plant's own event grid of step_s (the plant step)
+        self._grid = SampleGrid(period_s, step_s, "the state-estimate noise")
         self._layout = np.asarray(layout)
         self._rng = np.random.default_rng([seed, 7919])  # its own stream beside the contact sensor's
         self._std = np.concatenate([np.full(3, noise.position_std_m), np.full(3, math.radians(noise.attitude_std_deg)),

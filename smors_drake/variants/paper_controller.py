@@ -101,8 +101,8 @@ class PaperController(ControllerVariant):
             from smors_drake.systems.disturbance import StateEstimateNoise
 
             noise = builder.AddSystem(StateEstimateNoise(plant.num_multibody_states(), plant_state_layout(ctx.handles),
-                                                         self.state_noise, self.period_s,
-                                                         ctx.loaded.scenario.random_seed, ctx.time_step_s))
+                                                         self.state_noise, self.period_s, ctx.time_step_s,
+                                                         ctx.loaded.scenario.random_seed))
             noise.set_name("state_estimate_noise")
             builder.Connect(state, noise.get_input_port())
             state = noise.get_output_port()
