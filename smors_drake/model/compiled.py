@@ -156,6 +156,34 @@ def model_terms(ints, floats, x):
     A body's Jacobian has at most eight non-zero columns (nu_0..5 and its arm's two
     curvatures), so each body carries 3 x 8 blocks and a map to the 12 columns.
     """
+    B, h, G, w, J_w, bias_w, R_WB, _, _, _, _ = _terms_and_kinematics(ints, floats, x)
+    return B, h, G, w, J_w, bias_w, R_WB
+
+
+@njit(cache=True)
+def body_kinematics(ints, floats, x, bodies):
+    """(B_q, h, G, p_W, Jv, Jw) at reduced state x: ``model_terms``' B_q, h, G, and for each tree body
+    index in ``bodies`` its origin's position p_W (n, 3) and its origin's translational and the body's
+    angular velocity Jacobians with respect to nu, Jv and Jw (n, 3, 12), all in the world frame."""
+    B, h, G, _, _, _, _, P, Jv_local, Jw_local, cols = _terms_and_kinematics(ints, floats, x)
+    n = bodies.shape[0]
+    p_W = np.empty((n, 3))
+    Jv = np.zeros((n, 3, 12))
+    Jw = np.zeros((n, 3, 12))
+    for k in range(n):
+        b = bodies[k]
+        for i in range(3):
+            p_W[k, i] = P[b, i]
+            for c in range(N_LOCAL):
+                Jv[k, i, cols[b, c]] += Jv_local[b, i, c]
+                Jw[k, i, cols[b, c]] += Jw_local[b, i, c]
+    return B, h, G, p_W, Jv, Jw
+
+
+@njit(cache=True)
+def _terms_and_kinematics(ints, floats, x):
+    """``model_terms``' seven terms, then every body's origin position P (nb, 3), its local Jacobian
+    blocks Jv, Jw (nb, 3, N_LOCAL) and their columns in nu (nb, N_LOCAL)."""
     (parent, jtype, segment, slot, axis, R_PF, p_PF, R_MB, p_MB, mass, com, inertia_com, prop_body, z_BP, p_BP,
      spin, drag_ratio, gravity, lengths, stiffness, damping, rest) = _unpack(ints, floats)
     nb = parent.shape[0]
@@ -363,7 +391,7 @@ def model_terms(ints, floats, x):
         G[6 + 2 * k, 6 + k] = 1.0
         G[7 + 2 * k, 6 + k] = 1.0
     w, J_w, bias_w = _tip_depth_task(half, s0, s1, s2, lengths, qd)
-    return B, h, G, w, J_w, bias_w, R_WB
+    return B, h, G, w, J_w, bias_w, R_WB, P, Jv, Jw, cols
 
 
 @njit(cache=True)
@@ -416,4 +444,5 @@ def reduced_from_plant(layout, plant_x):
 
 
 KERNELS = ("compiled_layout_signature", "_unpack", "_horner", "_sinc_family", "quaternion_rotation", "_mm", "_mv",
-           "_cx", "model_terms", "_tip_depth_task", "reduced_from_plant")
+           "_cx", "model_terms", "body_kinematics", "_terms_and_kinematics", "_tip_depth_task",
+           "reduced_from_plant")

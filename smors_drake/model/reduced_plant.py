@@ -1,0 +1,233 @@
+"""A reduced-coordinate SMORS plant: the exact PCC dynamics stepped in 12 coordinates, tips in contact.
+
+The MultibodyPlant (``model.plant``) holds the PCC manifold with SAP constraints: couplers and a chord
+PD whose reaction on theta_1 comes a step late. Here there is no manifold to hold. The state is the
+reduced state (``layout.REDUCED_STATE``: hub pose, six curvatures, nu), and every step solves
+
+    B(q_n) (nu' - nu_n) = h [G(q_n) u - h(q_n, nu_n) - D (qdot' - qdot_n) + sum_tips J_C^T f_C(nu')]
+    q' = q_n + h N(q_n) nu'
+
+(semi-implicit Euler, the scheme of Drake's discrete plant: velocities implicit in damping and
+contact, positions from the new velocities; the hub quaternion by the exact rotation exp(h w_B')).
+B, h, G are the compiled reduced model's (``model.compiled``), which tests hold to Drake's multibody
+algorithms, so this plant and the MultibodyPlant model the same vehicle.
+
+Contact: each tip pad is the same compliant hydroelastic sphere (radius R, modulus E, Hunt-Crossley
+dissipation d, friction mu) against the rigid ground z = 0 as in ``model.geometry``, integrated in
+closed form instead of on a tetrahedral mesh. The pressure field of a compliant sphere is
+p = E (1 - r / R); on the contact disc z = 0 at depth delta the elastic normal force is
+
+    F_e(delta) = 2 pi E (R^2/6 - c^2/2 + c^3/(3R)) = pi E delta^2 (1 - 2 delta / (3 R)),   c = R - delta,
+
+the limit of the meshed field as its resolution goes to zero. It acts at the disc's centre (below the
+sphere's centre), scaled by Hunt-Crossley (1 - d v_z) >= 0; friction is Coulomb's mu F_n, regularised
+below ``stiction_mps``: f_t = -mu F_n v_t / sqrt(|v_t|^2 + v_s^2). Both are implicit in nu' (the depth
+too: delta' = delta_n - h v_z'), solved by Newton's method with a backtracking line search. Only the
+tips touch the ground: the hub and rotor discs are judged against it (``evaluation``), not in contact.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from smors_drake.layout import REDUCED_STATE
+from smors_drake.model.compiled import _unpack, body_kinematics
+
+_P, _QUAT, _Q_ARMS = REDUCED_STATE.start("p_WB"), REDUCED_STATE.start("quat_WB"), REDUCED_STATE.start("q_arms")
+_NU = REDUCED_STATE.start("v_WB")
+N_TIPS = 3
+MAX_NEWTON_ITERATIONS = 30
+NEWTON_TOLERANCE = 1e-8  # on the velocity update [m/s, rad/s]: moves a position by < 1e-10 m per step
+
+
+def sphere_plane_force_N(depth_m, radius_m, modulus_Pa):
+    """Elastic normal force [N] of a compliant hydroelastic sphere pressed ``depth_m`` into a rigid plane
+    (module docstring); zero out of contact."""
+    d = np.clip(np.asarray(depth_m, float), 0.0, radius_m)
+    return math.pi * modulus_Pa * d * d * (1.0 - 2.0 * d / (3.0 * radius_m))
+
+
+@njit(cache=True)
+def _contact(z_c, v_c, depth0, h, radius, modulus, dissipation, mu, v_s):
+    """(f (3), df/dv (3 x 3)) of one tip at contact-point velocity v_c (world), depth0 at the step's start;
+    the depth at the step's end is depth0 - h v_z."""
+    f = np.zeros(3)
+    dfdv = np.zeros((3, 3))
+    depth = depth0 - h * v_c[2]
+    if depth <= 0.0:
+        return f, dfdv
+    if depth > radius:
+        depth = radius
+    fe = math.pi * modulus * depth * depth * (1.0 - 2.0 * depth / (3.0 * radius))
+    dfe = math.pi * modulus * (2.0 * depth - 2.0 * depth * depth / radius)  # dF_e / d depth
+    hc = 1.0 - dissipation * v_c[2]
+    if hc <= 0.0:
+        return f, dfdv
+    fn = fe * hc
+    dfn = -h * dfe * hc - dissipation * fe  # dF_n / dv_z
+    s = math.sqrt(v_c[0] * v_c[0] + v_c[1] * v_c[1] + v_s * v_s)
+    for i in range(2):
+        f[i] = -mu * fn * v_c[i] / s
+        for k in range(2):
+            dfdv[i, k] = -mu * fn * ((1.0 if i == k else 0.0) / s - v_c[i] * v_c[k] / (s * s * s))
+        dfdv[i, 2] = -mu * v_c[i] / s * dfn
+    f[2] = fn
+    dfdv[2, 2] = dfn
+    return f, dfdv
+
+
+@njit(cache=True)
+def _residual(nu, nu0, B, rhs, damping, h, tips, p_tip, Jv, Jw, depth0, contact, forces, jac):
+    """Residual B (nu - nu0) + h D (qdot - qdot0) - h rhs - h sum J_C^T f_C(nu); its Jacobian into ``jac``,
+    the tip forces into ``forces`` (3, 3)."""
+    radius, modulus, dissipation, mu, v_s = contact[0], contact[1], contact[2], contact[3], contact[4]
+    r = B @ (nu - nu0) - h * rhs
+    jac[:, :] = B
+    for s in range(6):
+        r[6 + s] += h * damping[s] * (nu[6 + s] - nu0[6 + s])
+        jac[6 + s, 6 + s] += h * damping[s]
+    JC = np.empty((3, 12))
+    for k in range(N_TIPS):
+        forces[k, :] = 0.0
+        if depth0[k] <= -0.05:  # 5 cm clear of the ground: no contact this step at any sane speed
+            continue
+        # contact point C on the ground below the centre: r_C = (0, 0, -z_c), v_C = v_c + w x r_C
+        zc = p_tip[k, 2]
+        for c in range(12):
+            JC[0, c] = Jv[k, 0, c] - zc * Jw[k, 1, c]
+            JC[1, c] = Jv[k, 1, c] + zc * Jw[k, 0, c]
+            JC[2, c] = Jv[k, 2, c]
+        v_c = JC @ nu
+        f, dfdv = _contact(zc, v_c, depth0[k], h, radius, modulus, dissipation, mu, v_s)
+        forces[k, :] = f
+        r -= h * (JC.T @ f)
+        jac -= h * (JC.T @ (dfdv @ JC))
+    return r
+
+
+@njit(cache=True)
+def _quaternion_step(quat, w_B, h):
+    """quat exp(h w_B / 2) (w, x, y, z): the exact rotation at constant body rate over the step."""
+    angle = h * math.sqrt(w_B[0] * w_B[0] + w_B[1] * w_B[1] + w_B[2] * w_B[2])
+    if angle < 1e-12:
+        dq = np.array([1.0, 0.5 * h * w_B[0], 0.5 * h * w_B[1], 0.5 * h * w_B[2]])
+    else:
+        k = math.sin(0.5 * angle) / angle * h
+        dq = np.array([math.cos(0.5 * angle), k * w_B[0], k * w_B[1], k * w_B[2]])
+    a, b = quat, dq
+    out = np.array([
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ])
+    return out / math.sqrt(out @ out)
+
+
+@njit(cache=True)
+def reduced_plant_step(ints, floats, tips, contact, x, u, h):
+    """(x', tip forces (3, 3) world [N], Newton iterations) of one step h from reduced state x with inputs
+    u (6 thrusts [N], 3 tendon torques [N m]), as the module docstring. ``tips``: tree indices of the three
+    tip bodies; ``contact``: [R, E, d, mu, v_s]."""
+    damping = _unpack(ints, floats)[20]
+    B, hh, G, p_tip, Jv, Jw = body_kinematics(ints, floats, x, tips)
+    nu0 = x[_NU:_NU + 12].copy()
+    rhs = G @ u - hh  # hh holds D qdot_n: the implicit damping term adds D (qdot' - qdot_n)
+    depth0 = np.empty(N_TIPS)
+    for k in range(N_TIPS):
+        depth0[k] = contact[0] - p_tip[k, 2]
+    forces = np.zeros((N_TIPS, 3))
+    trial_forces = np.zeros((N_TIPS, 3))
+    jac = np.empty((12, 12))
+    trial_jac = np.empty((12, 12))
+    nu = nu0.copy()  # the step's initial velocity: at rest and in slow contact it is nearly the answer
+    r = _residual(nu, nu0, B, rhs, damping, h, tips, p_tip, Jv, Jw, depth0, contact, forces, jac)
+    iterations = 0
+    for it in range(MAX_NEWTON_ITERATIONS):
+        iterations = it + 1
+        dnu = -np.linalg.solve(jac, r)
+        norm0 = math.sqrt(r @ r)
+        alpha = 1.0
+        for _ in range(40):  # backtracking on |r|: regularised friction near stiction is strongly curved
+            trial = nu + alpha * dnu
+            r_trial = _residual(trial, nu0, B, rhs, damping, h, tips, p_tip, Jv, Jw, depth0, contact,
+                                trial_forces, trial_jac)
+            if math.sqrt(r_trial @ r_trial) <= (1.0 - 1e-4 * alpha) * norm0 or alpha < 1e-9:
+                break
+            alpha *= 0.5
+        nu, r = trial, r_trial
+        forces[:, :] = trial_forces
+        jac[:, :] = trial_jac
+        if alpha * np.max(np.abs(dnu)) < NEWTON_TOLERANCE:
+            break
+    out = x.copy()
+    out[_NU:_NU + 12] = nu
+    for i in range(3):
+        out[_P + i] = x[_P + i] + h * nu[i]
+    out[_QUAT:_QUAT + 4] = _quaternion_step(x[_QUAT:_QUAT + 4], nu[3:6], h)
+    for s in range(6):
+        out[_Q_ARMS + s] = x[_Q_ARMS + s] + h * nu[6 + s]
+    return out, forces, iterations
+
+
+def _compiled_vehicle(params, gravity_mps2: float, stiction_mps: float):
+    """(ints, floats, tips, contact): the compiled tree of ``params`` at ``gravity_mps2`` and its tip contact."""
+    from smors_drake.model.compiled_tree import CompiledTree
+    from smors_drake.model.reduced import ReducedPccModel
+
+    model = ReducedPccModel(params, gravity_mps2=gravity_mps2)
+    ints, floats = CompiledTree(model).packed()
+    tips = np.array([int(s.end_body.index()) - 1 for s in model.handles.segments if s.j == 2], dtype=np.int64)
+    c = params.contact
+    contact = np.array([params.soft_arm.tip_radius_m, c.tip_hydroelastic_modulus_Pa,
+                        c.hunt_crossley_dissipation_s_per_m, c.dynamic_friction, stiction_mps])
+    return ints, floats, tips, contact
+
+
+def ReducedPlant(params, time_step_s: float, gravity_mps2: float, stiction_mps: float = 1e-4):
+    """The reduced-coordinate plant as a Drake system (module docstring).
+
+    Input ``u`` (9): the applied rotor thrusts [N] and tendon torques [N m], held over each step.
+    Discrete state and output ``reduced_state`` (25, ``layout.REDUCED_STATE``); output ``tip_forces``
+    (9): the ground's force on each soft arm's tip (arms 1, 3, 5) over the last step, world frame [N].
+    ``stiction_mps``: friction's regularisation velocity [m/s] (Drake's default stiction tolerance is
+    1e-4 m/s for its continuous plant; SAP's own regularisation is comparable at millisecond steps).
+    """
+    from pydrake.systems.framework import BasicVector, LeafSystem
+
+    ints, floats, tips, contact = _compiled_vehicle(params, gravity_mps2, stiction_mps)
+    h = float(time_step_s)
+    n = REDUCED_STATE.size
+
+    class _ReducedPlant(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.time_step_s = h
+            self._u = self.DeclareVectorInputPort("u", 9)
+            self._x = self.DeclareDiscreteState(n)
+            self._f = self.DeclareDiscreteState(3 * N_TIPS)
+            self.DeclarePeriodicDiscreteUpdateEvent(h, 0.0, self._update)
+            self.DeclareStateOutputPort("reduced_state", self._x)
+            self.DeclareStateOutputPort("tip_forces", self._f)
+            self.newton_iterations = 0  # summed over the steps taken (a diagnostic)
+
+        def _update(self, context, discrete_state):
+            x = context.get_discrete_state(self._x).get_value()
+            u = self._u.Eval(context)
+            x_next, forces, iterations = reduced_plant_step(ints, floats, tips, contact, x, u, h)
+            self.newton_iterations += iterations
+            discrete_state.get_mutable_vector(self._x).SetFromVector(x_next)
+            discrete_state.get_mutable_vector(self._f).SetFromVector(forces.ravel())
+
+        def set_reduced_state(self, context, x):
+            """Set the state (25) in this system's ``context``; the quaternion is normalised."""
+            x = np.array(x, float)
+            quat = x[_QUAT:_QUAT + 4]
+            x[_QUAT:_QUAT + 4] = quat / np.linalg.norm(quat)
+            context.SetDiscreteState(0, x)
+
+    del BasicVector
+    system = _ReducedPlant()
+    system.set_name("reduced_plant")
+    return system

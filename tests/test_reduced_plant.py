@@ -1,0 +1,190 @@
+"""The reduced-coordinate plant against independent references: the exact reduced dynamics, the
+pressure integral of the hydroelastic sphere, Drake's meshed hydroelastic contact, and statics."""
+
+import copy
+
+import numpy as np
+import pytest
+from helpers import integrate_reduced, random_state
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from smors_drake.layout import REDUCED_STATE
+from smors_drake.model.reduced import ReducedPccModel, ReducedState
+from smors_drake.model.reduced_plant import ReducedPlant, _compiled_vehicle, reduced_plant_step, sphere_plane_force_N
+from smors_drake.params import STANDARD_GRAVITY_MPS2
+
+U = np.array([4.0, 3.0, 2.0, 3.5, 2.5, 3.0, 0.8, -0.5, 1.2])  # N x 6, N m x 3 (as test_plant_vs_reduced)
+T_COMPARE = 0.01
+
+
+def _vector(state: ReducedState) -> np.ndarray:
+    return np.concatenate([state.p_WB, state.quat_WB, state.q_arms, state.nu])
+
+
+def _run_kernel(params, x, u, h, T, gravity=STANDARD_GRAVITY_MPS2):
+    ints, floats, tips, contact = _compiled_vehicle(params, gravity, 1e-4)
+    for _ in range(round(T / h)):
+        x, forces, _ = reduced_plant_step(ints, floats, tips, contact, x, u, h)
+    return x, forces
+
+
+def test_sphere_force_is_the_pressure_integral(params):
+    """The closed form against a numerical integral of p = E (1 - r/R) over the contact disc."""
+    from scipy.integrate import quad
+
+    R, E = params.soft_arm.tip_radius_m, params.contact.tip_hydroelastic_modulus_Pa
+    for depth in (1e-4, 1e-3, 4e-3, 0.5 * R):
+        c = R - depth
+        a = np.sqrt(R**2 - c**2)
+        integral, _ = quad(lambda rho, c=c: E * (1 - np.hypot(rho, c) / R) * 2 * np.pi * rho, 0, a,
+                           epsabs=0, epsrel=1e-12)
+        assert sphere_plane_force_N(depth, R, E) == pytest.approx(integral, rel=1e-9)
+    assert sphere_plane_force_N(-1e-3, R, E) == 0.0
+
+
+def test_sphere_force_matches_drakes_meshed_hydroelastic_contact(params):
+    """The same compliant sphere on a tetrahedral mesh (Drake's hydroelastic contact) at the depths of a
+    landing: the closed form is the mesh's limit, so the finest mesh is closest."""
+    from pydrake.geometry import (
+        AddCompliantHydroelasticProperties,
+        AddRigidHydroelasticProperties,
+        HalfSpace,
+        ProximityProperties,
+        Sphere,
+    )
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.tree import SpatialInertia
+
+    R, E = params.soft_arm.tip_radius_m, params.contact.tip_hydroelastic_modulus_Pa
+
+    def meshed_force(depth, resolution):
+        builder = DiagramBuilder()
+        plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0, contact_model="hydroelastic"), builder)
+        ground = ProximityProperties()
+        AddRigidHydroelasticProperties(ground)
+        plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground", ground)
+        body = plant.AddRigidBody("pad", SpatialInertia.SolidSphereWithMass(0.01, R))
+        pad = ProximityProperties()
+        AddCompliantHydroelasticProperties(resolution, E, pad)
+        plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(R), "pad", pad)
+        plant.Finalize()
+        diagram = builder.Build()
+        context = diagram.CreateDefaultContext()
+        pc = plant.GetMyMutableContextFromRoot(context)
+        plant.SetFreeBodyPose(pc, body, RigidTransform([0.0, 0.0, R - depth]))
+        results = plant.get_contact_results_output_port().Eval(pc)
+        assert results.num_hydroelastic_contacts() == 1
+        return abs(results.hydroelastic_contact_info(0).F_Ac_W().translational()[2])
+
+    for depth in (2e-3, 4e-3):  # m: resting and landing depths
+        exact = sphere_plane_force_N(depth, R, E)
+        # measured at 2 mm: 0.66, 0.91, 0.976 of the limit at R/2, R/4 (the default 3.75 mm), R/8
+        ratios = [meshed_force(depth, res) / exact for res in (R / 2, R / 4, R / 8)]
+        assert ratios[0] < ratios[1] < ratios[2] < 1.0, ratios  # the meshed field converges from below
+        assert ratios[2] > 0.97, ratios
+
+
+def test_converges_to_the_exact_reduced_dynamics(params):
+    """Off the ground, the plant is the reduced model stepped by semi-implicit Euler: after 10 ms of
+    actuated motion its velocities approach the exact (DOP853) ones at first order. Read at t - h/2, as
+    the MultibodyPlant's in test_plant_vs_reduced, its velocities are within 5% at the jump's 0.5 ms
+    step, with no chord constraint to lag.
+
+    Measured: at T 11.3% (0.5 ms) and 3.1% (0.125 ms); read at t - h/2 1.9% and 0.19% (the
+    MultibodyPlant: 2.0% at 0.5 ms); curvatures 5.7e-3 and 1.5e-3 rad of a 0.63 rad change."""
+    rng = np.random.default_rng(2)
+    state = random_state(rng, q_scale=0.3, v_scale=0.5)
+    state.q_arms = state.q_arms + 0.5
+    state.p_WB = np.array([0.0, 0.0, 5.0])  # far above the ground
+    model = ReducedPccModel(params)
+    nu_T, q_T = integrate_reduced(model, state, U, T_COMPARE)
+    change = np.abs(nu_T - state.nu).max()
+    errors, q_errors = [], []
+    for h in (5e-4, 1.25e-4):
+        x, _ = _run_kernel(params, _vector(state), U, h, T_COMPARE)
+        errors.append(np.abs(x[REDUCED_STATE.start("v_WB"):] - nu_T).max() / change)
+        q_errors.append(np.abs(REDUCED_STATE.get(x, "q_arms") - q_T).max())
+    assert errors[0] / errors[1] > 3.0, errors  # first order: 4
+    assert q_errors[0] / q_errors[1] > 3.0, q_errors
+    assert q_errors[0] < 1e-2, q_errors
+    nu_half, _ = integrate_reduced(model, state, U, T_COMPARE - 5e-4 / 2)
+    x, _ = _run_kernel(params, _vector(state), U, 5e-4, T_COMPARE)
+    staggered = np.abs(x[REDUCED_STATE.start("v_WB"):] - nu_half).max() / change
+    assert staggered < 0.05, staggered
+
+
+def test_passive_undamped_flight_keeps_its_energy(params):
+    """No gravity, damping, input or contact, the arms swinging +-0.3 rad about their rest shape: T + V
+    (Drake's multibody algorithms, ``ReducedPccModel``) stays within 10% at h = 0.5 ms, and both its
+    oscillation and its slow drift shrink with h.
+
+    Measured over 2 s, every step: within 8.5% at h = 0.5 ms (the staggered velocities of semi-implicit
+    Euler read as end-of-step velocities, at the 110 Hz arm mode's omega h = 0.35), 5.2% at 0.25 ms,
+    2.9% at 0.125 ms; the mean of the last half second is 3.4%, 2.4% and 1.4% below that of the first
+    (a numerical dissipation of semi-implicit Euler with configuration-dependent inertia). The
+    velocity-product terms are explicit, as in Drake's discrete plant: flapping of +-0.8 rad at hundreds
+    of rad/s gains energy at O(h^2), far from anything the jump does."""
+    p = copy.deepcopy(params)
+    for seg in p.segments:
+        seg.bending_damping_Nms_per_rad = 0.0
+    model = ReducedPccModel(p, gravity_mps2=0.0)
+    rng = np.random.default_rng(5)
+    state = random_state(rng, q_scale=0.3, v_scale=0.0)
+    state.q_arms = state.q_arms + np.array(p.per_segment("rest_curvature_rad"))
+    state.nu[:6] = 0.2 * rng.normal(size=6)  # the hub moves and turns too
+    state.p_WB = np.array([0.0, 0.0, 5.0])
+    ints, floats, tips, contact = _compiled_vehicle(p, 0.0, 1e-4)
+
+    def energy(x):
+        model.set_state(ReducedState(x[0:3], x[3:7], x[7:13], x[13:25]))
+        return model.kinetic_energy() + model.elastic_energy()
+
+    spreads, drifts = [], []
+    for h in (5e-4, 2.5e-4, 1.25e-4):
+        x = _vector(state)
+        E0 = energy(x)
+        trace = []
+        for _ in range(round(2.0 / h)):
+            x, _, _ = reduced_plant_step(ints, floats, tips, contact, x, np.zeros(9), h)
+            trace.append(energy(x) / E0 - 1)
+        trace = np.array(trace)
+        quarter = len(trace) // 4
+        spreads.append(np.abs(trace).max())
+        drifts.append(abs(trace[-quarter:].mean() - trace[:quarter].mean()))
+    assert spreads[0] < 0.1 and drifts[0] < 0.05, (spreads, drifts)
+    assert spreads[1] / spreads[2] > 1.6 and drifts[1] / drifts[2] > 1.4, (spreads, drifts)
+
+
+def test_resting_vehicle_carries_its_weight_on_the_tips(params):
+    """A passive drop settles with the normal forces summing to m g, each tip at the depth where the
+    sphere's force equals its share, and no drift of the hub."""
+    from smors_drake.diagram import initial_reduced_state
+    from smors_drake.scenario import load_scenario
+
+    loaded = load_scenario("diagrams/drop.yaml")
+    h = 5e-4
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(ReducedPlant(params, h, STANDARD_GRAVITY_MPS2))
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(9)))
+    builder.Connect(zero.get_output_port(), plant.get_input_port())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    pc = plant.GetMyMutableContextFromRoot(context)
+    plant.set_reduced_state(pc, _vector(initial_reduced_state(loaded)))
+    Simulator(diagram, context).AdvanceTo(3.0)
+    forces = plant.get_output_port(1).Eval(pc).reshape(3, 3)
+    mass = params.total_mass_kg()  # the parameter file's hand sum (tests/test_plant.py checks the plant against it)
+    assert forces[:, 2].sum() == pytest.approx(mass * STANDARD_GRAVITY_MPS2, rel=1e-4)
+    x = plant.get_output_port(0).Eval(pc)
+    assert np.abs(x[REDUCED_STATE.start("v_WB"):]).max() < 1e-3
+    _, _, tips, contact = _compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
+    from smors_drake.model.compiled import body_kinematics
+
+    ints, floats, _, _ = _compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
+    _, _, _, p_tip, _, _ = body_kinematics(ints, floats, x, tips)
+    R, E = params.soft_arm.tip_radius_m, params.contact.tip_hydroelastic_modulus_Pa
+    for k in range(3):
+        assert forces[k, 2] == pytest.approx(sphere_plane_force_N(R - p_tip[k, 2], R, E), rel=1e-3)
