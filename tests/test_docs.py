@@ -42,6 +42,7 @@ def _systems(params):
     from smors_drake.control.gains import ControllerGains
     from smors_drake.control.references import setpoint
     from smors_drake.model.plant import PlantSettings, build_plant
+    from smors_drake.model.reduced_plant import ReducedPlant
     from smors_drake.model.reduced_system import SmorsReducedSystem
     from smors_drake.model.trim import rest_tip_depths
     from smors_drake.systems.contact_sensor import ContactSensorConfig, TipContactSensor
@@ -53,7 +54,8 @@ def _systems(params):
     n = handles.plant.num_multibody_states()
     return [SmorsController(params, ControllerGains(), ref), SmorsReducedSystem(params),
             TipContactSensor(handles, ContactSensorConfig()), HubGust(handles.hub.index(), WindGust()),
-            StateEstimateNoise(n, plant_state_layout(handles), StateNoise(position_std_m=0.01), 0.002, 0.002)]
+            StateEstimateNoise(n, plant_state_layout(handles), StateNoise(position_std_m=0.01), 0.002, 0.002),
+            ReducedPlant(params, 0.0005, 9.81)]
 
 
 def _parenthesis(text: str, start: int) -> str:

@@ -30,6 +30,7 @@ import math
 
 import numpy as np
 from numba import njit
+from pydrake.systems.framework import LeafSystem
 
 from smors_drake.layout import REDUCED_STATE
 from smors_drake.model.compiled import _unpack, body_kinematics
@@ -185,49 +186,45 @@ def _compiled_vehicle(params, gravity_mps2: float, stiction_mps: float):
     return ints, floats, tips, contact
 
 
-def ReducedPlant(params, time_step_s: float, gravity_mps2: float, stiction_mps: float = 1e-4):
-    """The reduced-coordinate plant as a Drake system (module docstring).
+class ReducedPlant(LeafSystem):
+    """The reduced-coordinate plant as a Drake system, stepped every ``time_step_s`` (module docstring).
 
-    Input ``u`` (9): the applied rotor thrusts [N] and tendon torques [N m], held over each step.
-    Discrete state and output ``reduced_state`` (25, ``layout.REDUCED_STATE``); output ``tip_forces``
-    (9): the ground's force on each soft arm's tip (arms 1, 3, 5) over the last step, world frame [N].
-    ``stiction_mps``: friction's regularisation velocity [m/s] (Drake's default stiction tolerance is
-    1e-4 m/s for its continuous plant; SAP's own regularisation is comparable at millisecond steps).
+    Input ports:
+        u (9, N x 6 and N m x 3): the applied rotor thrusts f_1..f_6 and tendon torques tau_1..tau_3,
+            held over each step.
+    Output ports:
+        reduced_state (25, m, quaternion, rad, m/s, rad/s): the discrete state, ``layout.REDUCED_STATE``.
+        tip_forces (9, N): the ground's force on the tips of arms 1, 3, 5 over the last step, world frame.
+
+    ``stiction_mps``: friction's regularisation velocity [m/s] (Drake's default stiction tolerance);
+    ``gravity_mps2``: along -z_W.
     """
-    from pydrake.systems.framework import BasicVector, LeafSystem
 
-    ints, floats, tips, contact = _compiled_vehicle(params, gravity_mps2, stiction_mps)
-    h = float(time_step_s)
-    n = REDUCED_STATE.size
+    def __init__(self, params, time_step_s: float, gravity_mps2: float, stiction_mps: float = 1e-4):
+        super().__init__()
+        self._vehicle = _compiled_vehicle(params, gravity_mps2, stiction_mps)
+        self.time_step_s = float(time_step_s)
+        self._u = self.DeclareVectorInputPort("u", 9)
+        self._x = self.DeclareDiscreteState(REDUCED_STATE.size)
+        self._f = self.DeclareDiscreteState(3 * N_TIPS)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.time_step_s, 0.0, self._update)
+        self.DeclareStateOutputPort("reduced_state", self._x)
+        self.DeclareStateOutputPort("tip_forces", self._f)
+        self.newton_iterations = 0  # summed over the steps taken (a diagnostic)
+        self.set_name("reduced_plant")
 
-    class _ReducedPlant(LeafSystem):
-        def __init__(self):
-            super().__init__()
-            self.time_step_s = h
-            self._u = self.DeclareVectorInputPort("u", 9)
-            self._x = self.DeclareDiscreteState(n)
-            self._f = self.DeclareDiscreteState(3 * N_TIPS)
-            self.DeclarePeriodicDiscreteUpdateEvent(h, 0.0, self._update)
-            self.DeclareStateOutputPort("reduced_state", self._x)
-            self.DeclareStateOutputPort("tip_forces", self._f)
-            self.newton_iterations = 0  # summed over the steps taken (a diagnostic)
+    def _update(self, context, discrete_state):
+        ints, floats, tips, contact = self._vehicle
+        x = context.get_discrete_state(self._x).get_value()
+        x_next, forces, iterations = reduced_plant_step(ints, floats, tips, contact, x, self._u.Eval(context),
+                                                        self.time_step_s)
+        self.newton_iterations += iterations
+        discrete_state.get_mutable_vector(self._x).SetFromVector(x_next)
+        discrete_state.get_mutable_vector(self._f).SetFromVector(forces.ravel())
 
-        def _update(self, context, discrete_state):
-            x = context.get_discrete_state(self._x).get_value()
-            u = self._u.Eval(context)
-            x_next, forces, iterations = reduced_plant_step(ints, floats, tips, contact, x, u, h)
-            self.newton_iterations += iterations
-            discrete_state.get_mutable_vector(self._x).SetFromVector(x_next)
-            discrete_state.get_mutable_vector(self._f).SetFromVector(forces.ravel())
-
-        def set_reduced_state(self, context, x):
-            """Set the state (25) in this system's ``context``; the quaternion is normalised."""
-            x = np.array(x, float)
-            quat = x[_QUAT:_QUAT + 4]
-            x[_QUAT:_QUAT + 4] = quat / np.linalg.norm(quat)
-            context.SetDiscreteState(0, x)
-
-    del BasicVector
-    system = _ReducedPlant()
-    system.set_name("reduced_plant")
-    return system
+    def set_reduced_state(self, context, x) -> None:
+        """Set the state (25) in this system's ``context``; the quaternion is normalised."""
+        x = np.array(x, float)
+        quat = x[_QUAT:_QUAT + 4]
+        x[_QUAT:_QUAT + 4] = quat / np.linalg.norm(quat)
+        context.SetDiscreteState(0, x)
