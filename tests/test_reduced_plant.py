@@ -26,7 +26,8 @@ def _vector(state: ReducedState) -> np.ndarray:
 def _run_kernel(params, x, u, h, T, gravity=STANDARD_GRAVITY_MPS2):
     ints, floats, tips, contact = _compiled_vehicle(params, gravity, 1e-4)
     for _ in range(round(T / h)):
-        x, forces, _ = reduced_plant_step(ints, floats, tips, contact, x, u, h)
+        x, forces, _, converged = reduced_plant_step(ints, floats, tips, contact, x, u, h)
+        assert converged
     return x, forces
 
 
@@ -79,9 +80,10 @@ def test_sphere_force_matches_drakes_meshed_hydroelastic_contact(params):
         assert results.num_hydroelastic_contacts() == 1
         return abs(results.hydroelastic_contact_info(0).F_Ac_W().translational()[2])
 
-    for depth in (2e-3, 4e-3):  # m: resting and landing depths
+    for depth in (2e-3, 5e-3):  # m: resting and landing depths
         exact = sphere_plane_force_N(depth, R, E)
-        # measured at 2 mm: 0.66, 0.91, 0.976 of the limit at R/2, R/4 (the default 3.75 mm), R/8
+        # measured: 0.66, 0.91, 0.976 of the limit at R/2, R/4 (the default 3.75 mm), R/8 at 2 mm;
+        # 0.84, 0.955, 0.989 at 5 mm
         ratios = [meshed_force(depth, res) / exact for res in (R / 2, R / 4, R / 8)]
         assert ratios[0] < ratios[1] < ratios[2] < 1.0, ratios  # the meshed field converges from below
         assert ratios[2] > 0.97, ratios
@@ -123,7 +125,7 @@ def test_passive_undamped_flight_keeps_its_energy(params):
 
     Measured over 2 s, every step: within 8.5% at h = 0.5 ms (the staggered velocities of semi-implicit
     Euler read as end-of-step velocities, at the 110 Hz arm mode's omega h = 0.35), 5.2% at 0.25 ms,
-    2.9% at 0.125 ms; the mean of the last half second is 3.4%, 2.4% and 1.4% below that of the first
+    2.9% at 0.125 ms; the mean of the last half second is 3.1%, 2.1% and 1.2% below that of the first
     (a numerical dissipation of semi-implicit Euler with configuration-dependent inertia). The
     velocity-product terms are explicit, as in Drake's discrete plant: flapping of +-0.8 rad at hundreds
     of rad/s gains energy at O(h^2), far from anything the jump does."""
@@ -148,7 +150,7 @@ def test_passive_undamped_flight_keeps_its_energy(params):
         E0 = energy(x)
         trace = []
         for _ in range(round(2.0 / h)):
-            x, _, _ = reduced_plant_step(ints, floats, tips, contact, x, np.zeros(9), h)
+            x, _, _, _ = reduced_plant_step(ints, floats, tips, contact, x, np.zeros(9), h)
             trace.append(energy(x) / E0 - 1)
         trace = np.array(trace)
         quarter = len(trace) // 4
@@ -174,17 +176,95 @@ def test_resting_vehicle_carries_its_weight_on_the_tips(params):
     context = diagram.CreateDefaultContext()
     pc = plant.GetMyMutableContextFromRoot(context)
     plant.set_reduced_state(pc, _vector(initial_reduced_state(loaded)))
-    Simulator(diagram, context).AdvanceTo(3.0)
+    simulator = Simulator(diagram, context)
+    simulator.AdvanceTo(2.0)
+    p_before = plant.get_output_port(0).Eval(pc)[:3].copy()
+    simulator.AdvanceTo(3.0)
     forces = plant.get_output_port(1).Eval(pc).reshape(3, 3)
     mass = params.total_mass_kg()  # the parameter file's hand sum (tests/test_plant.py checks the plant against it)
-    assert forces[:, 2].sum() == pytest.approx(mass * STANDARD_GRAVITY_MPS2, rel=1e-4)
+    # the symmetric vehicle: each tip carries a third of the weight
+    np.testing.assert_allclose(forces[:, 2], mass * STANDARD_GRAVITY_MPS2 / 3, rtol=1e-4)
     x = plant.get_output_port(0).Eval(pc)
     assert np.abs(x[REDUCED_STATE.start("v_WB"):]).max() < 1e-3
-    _, _, tips, contact = _compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
+    # m over the last second: at rest but for the creep of regularised friction, ~v_s f_t / (mu F_n) ~ 1e-5 m/s
+    assert np.abs(x[:3] - p_before).max() < 5e-5
     from smors_drake.model.compiled import body_kinematics
 
-    ints, floats, _, _ = _compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
+    ints, floats, tips, _ = _compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
     _, _, _, p_tip, _, _ = body_kinematics(ints, floats, x, tips)
     R, E = params.soft_arm.tip_radius_m, params.contact.tip_hydroelastic_modulus_Pa
     for k in range(3):
         assert forces[k, 2] == pytest.approx(sphere_plane_force_N(R - p_tip[k, 2], R, E), rel=1e-3)
+
+
+def _sliding_contact_state(params):
+    """A state with all three tips 2-4 mm deep, the hub moving and turning, the arms bending."""
+    from smors_drake.diagram import initial_reduced_state
+    from smors_drake.scenario import load_scenario
+
+    state = initial_reduced_state(load_scenario("diagrams/drop.yaml"))
+    x = _vector(state)
+    rng = np.random.default_rng(3)
+    x[REDUCED_STATE.start("v_WB"):] = np.concatenate([[0.3, -0.2, -0.4], [0.5, -0.3, 0.8], rng.normal(size=6)])
+    ints, floats, tips, contact = _compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
+    from smors_drake.model.compiled import body_kinematics
+
+    x[2] -= body_kinematics(ints, floats, x, tips)[3][:, 2].min() - contact[0] + 0.003  # deepest tip 3 mm in
+    return x, (ints, floats, tips, contact)
+
+
+def test_residual_jacobian_is_its_derivative(params):
+    """The Newton matrix against central differences of the residual, with the tips in contact and
+    sliding (an inconsistent term, e.g. an approximate friction or depth derivative, shows here even
+    where the solution still converges)."""
+    from smors_drake.model.compiled import _unpack, body_kinematics
+    from smors_drake.model.reduced_plant import _residual
+
+    x, (ints, floats, tips, contact) = _sliding_contact_state(params)
+    h = 5e-4
+    B, hh, G, p_tip, Jv, Jw = body_kinematics(ints, floats, x, tips)
+    depth0 = contact[0] - p_tip[:, 2]
+    assert (depth0 > 1e-3).all()
+    nu0 = x[REDUCED_STATE.start("v_WB"):].copy()
+    rhs = G @ U - hh
+    damping = _unpack(ints, floats)[20]
+    forces, jac = np.zeros((3, 3)), np.empty((12, 12))
+    nu = nu0 + 0.01 * np.random.default_rng(4).normal(size=12)
+    _residual(nu, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, forces, jac)
+    assert np.linalg.norm(forces[:, :2], axis=1).min() > 0.1  # N: friction acts
+    numeric = np.empty((12, 12))
+    eps = 1e-7
+    for k in range(12):
+        d = np.zeros(12)
+        d[k] = eps
+        rp = _residual(nu + d, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, np.zeros((3, 3)),
+                       np.empty((12, 12)))
+        rm = _residual(nu - d, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, np.zeros((3, 3)),
+                       np.empty((12, 12)))
+        numeric[:, k] = (rp - rm) / (2 * eps)
+    np.testing.assert_allclose(jac, numeric, rtol=0, atol=1e-6 * np.abs(jac).max())
+
+
+def test_contact_force_law_and_where_it_acts(params):
+    """Each tip's force: the sphere's elastic force at the end-of-step depth, times Hunt-Crossley's
+    (1 - d v_z), at the disc's centre below the sphere; friction mu F_n against the velocity of that
+    point (computed here from the hub and arm rates by a cross product), not of the sphere's centre."""
+    from smors_drake.model.compiled import body_kinematics
+
+    x, (ints, floats, tips, contact) = _sliding_contact_state(params)
+    R, E, d, mu, v_s = contact
+    h = 5e-4
+    x_next, forces, _, converged = reduced_plant_step(ints, floats, tips, contact, x, U, h)
+    assert converged
+    nu = x_next[REDUCED_STATE.start("v_WB"):]
+    _, _, _, p_tip, Jv, Jw = body_kinematics(ints, floats, x, tips)  # contact is linearised at the step start
+    for k in range(3):
+        v_centre, w = Jv[k] @ nu, Jw[k] @ nu
+        v_point = v_centre + np.cross(w, [0.0, 0.0, -p_tip[k, 2]])
+        depth = R - p_tip[k, 2] - h * v_point[2]
+        f_n = sphere_plane_force_N(depth, R, E) * (1 - d * v_point[2])
+        assert forces[k, 2] == pytest.approx(f_n, rel=1e-9)
+        slip = v_point[:2]
+        np.testing.assert_allclose(forces[k, :2], -mu * f_n * slip / np.sqrt(slip @ slip + v_s**2), rtol=1e-9)
+        # the sphere's centre moves differently from its contact point here (the tips roll and turn)
+        assert np.linalg.norm(v_centre[:2] - slip) > 0.05 * np.linalg.norm(slip)

@@ -39,8 +39,10 @@ _IMPEDANCE, _BOUNDED = CONTROL_CONFIG.start("impedance"), CONTROL_CONFIG.start("
 _C_POS, _C_ACC = CONTROL_CONFIG.start("contact_position_scale"), CONTROL_CONFIG.start("contact_acceleration_scale")
 _C_ATT, _C_HOLD = CONTROL_CONFIG.start("contact_attitude_scale"), CONTROL_CONFIG.start("contact_hold_weight")
 _GRAVITY = CONTROL_CONFIG.start("gravity")
+# ... and the compiled model's source: these kernels carry their own copy of the model's machine code, and
+# numba's cache does not see a change in another file
 LAYOUT_SIGNATURE = zlib.crc32(repr((CONTROL_CONFIG.signature(), REFERENCE.signature(), REDUCED_STATE.signature(),
-                                    model.LAYOUT_SIGNATURE)).encode())
+                                    model.LAYOUT_SIGNATURE, Path(model.__file__).read_text())).encode())
 
 
 @njit(cache=True)

@@ -27,30 +27,52 @@ tips touch the ground: the hub and rotor discs are judged against it (``evaluati
 """
 
 import math
+import zlib
+from pathlib import Path
 
 import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
 
 from smors_drake.layout import REDUCED_STATE
+from smors_drake.model import compiled
 from smors_drake.model.compiled import _unpack, body_kinematics
 
 _P, _QUAT, _Q_ARMS = REDUCED_STATE.start("p_WB"), REDUCED_STATE.start("quat_WB"), REDUCED_STATE.start("q_arms")
 _NU = REDUCED_STATE.start("v_WB")
 N_TIPS = 3
 MAX_NEWTON_ITERATIONS = 30
-NEWTON_TOLERANCE = 1e-8  # on the velocity update [m/s, rad/s]: moves a position by < 1e-10 m per step
-
-
-def sphere_plane_force_N(depth_m, radius_m, modulus_Pa):
-    """Elastic normal force [N] of a compliant hydroelastic sphere pressed ``depth_m`` into a rigid plane
-    (module docstring); zero out of contact."""
-    d = np.clip(np.asarray(depth_m, float), 0.0, radius_m)
-    return math.pi * modulus_Pa * d * d * (1.0 - 2.0 * d / (3.0 * radius_m))
+NEWTON_TOLERANCE = 1e-8  # on a full Newton step [m/s, rad/s]: moves a position by < 1e-10 m per step
+# What numba freezes into the cached machine code besides this file: the layout's offsets and the compiled
+# model it calls (numba does not see a change in another file). ``_compiled_vehicle`` recompiles on a mismatch.
+SOURCE_SIGNATURE = zlib.crc32((repr(REDUCED_STATE.signature()) + Path(compiled.__file__).read_text()).encode())
 
 
 @njit(cache=True)
-def _contact(z_c, v_c, depth0, h, radius, modulus, dissipation, mu, v_s):
+def compiled_source_signature():
+    """SOURCE_SIGNATURE as it was when this machine code was compiled."""
+    return SOURCE_SIGNATURE
+
+
+@njit(cache=True)
+def sphere_plane_force(depth, radius, modulus):
+    """(F_e [N], dF_e / d depth [N/m]) of a compliant hydroelastic sphere pressed ``depth`` into a rigid
+    plane (module docstring); zero out of contact, and at most the force at depth = radius."""
+    if depth <= 0.0:
+        return 0.0, 0.0
+    if depth > radius:
+        depth = radius
+    fe = math.pi * modulus * depth * depth * (1.0 - 2.0 * depth / (3.0 * radius))
+    return fe, math.pi * modulus * (2.0 * depth - 2.0 * depth * depth / radius)
+
+
+def sphere_plane_force_N(depth_m, radius_m, modulus_Pa) -> float:
+    """Elastic normal force [N] of the compliant sphere pressed ``depth_m`` into the ground."""
+    return sphere_plane_force(float(depth_m), float(radius_m), float(modulus_Pa))[0]
+
+
+@njit(cache=True)
+def _contact(v_c, depth0, h, radius, modulus, dissipation, mu, v_s):
     """(f (3), df/dv (3 x 3)) of one tip at contact-point velocity v_c (world), depth0 at the step's start;
     the depth at the step's end is depth0 - h v_z."""
     f = np.zeros(3)
@@ -58,10 +80,7 @@ def _contact(z_c, v_c, depth0, h, radius, modulus, dissipation, mu, v_s):
     depth = depth0 - h * v_c[2]
     if depth <= 0.0:
         return f, dfdv
-    if depth > radius:
-        depth = radius
-    fe = math.pi * modulus * depth * depth * (1.0 - 2.0 * depth / (3.0 * radius))
-    dfe = math.pi * modulus * (2.0 * depth - 2.0 * depth * depth / radius)  # dF_e / d depth
+    fe, dfe = sphere_plane_force(depth, radius, modulus)
     hc = 1.0 - dissipation * v_c[2]
     if hc <= 0.0:
         return f, dfdv
@@ -79,7 +98,7 @@ def _contact(z_c, v_c, depth0, h, radius, modulus, dissipation, mu, v_s):
 
 
 @njit(cache=True)
-def _residual(nu, nu0, B, rhs, damping, h, tips, p_tip, Jv, Jw, depth0, contact, forces, jac):
+def _residual(nu, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, forces, jac):
     """Residual B (nu - nu0) + h D (qdot - qdot0) - h rhs - h sum J_C^T f_C(nu); its Jacobian into ``jac``,
     the tip forces into ``forces`` (3, 3)."""
     radius, modulus, dissipation, mu, v_s = contact[0], contact[1], contact[2], contact[3], contact[4]
@@ -100,7 +119,7 @@ def _residual(nu, nu0, B, rhs, damping, h, tips, p_tip, Jv, Jw, depth0, contact,
             JC[1, c] = Jv[k, 1, c] + zc * Jw[k, 0, c]
             JC[2, c] = Jv[k, 2, c]
         v_c = JC @ nu
-        f, dfdv = _contact(zc, v_c, depth0[k], h, radius, modulus, dissipation, mu, v_s)
+        f, dfdv = _contact(v_c, depth0[k], h, radius, modulus, dissipation, mu, v_s)
         forces[k, :] = f
         r -= h * (JC.T @ f)
         jac -= h * (JC.T @ (dfdv @ JC))
@@ -128,9 +147,10 @@ def _quaternion_step(quat, w_B, h):
 
 @njit(cache=True)
 def reduced_plant_step(ints, floats, tips, contact, x, u, h):
-    """(x', tip forces (3, 3) world [N], Newton iterations) of one step h from reduced state x with inputs
-    u (6 thrusts [N], 3 tendon torques [N m]), as the module docstring. ``tips``: tree indices of the three
-    tip bodies; ``contact``: [R, E, d, mu, v_s]."""
+    """(x', tip forces (3, 3) world [N], Newton iterations, converged) of one step h from reduced state x
+    with inputs u (6 thrusts [N], 3 tendon torques [N m]), as the module docstring. ``tips``: tree indices
+    of the three tip bodies; ``contact``: [R, E, d, mu, v_s]. Converged: a full Newton step (no line
+    search) smaller than NEWTON_TOLERANCE."""
     damping = _unpack(ints, floats)[20]
     B, hh, G, p_tip, Jv, Jw = body_kinematics(ints, floats, x, tips)
     nu0 = x[_NU:_NU + 12].copy()
@@ -143,25 +163,29 @@ def reduced_plant_step(ints, floats, tips, contact, x, u, h):
     jac = np.empty((12, 12))
     trial_jac = np.empty((12, 12))
     nu = nu0.copy()  # the step's initial velocity: at rest and in slow contact it is nearly the answer
-    r = _residual(nu, nu0, B, rhs, damping, h, tips, p_tip, Jv, Jw, depth0, contact, forces, jac)
+    r = _residual(nu, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, forces, jac)
     iterations = 0
+    converged = False
     for it in range(MAX_NEWTON_ITERATIONS):
         iterations = it + 1
         dnu = -np.linalg.solve(jac, r)
+        if np.max(np.abs(dnu)) < NEWTON_TOLERANCE:  # the full Newton step is negligible: converged
+            nu = nu + dnu
+            r = _residual(nu, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, forces, jac)
+            converged = True
+            break
         norm0 = math.sqrt(r @ r)
         alpha = 1.0
         for _ in range(40):  # backtracking on |r|: regularised friction near stiction is strongly curved
             trial = nu + alpha * dnu
-            r_trial = _residual(trial, nu0, B, rhs, damping, h, tips, p_tip, Jv, Jw, depth0, contact,
-                                trial_forces, trial_jac)
+            r_trial = _residual(trial, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, trial_forces,
+                                trial_jac)
             if math.sqrt(r_trial @ r_trial) <= (1.0 - 1e-4 * alpha) * norm0 or alpha < 1e-9:
                 break
             alpha *= 0.5
         nu, r = trial, r_trial
         forces[:, :] = trial_forces
         jac[:, :] = trial_jac
-        if alpha * np.max(np.abs(dnu)) < NEWTON_TOLERANCE:
-            break
     out = x.copy()
     out[_NU:_NU + 12] = nu
     for i in range(3):
@@ -169,7 +193,7 @@ def reduced_plant_step(ints, floats, tips, contact, x, u, h):
     out[_QUAT:_QUAT + 4] = _quaternion_step(x[_QUAT:_QUAT + 4], nu[3:6], h)
     for s in range(6):
         out[_Q_ARMS + s] = x[_Q_ARMS + s] + h * nu[6 + s]
-    return out, forces, iterations
+    return out, forces, iterations, converged
 
 
 def _compiled_vehicle(params, gravity_mps2: float, stiction_mps: float):
@@ -177,6 +201,9 @@ def _compiled_vehicle(params, gravity_mps2: float, stiction_mps: float):
     from smors_drake.model.compiled_tree import CompiledTree
     from smors_drake.model.reduced import ReducedPccModel
 
+    if compiled_source_signature() != SOURCE_SIGNATURE:  # cached for another layout or compiled model
+        for name in KERNELS:
+            globals()[name].recompile()
     model = ReducedPccModel(params, gravity_mps2=gravity_mps2)
     ints, floats = CompiledTree(model).packed()
     tips = np.array([int(s.end_body.index()) - 1 for s in model.handles.segments if s.j == 2], dtype=np.int64)
@@ -210,14 +237,17 @@ class ReducedPlant(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(self.time_step_s, 0.0, self._update)
         self.DeclareStateOutputPort("reduced_state", self._x)
         self.DeclareStateOutputPort("tip_forces", self._f)
-        self.newton_iterations = 0  # summed over the steps taken (a diagnostic)
+        self.newton_iterations = 0  # summed over every step this system took, in any context (a diagnostic)
         self.set_name("reduced_plant")
 
     def _update(self, context, discrete_state):
         ints, floats, tips, contact = self._vehicle
         x = context.get_discrete_state(self._x).get_value()
-        x_next, forces, iterations = reduced_plant_step(ints, floats, tips, contact, x, self._u.Eval(context),
-                                                        self.time_step_s)
+        x_next, forces, iterations, converged = reduced_plant_step(ints, floats, tips, contact, x,
+                                                                   self._u.Eval(context), self.time_step_s)
+        if not converged:  # the Simulator reports it as a failed step (a run: "diverged", its log kept)
+            raise RuntimeError(f"reduced plant: the implicit step at t = {context.get_time():.6f} s did not "
+                               f"converge in {iterations} Newton iterations")
         self.newton_iterations += iterations
         discrete_state.get_mutable_vector(self._x).SetFromVector(x_next)
         discrete_state.get_mutable_vector(self._f).SetFromVector(forces.ravel())
@@ -228,3 +258,7 @@ class ReducedPlant(LeafSystem):
         quat = x[_QUAT:_QUAT + 4]
         x[_QUAT:_QUAT + 4] = quat / np.linalg.norm(quat)
         context.SetDiscreteState(0, x)
+
+
+KERNELS = ("compiled_source_signature", "sphere_plane_force", "_contact", "_residual", "_quaternion_step",
+           "reduced_plant_step")
