@@ -43,11 +43,13 @@ def time_reduced_plant_drop(duration: float, h: float) -> tuple[float, float]:
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource
 
+    from smors_drake.model.plant import build_plant
     from smors_drake.model.reduced_plant import ReducedPlant
 
     loaded = load_scenario(DROP, duration_s=duration, time_step_s=h)
     builder = DiagramBuilder()
-    plant = builder.AddSystem(ReducedPlant(loaded.true_params, h, loaded.scenario.plant.gravity_mps2))
+    handles = build_plant(DiagramBuilder(), loaded.true_params, settings=loaded.scenario.plant)  # its layout
+    plant = builder.AddSystem(ReducedPlant(loaded.true_params, handles, h, loaded.scenario.plant.gravity_mps2))
     zero = builder.AddSystem(ConstantVectorSource(np.zeros(9)))  # the drop is passive
     builder.Connect(zero.get_output_port(), plant.get_input_port())
     diagram = builder.Build()
@@ -60,7 +62,7 @@ def time_reduced_plant_drop(duration: float, h: float) -> tuple[float, float]:
     start = time.perf_counter()
     simulator.AdvanceTo(duration)
     rtf = duration / (time.perf_counter() - start)
-    return rtf, float(plant.get_output_port(0).Eval(pc)[2])
+    return rtf, float(plant.GetOutputPort("reduced_state").Eval(pc)[2])
 
 
 def time_reduced(n: int = 2000) -> float:

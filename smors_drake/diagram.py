@@ -23,7 +23,7 @@ import dataclasses
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer, LogVectorOutput
+from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, Multiplexer
 
 from smors_drake.model.manifold import add_chord_reference, connect_generalized_forces
 from smors_drake.model.plant import SmorsPlantHandles, build_plant
@@ -47,6 +47,11 @@ class BuildContext:
     holds: list = dataclasses.field(default_factory=list)  # SampleHolds to start at the initial command
     logged: dict = dataclasses.field(default_factory=dict)  # name -> output port logged at every plant step
     _trims: dict = dataclasses.field(default_factory=dict)
+    # the plant state [q; v] in ``handles.plant``'s layout, and (reduced-coordinate plant only) the
+    # ground's force on each tip and where it acts (18, N and m, W): what variant parts connect to
+    # instead of the plant's ports
+    plant_state_port: object = None
+    tip_contact_port: object = None
 
     @property
     def params(self):
@@ -90,6 +95,8 @@ class BuiltDiagram:
     trim: Trim | None = None
     holds: list = dataclasses.field(default_factory=list)
     lags: list = dataclasses.field(default_factory=list)  # motor-lag systems, started at the initial command
+    # plant.kind "reduced": the simulated ReducedPlant (``handles.plant`` is then a calculator outside the diagram)
+    reduced_plant: object = None
 
 
 def initial_reduced_state(loaded: LoadedScenario, trim: Trim | None = None) -> ReducedState:
@@ -122,13 +129,26 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
     builder = DiagramBuilder()
     h = loaded.time_step_s
     body_contact = s.plant.body_ground_contact == "always" or not (s.limits.ground_strike and s.limits.stop)
-    handles = build_plant(builder, loaded.true_params, s.arm_model, settings=s.plant,  # the simulated vehicle
-                          body_ground_contact=body_contact)
+    reduced = None
+    if s.plant.kind == "reduced":
+        from smors_drake.model.reduced_plant import ReducedPlant
+
+        # the same vehicle as a MultibodyPlant, outside the diagram: kinematics, layouts, judgement, replay
+        handles = build_plant(DiagramBuilder(), loaded.true_params, s.arm_model, settings=s.plant)
+        reduced = builder.AddSystem(ReducedPlant(loaded.true_params, handles, h, s.plant.gravity_mps2))
+        state_port = reduced.GetOutputPort("plant_state")
+    else:
+        handles = build_plant(builder, loaded.true_params, s.arm_model, settings=s.plant,  # the simulated vehicle
+                              body_ground_contact=body_contact)
+        state_port = handles.plant.get_state_output_port()
     plant = handles.plant
     generalized_forces = []
-    if handles.is_soft:
+    if handles.is_soft and reduced is None:
         generalized_forces.append(add_chord_reference(builder, handles).get_output_port())
-    ctx = BuildContext(loaded, handles, systems={})
+    ctx = BuildContext(loaded, handles, systems={}, plant_state_port=state_port,
+                       tip_contact_port=reduced.GetOutputPort("tip_contact") if reduced is not None else None)
+    if reduced is not None:
+        ctx.systems["reduced_plant"] = reduced
     loggers = {}
     trim = None
     reference_port = None
@@ -150,13 +170,20 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
         actuators = add_actuators(builder, loaded.true_params, h)
         builder.Connect(split.get_output_port(0), actuators.thrust_command)
         builder.Connect(split.get_output_port(1), actuators.tendon_command)
-        propellers = add_propellers(builder, handles, connect_forces=False)
-        spatial_forces.append(propellers.get_spatial_forces_output_port())
-        builder.Connect(actuators.thrust, propellers.get_command_input_port())
-        tendons = add_tendons(builder, handles)
-        builder.Connect(actuators.tendon_torque, tendons.get_input_port())
-        generalized_forces.append(tendons.get_output_port())
-        ctx.systems.update(propellers=propellers)
+        if reduced is not None:  # its input map G(q) applies the thrusts and tendon torques itself
+            applied = builder.AddSystem(Multiplexer([6, 3]))
+            applied.set_name("applied_inputs")
+            builder.Connect(actuators.thrust, applied.get_input_port(0))
+            builder.Connect(actuators.tendon_torque, applied.get_input_port(1))
+            builder.Connect(applied.get_output_port(), reduced.get_input_port())
+        else:
+            propellers = add_propellers(builder, handles, connect_forces=False)
+            spatial_forces.append(propellers.get_spatial_forces_output_port())
+            builder.Connect(actuators.thrust, propellers.get_command_input_port())
+            tendons = add_tendons(builder, handles)
+            builder.Connect(actuators.tendon_torque, tendons.get_input_port())
+            generalized_forces.append(tendons.get_output_port())
+            ctx.systems.update(propellers=propellers)
         if actuators.lag is not None:
             lags.append(actuators.lag)
         ctx.logged.update(control=control, thrust=actuators.thrust, tendon_torque=actuators.tendon_torque)
@@ -179,9 +206,24 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
         for k, port in enumerate(spatial_forces):
             builder.Connect(port, mux.get_input_port(k))
         builder.Connect(mux.get_output_port(), plant.get_applied_spatial_force_input_port())
+    if reduced is not None:
+        if control is None:  # a passive vehicle: no thrust, no tendon torque
+            from pydrake.systems.primitives import ConstantVectorSource
+
+            zero = builder.AddSystem(ConstantVectorSource(np.zeros(9)))
+            zero.set_name("no_inputs")
+            builder.Connect(zero.get_output_port(), reduced.get_input_port())
+        ctx.logged["tip_contact"] = reduced.GetOutputPort("tip_contact")
+        from smors_drake.systems.contact_sensor import TipContactSamples
+
+        tips = builder.AddSystem(TipContactSamples())
+        tips.set_name("tip_contact_forces")
+        builder.Connect(reduced.GetOutputPort("tip_contact"), tips.get_input_port())
+        ctx.systems["tip_contact_forces"] = tips
     # every plant step (the metrics' resolution; simulate.run thins the written logs to log_period_s)
-    ctx.logged["contact_force"] = plant.get_generalized_contact_forces_output_port(handles.model_instance)
-    if handles.is_soft:  # the ground's force on each tip and where it acts (the replay draws it)
+    else:
+        ctx.logged["contact_force"] = plant.get_generalized_contact_forces_output_port(handles.model_instance)
+    if handles.is_soft and reduced is None:  # the ground's force on each tip and where it acts (the replay draws it)
         from smors_drake.systems.contact_sensor import TipContactForces
 
         tips = builder.AddSystem(TipContactForces(handles))
@@ -199,12 +241,12 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
         meshcat = Meshcat()
         MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
         ctx.systems["meshcat"] = meshcat
-    logger = LogVectorOutput(plant.get_state_output_port(), builder, publish_period=h)
+    logger = LogVectorOutput(state_port, builder, publish_period=h)
     logger.set_name("state_logger")
     diagram = builder.Build()
     diagram.set_name(f"smors_{s.name}")
     return BuiltDiagram(diagram, handles, logger, h, loggers, ctx.systems, ctx.initial_reference, trim, ctx.holds,
-                        lags)
+                        lags, reduced)
 
 
 def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None:
@@ -212,12 +254,16 @@ def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None
     control holds (a controller period longer than the plant step) at the command for it."""
     handles = built.handles
     plant = handles.plant
-    pc = plant.GetMyMutableContextFromRoot(context)
-    if handles.is_soft:
+    if built.reduced_plant is not None:
+        built.reduced_plant.set_reduced_state(built.reduced_plant.GetMyMutableContextFromRoot(context),
+                                              np.concatenate([state.p_WB, state.quat_WB, state.q_arms, state.nu]))
+    elif handles.is_soft:
+        pc = plant.GetMyMutableContextFromRoot(context)
         plant.SetPositions(pc, augmented_positions(handles, state))
         J, _ = velocity_map(handles, state)
         plant.SetVelocities(pc, J @ state.nu)
     else:
+        pc = plant.GetMyMutableContextFromRoot(context)
         X = RigidTransform(RotationMatrix(state.R_WB), state.p_WB)
         plant.SetFreeBodyPose(pc, handles.hub, X)
         v = np.zeros(plant.num_velocities())

@@ -299,6 +299,17 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
         c.require(omega * p.time_step_s <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
                   f"<= {STEP_STABILITY / omega:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "
                   f"needs omega h <= {STEP_STABILITY} (the plant's springs are explicit: omega h > 2 is unstable)")
+    if p.kind == "reduced":  # what the reduced-coordinate plant does not model
+        why = "with plant.kind: reduced"
+        c.require(s.arm_model == "pcc", "arm_model", s.arm_model, f"pcc {why} (it is the PCC model)")
+        c.require(not s.meshcat, "meshcat", s.meshcat, f"false {why} (no SceneGraph to draw live; the replay works)")
+        c.require(not s.wind_gust.active, "wind_gust.force_N", s.wind_gust.force_N,
+                  f"zero (no gust) {why}: it takes no external force")
+        c.require(p.body_ground_contact != "always", "plant.body_ground_contact", p.body_ground_contact,
+                  f"auto {why}: only its tips touch the ground")
+        c.require(s.limits.ground_strike and s.limits.stop, "limits.stop", s.limits.stop,
+                  f"true, with limits.ground_strike true, {why}: the hub and rotor discs are not in contact, so a "
+                  "run must stop when they touch the ground")
     c.require(s.controller is not None, "controller", s.controller,
               "a controller kind: " + ", ".join(f"!{k.__name__}" for k in CONTROLLERS))
     if s.controller is not None:

@@ -38,6 +38,7 @@ PLACES = (
     ("vehicle.", ("closed", "passive")),
     ("plant.contact_model", ("passive", "jump")),
     ("plant.discrete_contact_approximation", ("passive", "jump")),
+    ("plant.kind", ("closed", "passive", "jump")),
     ("plant.", ("closed", "passive")),
     ("initial.", ("closed", "passive")),
     ("limits.", ("closed", "jump")),

@@ -55,7 +55,7 @@ def _systems(params):
     return [SmorsController(params, ControllerGains(), ref), SmorsReducedSystem(params),
             TipContactSensor(handles, ContactSensorConfig()), HubGust(handles.hub.index(), WindGust()),
             StateEstimateNoise(n, plant_state_layout(handles), StateNoise(position_std_m=0.01), 0.002, 0.002),
-            ReducedPlant(params, 0.0005, 9.81)]
+            ReducedPlant(params, handles, 0.0005, 9.81)]
 
 
 def _parenthesis(text: str, start: int) -> str:

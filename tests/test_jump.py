@@ -217,3 +217,30 @@ def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
     assert variant.plant.time_step_s == 0.00025
     variant.plant.time_step_s = main_job.plant.time_step_s
     assert scenario_yaml(variant) == scenario_yaml(main_job)
+
+
+def test_reduced_plant_kind_runs_the_main_job_like_the_multibody_plant(jump_run, tmp_path):
+    """The main job on the reduced-coordinate plant (``plant.kind: reduced``) at its converged step, 0.25 ms:
+    judged ok, landing as often, and within a few percent of the MultibodyPlant's run (two implementations
+    of the model: augmented chain with meshed contact, and exact PCC dynamics with the spheres in closed
+    form). Measured: peak position error 0.430 m against 0.408 (5.5%), peak attitude 15.4 against 15.4 deg,
+    energy 1063 against 1060 J; and the reduced plant itself passes the convergence rule at 0.25 ms
+    against 0.0625 ms (worst metric: RMS attitude error, 4.9%)."""
+    from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
+
+    out = tmp_path / "reduced"
+    overrides = ["plant.kind=reduced", "plant.time_step_s=0.00025"]
+    assert main(["simulate", JUMP, "--out", str(out)] + [a for o in overrides for a in ("--set", o)]) == 0
+    multibody = json.loads((jump_run / "metrics.json").read_text())
+    reduced = json.loads((out / "metrics.json").read_text())
+    assert reduced["status"] == "ok"
+    assert len(reduced["contact_intervals_s"]) == len(multibody["contact_intervals_s"])
+    assert reduced["pcc_residual_max_m"] == 0.0  # no manifold to hold
+    for key, tolerance in (("peak_position_error_m", 0.10), ("peak_attitude_error_deg", 0.05),
+                           ("propeller_energy_J", 0.02)):
+        assert abs(reduced[key] / multibody[key] - 1) < tolerance, (key, reduced[key], multibody[key])
+    log = np.load(out / "log.npz")
+    series = {k[len("step_"):]: log[k] for k in log.files if k.startswith("step_")}
+    coarse, fine, failed = against_quarter_step(load_scenario(JUMP, overrides=overrides),
+                                                metrics_from(reduced, series))
+    assert not failed, (failed, coarse, fine)

@@ -26,7 +26,7 @@ def _vector(state: ReducedState) -> np.ndarray:
 def _run_kernel(params, x, u, h, T, gravity=STANDARD_GRAVITY_MPS2):
     ints, floats, tips, contact = _compiled_vehicle(params, gravity, 1e-4)
     for _ in range(round(T / h)):
-        x, forces, _, converged = reduced_plant_step(ints, floats, tips, contact, x, u, h)
+        x, forces, _, converged, _ = reduced_plant_step(ints, floats, tips, contact, x, u, h)
         assert converged
     return x, forces
 
@@ -150,7 +150,7 @@ def test_passive_undamped_flight_keeps_its_energy(params):
         E0 = energy(x)
         trace = []
         for _ in range(round(2.0 / h)):
-            x, _, _, _ = reduced_plant_step(ints, floats, tips, contact, x, np.zeros(9), h)
+            x, _, _, _, _ = reduced_plant_step(ints, floats, tips, contact, x, np.zeros(9), h)
             trace.append(energy(x) / E0 - 1)
         trace = np.array(trace)
         quarter = len(trace) // 4
@@ -164,12 +164,14 @@ def test_resting_vehicle_carries_its_weight_on_the_tips(params):
     """A passive drop settles with the normal forces summing to m g, each tip at the depth where the
     sphere's force equals its share, and no drift of the hub."""
     from smors_drake.diagram import initial_reduced_state
+    from smors_drake.model.plant import PlantSettings, build_plant
     from smors_drake.scenario import load_scenario
 
     loaded = load_scenario("diagrams/drop.yaml")
     h = 5e-4
     builder = DiagramBuilder()
-    plant = builder.AddSystem(ReducedPlant(params, h, STANDARD_GRAVITY_MPS2))
+    handles = build_plant(DiagramBuilder(), params, settings=PlantSettings(time_step_s=h))
+    plant = builder.AddSystem(ReducedPlant(params, handles, h, STANDARD_GRAVITY_MPS2))
     zero = builder.AddSystem(ConstantVectorSource(np.zeros(9)))
     builder.Connect(zero.get_output_port(), plant.get_input_port())
     diagram = builder.Build()
@@ -178,13 +180,14 @@ def test_resting_vehicle_carries_its_weight_on_the_tips(params):
     plant.set_reduced_state(pc, _vector(initial_reduced_state(loaded)))
     simulator = Simulator(diagram, context)
     simulator.AdvanceTo(2.0)
-    p_before = plant.get_output_port(0).Eval(pc)[:3].copy()
+    p_before = plant.GetOutputPort("reduced_state").Eval(pc)[:3].copy()
     simulator.AdvanceTo(3.0)
-    forces = plant.get_output_port(1).Eval(pc).reshape(3, 3)
+    contact = plant.GetOutputPort("tip_contact").Eval(pc)
+    forces = contact[:9].reshape(3, 3)
     mass = params.total_mass_kg()  # the parameter file's hand sum (tests/test_plant.py checks the plant against it)
     # the symmetric vehicle: each tip carries a third of the weight
     np.testing.assert_allclose(forces[:, 2], mass * STANDARD_GRAVITY_MPS2 / 3, rtol=1e-4)
-    x = plant.get_output_port(0).Eval(pc)
+    x = plant.GetOutputPort("reduced_state").Eval(pc)
     assert np.abs(x[REDUCED_STATE.start("v_WB"):]).max() < 1e-3
     # m over the last second: at rest but for the creep of regularised friction, ~v_s f_t / (mu F_n) ~ 1e-5 m/s
     assert np.abs(x[:3] - p_before).max() < 5e-5
@@ -195,6 +198,7 @@ def test_resting_vehicle_carries_its_weight_on_the_tips(params):
     R, E = params.soft_arm.tip_radius_m, params.contact.tip_hydroelastic_modulus_Pa
     for k in range(3):
         assert forces[k, 2] == pytest.approx(sphere_plane_force_N(R - p_tip[k, 2], R, E), rel=1e-3)
+        np.testing.assert_allclose(contact[9 + 3 * k:12 + 3 * k], [p_tip[k, 0], p_tip[k, 1], 0.0], atol=1e-4)
 
 
 def _sliding_contact_state(params):
@@ -254,7 +258,7 @@ def test_contact_force_law_and_where_it_acts(params):
     x, (ints, floats, tips, contact) = _sliding_contact_state(params)
     R, E, d, mu, v_s = contact
     h = 5e-4
-    x_next, forces, _, converged = reduced_plant_step(ints, floats, tips, contact, x, U, h)
+    x_next, forces, _, converged, _ = reduced_plant_step(ints, floats, tips, contact, x, U, h)
     assert converged
     nu = x_next[REDUCED_STATE.start("v_WB"):]
     _, _, _, p_tip, Jv, Jw = body_kinematics(ints, floats, x, tips)  # contact is linearised at the step start
@@ -268,3 +272,54 @@ def test_contact_force_law_and_where_it_acts(params):
         np.testing.assert_allclose(forces[k, :2], -mu * f_n * slip / np.sqrt(slip @ slip + v_s**2), rtol=1e-9)
         # the sphere's centre moves differently from its contact point here (the tips roll and turn)
         assert np.linalg.norm(v_centre[:2] - slip) > 0.05 * np.linalg.norm(slip)
+
+
+def test_plant_state_output_is_the_manifold_map(params):
+    """The plant's ``plant_state`` output (compiled) against ``augmented_positions`` / ``velocity_map`` (the
+    Python PCC kinematics), through q = 0 where the sinc series takes over."""
+    from smors_drake.model.plant import PlantSettings, build_plant
+    from smors_drake.model.reduced import augmented_positions, velocity_map
+
+    handles = build_plant(DiagramBuilder(), params, settings=PlantSettings())
+    system = ReducedPlant(params, handles, 5e-4, STANDARD_GRAVITY_MPS2)
+    context = system.CreateDefaultContext()
+    rng = np.random.default_rng(7)
+    for k in range(6):
+        state = random_state(rng, special=[0.0, 1e-7, -0.4, 1.1, 2.0, -2.5] if k == 0 else None)
+        system.set_reduced_state(context, _vector(state))
+        J, _ = velocity_map(handles, state)
+        expected = np.concatenate([augmented_positions(handles, state), J @ state.nu])
+        np.testing.assert_allclose(system.GetOutputPort("plant_state").Eval(context), expected, rtol=0, atol=1e-14)
+
+
+def test_hover_trim_is_an_equilibrium_of_the_reduced_plant(params):
+    """The hover trim (``model.trim``, solved on the Drake-evaluated reduced model) held by its own inputs:
+    the plant does not move (a wrong G, h or update would)."""
+    from smors_drake.model.trim import solve_hover_trim
+
+    trim = solve_hover_trim(params, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0])
+    x0 = _vector(trim.state)
+    x, forces = _run_kernel(params, x0, trim.u, 5e-4, 1.0)
+    assert np.abs(forces).max() == 0.0  # 1 m up: no contact
+    np.testing.assert_allclose(x[:3], x0[:3], atol=1e-9)  # m after 1 s
+    np.testing.assert_allclose(x[7:13], x0[7:13], atol=1e-9)  # rad
+    assert np.abs(x[REDUCED_STATE.start("v_WB"):]).max() < 1e-9
+
+
+@pytest.mark.parametrize("override, key", [
+    (["meshcat=true"], "'meshcat'"),
+    (["plant.body_ground_contact=always"], "'plant.body_ground_contact'"),
+    (["limits.stop=false"], "'limits.stop'"),
+    (["limits.ground_strike=false"], "'limits.stop'"),
+    (["wind_gust.force_N=[1.0, 0.0, 0.0]", "wind_gust.duration_s=0.2"], "'wind_gust.force_N'"),
+])
+def test_reduced_plant_kind_refuses_what_it_does_not_model(override, key):
+    """Options the reduced plant does not model are refused in one line naming the file and key, before
+    anything runs (the hub and discs are not in contact, so a run must stop at a ground strike)."""
+    from smors_drake.scenario import load_scenario
+    from smors_drake.yaml_io import ParameterError
+
+    with pytest.raises(ParameterError, match=key) as error:
+        load_scenario("diagrams/jump.yaml", overrides=["plant.kind=reduced", *override])
+    assert "plant.kind: reduced" in str(error.value) and "diagrams/jump.yaml" in str(error.value)
+    load_scenario("diagrams/jump.yaml", overrides=override)  # the MultibodyPlant takes it

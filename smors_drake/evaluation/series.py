@@ -80,6 +80,8 @@ def step_series(loaded, built, times: np.ndarray, states: np.ndarray, signals: d
         out["tendon_torque_abs_max_Nm"] = np.abs(u[:, 6:]).max(axis=1)
     if "contact_force" in signals:
         out["ground_force_N"] = signals["contact_force"][:, ground_force_indices(handles)]
+    elif "tip_contact" in signals:  # the reduced-coordinate plant: the sum of its tip forces
+        out["ground_force_N"] = signals["tip_contact"][:, :9].reshape(-1, 3, 3).sum(axis=1)
     if "contact_phase" in signals:
         out["contact_phase"] = signals["contact_phase"][:, 0]
     if "reference" in signals:

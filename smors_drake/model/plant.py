@@ -69,6 +69,7 @@ RIGID_ARMS = (2, 4, 6)
 ARM_MODELS = ("pcc", "rigid")
 CONTACT_MODELS = ("hydroelastic_with_fallback", "hydroelastic", "point")
 BODY_GROUND_CONTACT = ("auto", "always")
+PLANT_KINDS = ("multibody", "reduced")
 # SAP-family approximations: the couplers and the chord PD are SAP constraints
 DISCRETE_CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
 
@@ -97,6 +98,11 @@ class PlantSettings:
     # no later than their inscribed contact meshes could touch, so the pairs can never act before the
     # run stops (measured: the jump bit-identical, 5% less CPU per step); kept otherwise; "always" keeps them.
     body_ground_contact: str = spec("auto", choices=BODY_GROUND_CONTACT)
+    # Which plant is simulated. "multibody": this module's augmented chain (SAP, hydroelastic meshes).
+    # "reduced": ``model.reduced_plant``, the same vehicle stepped in its 12 PCC coordinates with the tips'
+    # hydroelastic spheres in closed form (~10x faster; the contact, chord and body-contact keys above do
+    # not apply to it, and only the tips touch the ground).
+    kind: str = spec("multibody", choices=PLANT_KINDS)
 
 
 @dataclasses.dataclass

@@ -36,7 +36,7 @@ from pydrake.systems.framework import LeafSystem
 
 from smors_drake.layout import REDUCED_STATE
 from smors_drake.model import compiled
-from smors_drake.model.compiled import _unpack, body_kinematics
+from smors_drake.model.compiled import _sinc_family, _unpack, body_kinematics, quaternion_rotation
 
 _P, _QUAT, _Q_ARMS = REDUCED_STATE.start("p_WB"), REDUCED_STATE.start("quat_WB"), REDUCED_STATE.start("q_arms")
 _NU = REDUCED_STATE.start("v_WB")
@@ -110,8 +110,6 @@ def _residual(nu, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, force
     JC = np.empty((3, 12))
     for k in range(N_TIPS):
         forces[k, :] = 0.0
-        if depth0[k] <= -0.05:  # 5 cm clear of the ground: no contact this step at any sane speed
-            continue
         # contact point C on the ground below the centre: r_C = (0, 0, -z_c), v_C = v_c + w x r_C
         zc = p_tip[k, 2]
         for c in range(12):
@@ -147,7 +145,8 @@ def _quaternion_step(quat, w_B, h):
 
 @njit(cache=True)
 def reduced_plant_step(ints, floats, tips, contact, x, u, h):
-    """(x', tip forces (3, 3) world [N], Newton iterations, converged) of one step h from reduced state x
+    """(x', tip forces (3, 3) world [N], Newton iterations, converged, the tip spheres' centres at x (3, 3),
+    world [m]: the forces act below them) of one step h from reduced state x
     with inputs u (6 thrusts [N], 3 tendon torques [N m]), as the module docstring. ``tips``: tree indices
     of the three tip bodies; ``contact``: [R, E, d, mu, v_s]. Converged: a full Newton step (no line
     search) smaller than NEWTON_TOLERANCE."""
@@ -159,6 +158,21 @@ def reduced_plant_step(ints, floats, tips, contact, x, u, h):
     for k in range(N_TIPS):
         depth0[k] = contact[0] - p_tip[k, 2]
     forces = np.zeros((N_TIPS, 3))
+    # Free motion, (B + h D)(nu' - nu_n) = h rhs: if no tip ends the step below the ground with it, the
+    # contact forces are zero there and it solves the whole step exactly (most steps of a flight)
+    A = B.copy()
+    for s in range(6):
+        A[6 + s, 6 + s] += h * damping[s]
+    nu_free = nu0 + np.linalg.solve(A, h * rhs)
+    free = True
+    for k in range(N_TIPS):
+        v_z = 0.0
+        for c in range(12):
+            v_z += Jv[k, 2, c] * nu_free[c]
+        if depth0[k] - h * v_z > 0.0:
+            free = False
+    if free:
+        return _advance(x, nu_free, h), forces, 1, True, p_tip
     trial_forces = np.zeros((N_TIPS, 3))
     jac = np.empty((12, 12))
     trial_jac = np.empty((12, 12))
@@ -186,6 +200,12 @@ def reduced_plant_step(ints, floats, tips, contact, x, u, h):
         nu, r = trial, r_trial
         forces[:, :] = trial_forces
         jac[:, :] = trial_jac
+    return _advance(x, nu, h), forces, iterations, converged, p_tip
+
+
+@njit(cache=True)
+def _advance(x, nu, h):
+    """The state after a step h with the new velocities nu: q' = q + h N(q) nu'."""
     out = x.copy()
     out[_NU:_NU + 12] = nu
     for i in range(3):
@@ -193,7 +213,60 @@ def reduced_plant_step(ints, floats, tips, contact, x, u, h):
     out[_QUAT:_QUAT + 4] = _quaternion_step(x[_QUAT:_QUAT + 4], nu[3:6], h)
     for s in range(6):
         out[_Q_ARMS + s] = x[_Q_ARMS + s] + h * nu[6 + s]
-    return out, forces, iterations, converged
+    return out
+
+
+@njit(cache=True)
+def plant_step(ints, floats, tips, contact, index, lengths, x, u, h):
+    """``reduced_plant_step`` and what the system outputs after it: (x', tip contact (18: the tip forces,
+    then where each acts, zero where none), plant state [q; v] on the manifold (``augmented_plant_state``),
+    Newton iterations, converged)."""
+    x_next, forces, iterations, converged, centres = reduced_plant_step(ints, floats, tips, contact, x, u, h)
+    tip_contact = np.zeros(6 * N_TIPS)
+    for k in range(N_TIPS):
+        for i in range(3):
+            tip_contact[3 * k + i] = forces[k, i]
+        if forces[k, 2] > 0.0:  # the disc's centre, below the sphere's, on the ground
+            tip_contact[9 + 3 * k] = centres[k, 0]
+            tip_contact[9 + 3 * k + 1] = centres[k, 1]
+    return x_next, tip_contact, augmented_plant_state(index, lengths, x_next), iterations, converged
+
+
+@njit(cache=True)
+def augmented_plant_state(index, lengths, x):
+    """The MultibodyPlant state [q; v] (``index``: ``plant_state_index``) on the PCC manifold at reduced
+    state x: ``model.reduced.augmented_positions`` and ``velocity_map`` compiled (tested equal)."""
+    nq, nv, fq, fv = index[0], index[1], index[2], index[3]
+    qi = index[4:28].reshape(6, 4)
+    vi = index[28:52].reshape(6, 4)
+    out = np.zeros(nq + nv)
+    quat = x[_QUAT:_QUAT + 4]
+    quat = quat / math.sqrt(quat @ quat)
+    out[fq:fq + 4] = quat
+    out[fq + 4:fq + 7] = x[_P:_P + 3]
+    R = quaternion_rotation(quat)
+    w_B = x[_NU + 3:_NU + 6]
+    for i in range(3):
+        out[nq + fv + i] = R[i, 0] * w_B[0] + R[i, 1] * w_B[1] + R[i, 2] * w_B[2]
+        out[nq + fv + 3 + i] = x[_NU + i]
+    for s in range(6):
+        half = 0.5 * x[_Q_ARMS + s]
+        qd = x[_NU + 6 + s]
+        s0, s1, _ = _sinc_family(half)
+        L = lengths[s]
+        out[qi[s, 0]] = out[qi[s, 3]] = half
+        out[qi[s, 1]] = out[qi[s, 2]] = 0.5 * L * s0
+        out[nq + vi[s, 0]] = out[nq + vi[s, 3]] = 0.5 * qd
+        out[nq + vi[s, 1]] = out[nq + vi[s, 2]] = 0.25 * L * s1 * qd
+    return out
+
+
+def plant_state_index(handles) -> np.ndarray:
+    """[nq, nv, floating position start, its velocity start, the (6, 4) position and (6, 4) velocity
+    indices of [theta_1, d_2, d_3, theta_4] per segment] of a PCC MultibodyPlant (int64)."""
+    plant, fj = handles.plant, handles.floating_joint
+    return np.concatenate([[plant.num_positions(), plant.num_velocities(), fj.position_start(), fj.velocity_start()],
+                           np.ravel(handles.segment_q_indices), np.ravel(handles.segment_v_indices)]).astype(np.int64)
 
 
 def _compiled_vehicle(params, gravity_mps2: float, stiction_mps: float):
@@ -221,44 +294,61 @@ class ReducedPlant(LeafSystem):
             held over each step.
     Output ports:
         reduced_state (25, m, quaternion, rad, m/s, rad/s): the discrete state, ``layout.REDUCED_STATE``.
-        tip_forces (9, N): the ground's force on the tips of arms 1, 3, 5 over the last step, world frame.
+        plant_state (61, m, rad, m/s, rad/s): [q; v] of the same vehicle's MultibodyPlant (``handles``) on
+            the PCC manifold, what the controller, the noise and the loggers read from a MultibodyPlant.
+        tip_contact (18, N and m): the ground's force on the tips of arms 1, 3, 5 over the last step, then
+            where each acted (world; zero where a tip had none), as ``systems.contact_sensor.TipContactForces``
+            gives them for the MultibodyPlant.
 
-    ``stiction_mps``: friction's regularisation velocity [m/s] (Drake's default stiction tolerance);
-    ``gravity_mps2``: along -z_W.
+    Every output is a discrete state, computed (compiled) in the step: no Python runs when one is read.
+    The forces are those of the step that led to the current state (the MultibodyPlant's contact
+    results at t_k are those of the step from t_k: a difference of one step, h).
+
+    ``handles``: the vehicle's MultibodyPlant handles (``model.plant.build_plant``), for the plant-state
+    layout; ``stiction_mps``: friction's regularisation velocity [m/s] (Drake's default stiction
+    tolerance); ``gravity_mps2``: along -z_W.
     """
 
-    def __init__(self, params, time_step_s: float, gravity_mps2: float, stiction_mps: float = 1e-4):
+    def __init__(self, params, handles, time_step_s: float, gravity_mps2: float, stiction_mps: float = 1e-4):
         super().__init__()
         self._vehicle = _compiled_vehicle(params, gravity_mps2, stiction_mps)
+        self._index = plant_state_index(handles)
+        self._lengths = np.asarray(handles.segment_lengths, float)
         self.time_step_s = float(time_step_s)
         self._u = self.DeclareVectorInputPort("u", 9)
         self._x = self.DeclareDiscreteState(REDUCED_STATE.size)
-        self._f = self.DeclareDiscreteState(3 * N_TIPS)
+        self._contact = self.DeclareDiscreteState(6 * N_TIPS)
+        self._plant_state = self.DeclareDiscreteState(int(self._index[0] + self._index[1]))
         self.DeclarePeriodicDiscreteUpdateEvent(self.time_step_s, 0.0, self._update)
         self.DeclareStateOutputPort("reduced_state", self._x)
-        self.DeclareStateOutputPort("tip_forces", self._f)
+        self.DeclareStateOutputPort("plant_state", self._plant_state)
+        self.DeclareStateOutputPort("tip_contact", self._contact)
         self.newton_iterations = 0  # summed over every step this system took, in any context (a diagnostic)
         self.set_name("reduced_plant")
 
     def _update(self, context, discrete_state):
         ints, floats, tips, contact = self._vehicle
-        x = context.get_discrete_state(self._x).get_value()
-        x_next, forces, iterations, converged = reduced_plant_step(ints, floats, tips, contact, x,
-                                                                   self._u.Eval(context), self.time_step_s)
+        x_next, tip_contact, plant_x, iterations, converged = plant_step(
+            ints, floats, tips, contact, self._index, self._lengths, context.get_discrete_state(self._x).get_value(),
+            self._u.Eval(context), self.time_step_s)
         if not converged:  # the Simulator reports it as a failed step (a run: "diverged", its log kept)
             raise RuntimeError(f"reduced plant: the implicit step at t = {context.get_time():.6f} s did not "
                                f"converge in {iterations} Newton iterations")
         self.newton_iterations += iterations
         discrete_state.get_mutable_vector(self._x).SetFromVector(x_next)
-        discrete_state.get_mutable_vector(self._f).SetFromVector(forces.ravel())
+        discrete_state.get_mutable_vector(self._contact).SetFromVector(tip_contact)
+        discrete_state.get_mutable_vector(self._plant_state).SetFromVector(plant_x)
 
     def set_reduced_state(self, context, x) -> None:
-        """Set the state (25) in this system's ``context``; the quaternion is normalised."""
+        """Set the state (25) in this system's ``context`` (the quaternion normalised), the plant state
+        with it, and no contact force."""
         x = np.array(x, float)
         quat = x[_QUAT:_QUAT + 4]
         x[_QUAT:_QUAT + 4] = quat / np.linalg.norm(quat)
-        context.SetDiscreteState(0, x)
+        context.SetDiscreteState(int(self._x), x)
+        context.SetDiscreteState(int(self._plant_state), augmented_plant_state(self._index, self._lengths, x))
+        context.SetDiscreteState(int(self._contact), np.zeros(6 * N_TIPS))
 
 
 KERNELS = ("compiled_source_signature", "sphere_plane_force", "_contact", "_residual", "_quaternion_step",
-           "reduced_plant_step")
+           "reduced_plant_step", "_advance", "plant_step", "augmented_plant_state")

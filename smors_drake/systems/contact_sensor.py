@@ -74,13 +74,15 @@ class TipContactSensor(LeafSystem):
     """Sensed tip contact (module docstring).
 
     Input ports:
-        contact_results (abstract, Drake ``ContactResults``): the plant's contact results.
+        contact_results (abstract, Drake ``ContactResults``): the plant's contact results; or, with
+            ``tip_forces_input``, tip_contact (18, N and m): the ground's force on each tip in W, then
+            where it acts (the reduced-coordinate plant's ``tip_contact``).
     Output ports:
         tip_normal_force (3, N): the sensed (delayed, noisy) normal force of each soft-arm tip.
         contact_phase (1, dimensionless in [0, 1]): 0 in the air, 1 on the ground, ramped.
     """
 
-    def __init__(self, handles, config: ContactSensorConfig, seed: int = 0):
+    def __init__(self, handles, config: ContactSensorConfig, seed: int = 0, tip_forces_input: bool = False):
         super().__init__()
         from smors_drake.systems.sample_hold import SampleGrid
 
@@ -91,7 +93,11 @@ class TipContactSensor(LeafSystem):
         self._delay = max(0, round(config.latency_s / config.period_s))
         self._rng = np.random.default_rng(seed)
         self._step = config.period_s / config.blend_time_s if config.blend_time_s > 0 else np.inf
-        self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        if tip_forces_input:
+            self._results = self.DeclareVectorInputPort("tip_contact", 18)
+        else:
+            self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self._from_forces = tip_forces_input
         n = 3 * (self._delay + 1) + 5  # true force history (newest first), sensed force (3), indicator, phase
         self._state = self.DeclareDiscreteState(BasicVector(np.zeros(n)))
         self.DeclarePeriodicDiscreteUpdateEvent(self._grid.step_s, 0.0, self._update)
@@ -104,7 +110,10 @@ class TipContactSensor(LeafSystem):
             return  # between samples: the state stays
         x = context.get_discrete_state(self._state).get_value().copy()
         c = self._config
-        forces = tip_normal_forces(self._results.Eval(context), self._tips)
+        if self._from_forces:
+            forces = self._results.Eval(context)[2:9:3]
+        else:
+            forces = tip_normal_forces(self._results.Eval(context), self._tips)
         history = np.concatenate([forces, x[:3 * self._delay]])
         sensed = history[3 * self._delay:3 * self._delay + 3]
         if c.noise_std_N > 0:
@@ -159,7 +168,23 @@ def tip_contact_forces(contact_results, tip_geometries: dict) -> np.ndarray:
     return np.concatenate([force.ravel(), points.ravel()])
 
 
-class TipContactForces(LeafSystem):
+class _TipContactSampler(LeafSystem):
+    """Samples its ``tip_contact`` output every ``period_s`` into ``samples`` (the replay's force arrows)."""
+
+    def __init__(self, period_s: float):
+        super().__init__()
+        self.samples: list[tuple[float, np.ndarray]] = []  # (t [s], tip_contact) of the last run
+        self.DeclareInitializationPublishEvent(self._restart)
+        self.DeclarePeriodicPublishEvent(period_s, 0.0, self._sample)
+
+    def _restart(self, context):
+        self.samples = []
+
+    def _sample(self, context):
+        self.samples.append((context.get_time(), self.GetOutputPort("tip_contact").Eval(context).copy()))
+
+
+class TipContactForces(_TipContactSampler):
     """The ground's force on each soft-arm tip, sampled for the replay's force arrows (every ``period_s``,
     kept in ``samples``: display only, so it costs ~1% of a run, not the ~10% a per-step log cost).
 
@@ -170,19 +195,26 @@ class TipContactForces(LeafSystem):
     """
 
     def __init__(self, handles, period_s: float = 0.02):
-        super().__init__()
+        super().__init__(period_s)
         self._tips = tip_geometry_ids(handles)
-        self.samples: list[tuple[float, np.ndarray]] = []  # (t [s], tip_contact) of the last run
         self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
-        self._out = self.DeclareVectorOutputPort("tip_contact", 18, self._calc)
-        self.DeclareInitializationPublishEvent(self._restart)
-        self.DeclarePeriodicPublishEvent(period_s, 0.0, self._sample)
+        self.DeclareVectorOutputPort("tip_contact", 18, self._calc)
 
     def _calc(self, context, output):
         output.SetFromVector(tip_contact_forces(self._results.Eval(context), self._tips))
 
-    def _restart(self, context):
-        self.samples = []
 
-    def _sample(self, context):
-        self.samples.append((context.get_time(), self._out.Eval(context).copy()))
+class TipContactSamples(_TipContactSampler):
+    """The same samples of a plant that gives its tips' forces as a vector (the reduced-coordinate plant).
+
+    Input ports:
+        tip_contact (18, N and m): as ``TipContactForces``' output.
+    Output ports:
+        tip_contact (18, N and m): the input.
+    """
+
+    def __init__(self, period_s: float = 0.02):
+        super().__init__(period_s)
+        self._in = self.DeclareVectorInputPort("tip_contact", 18)
+        self.DeclareVectorOutputPort("tip_contact", 18, lambda context, output: output.SetFromVector(
+            self._in.Eval(context)))

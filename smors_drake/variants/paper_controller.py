@@ -96,7 +96,7 @@ class PaperController(ControllerVariant):
             ctx.gravity_mps2, self.contact_law))
         controller.set_name("controller")
         plant = ctx.handles.plant
-        state = plant.get_state_output_port()
+        state = ctx.plant_state_port
         if self.state_noise.active:
             from smors_drake.systems.disturbance import StateEstimateNoise
 
@@ -113,10 +113,14 @@ class PaperController(ControllerVariant):
         if self.contact_law.enabled:
             from smors_drake.systems.contact_sensor import TipContactSensor
 
+            from_forces = ctx.tip_contact_port is not None  # the reduced-coordinate plant
             sensor = builder.AddSystem(TipContactSensor(ctx.handles, self.contact_sensor,
-                                                        ctx.loaded.scenario.random_seed))
+                                                        ctx.loaded.scenario.random_seed, tip_forces_input=from_forces))
             sensor.set_name("tip_contact_sensor")
-            builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
+            if from_forces:
+                builder.Connect(ctx.tip_contact_port, sensor.GetInputPort("tip_contact"))
+            else:
+                builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
             builder.Connect(sensor.GetOutputPort("contact_phase"), controller.GetInputPort("contact_phase"))
             ctx.systems["tip_contact_sensor"] = sensor
             ctx.logged["contact_phase"] = sensor.GetOutputPort("contact_phase")
