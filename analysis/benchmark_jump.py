@@ -6,7 +6,8 @@ writing its outputs costs.
 Interleaved in one run, ``--repeats`` times each: the jump as it was simulated before issue #12's
 convergence work (h = 0.25 ms, 7.5 mm tip mesh), at today's step with the old mesh, at today's
 defaults (h = 0.5 ms, 3.75 mm tip mesh: the converged step and mesh of analysis/step_size_study.py),
-and on the reduced-coordinate plant (``plant.kind: reduced``) at 0.25 and 0.5 ms; all with the
+and on the reduced-coordinate plant (``plant.kind: reduced``) at 0.25 ms, at 0.5 ms with two
+integration substeps (both converged by the rule) and at 0.5 ms (not converged); all with the
 zero-delay control hold of today (its cost is within the noise: ~12 us per step).
 Printed: real-time factor of the simulation, CPU time of the process per plant step and per
 simulated second (medians; the CPU time is less sensitive to other load on a shared machine), each
@@ -35,8 +36,9 @@ CONFIGS = {
     "h 0.5 ms, 3.75 mm tips (default)": [],
     # the same scenario on the reduced-coordinate plant: at its converged step (the step-size study
     # with --set plant.kind=reduced) and at the default step, where it is not converged
-    "reduced plant, h 0.25 ms (its converged step)": ["plant.kind=reduced", "plant.time_step_s=0.00025"],
-    "reduced plant, h 0.5 ms": ["plant.kind=reduced"],
+    "reduced plant, h 0.25 ms (converged)": ["plant.kind=reduced", "plant.time_step_s=0.00025"],
+    "reduced plant, h 0.5 ms, 2 substeps (converged)": ["plant.kind=reduced", "plant.reduced_substeps=2"],
+    "reduced plant, h 0.5 ms (not converged)": ["plant.kind=reduced"],
 }
 
 
@@ -82,7 +84,7 @@ def main():
           "build = diagram build):")
     for name in CONFIGS:
         ratio = statistics.median(a / b for a, b in zip(cpu_per_s[name], cpu_per_s[base], strict=True))
-        print(f"  {name:<46} {statistics.median(rtf[name]):.2f}x real time, {statistics.median(us_per_step[name]):.0f} "
+        print(f"  {name:<48} {statistics.median(rtf[name]):.2f}x real time, {statistics.median(us_per_step[name]):.0f} "
               f"us CPU per plant step, {statistics.median(cpu_per_s[name]):.2f} s CPU per simulated s "
               f"({ratio:.2f} of the first), build {statistics.median(build[name]):.2f} s")
     print("outputs of the default configuration [s], medians: " + ", ".join(

@@ -135,7 +135,8 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
 
         # the same vehicle as a MultibodyPlant, outside the diagram: kinematics, layouts, judgement, replay
         handles = build_plant(DiagramBuilder(), loaded.true_params, s.arm_model, settings=s.plant)
-        reduced = builder.AddSystem(ReducedPlant(loaded.true_params, handles, h, s.plant.gravity_mps2))
+        reduced = builder.AddSystem(ReducedPlant(loaded.true_params, handles, h, s.plant.gravity_mps2,
+                                                 substeps=s.plant.reduced_substeps))
         state_port = reduced.GetOutputPort("plant_state")
     else:
         handles = build_plant(builder, loaded.true_params, s.arm_model, settings=s.plant,  # the simulated vehicle

@@ -299,6 +299,8 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
         c.require(omega * p.time_step_s <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
                   f"<= {STEP_STABILITY / omega:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "
                   f"needs omega h <= {STEP_STABILITY} (the plant's springs are explicit: omega h > 2 is unstable)")
+    c.require(p.reduced_substeps == 1 or p.kind == "reduced", "plant.reduced_substeps", p.reduced_substeps,
+              "1 with plant.kind: multibody (the substeps are the reduced plant's)")
     if p.kind == "reduced":  # what the reduced-coordinate plant does not model
         why = "with plant.kind: reduced"
         c.require(s.arm_model == "pcc", "arm_model", s.arm_model, f"pcc {why} (it is the PCC model)")

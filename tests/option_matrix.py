@@ -39,6 +39,7 @@ PLACES = (
     ("plant.contact_model", ("passive", "jump")),
     ("plant.discrete_contact_approximation", ("passive", "jump")),
     ("plant.kind", ("closed", "passive", "jump")),
+    ("plant.reduced_substeps", ("closed", "passive", "jump")),
     ("plant.", ("closed", "passive")),
     ("initial.", ("closed", "passive")),
     ("limits.", ("closed", "jump")),
@@ -74,6 +75,7 @@ CONTEXT = {
     ("plant.time_step_s", "lo"): {"duration_s": 0.01, "controller.period_s": 1e-5},
     ("plant.time_step_s", "hi", "passive"): {"arm_model": "rigid"},  # the PCC arms need h <= 4 ms (step rule)
     ("duration_s", "lo"): {"plant.time_step_s": 0.001, "controller.period_s": 0.001},  # one plant step
+    ("plant.reduced_substeps", "hi"): {"plant.kind": "reduced"},  # the reduced plant's own option
     ("controller.period_s", "lo"): {"plant.time_step_s": 1e-5, "duration_s": 0.01},
     ("controller.contact_sensor.period_s", "lo"): {"plant.time_step_s": 1e-5, "duration_s": 0.02},
     ("controller.contact_sensor.force_on_N", "lo"): {"controller.contact_sensor.force_off_N": 0.0},

@@ -220,16 +220,17 @@ def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
 
 
 def test_reduced_plant_kind_runs_the_main_job_like_the_multibody_plant(jump_run, tmp_path):
-    """The main job on the reduced-coordinate plant (``plant.kind: reduced``) at its converged step, 0.25 ms:
-    judged ok, landing as often, and within a few percent of the MultibodyPlant's run (two implementations
-    of the model: augmented chain with meshed contact, and exact PCC dynamics with the spheres in closed
-    form). Measured: peak position error 0.430 m against 0.408 (5.5%), peak attitude 15.4 against 15.4 deg,
-    energy 1063 against 1060 J; and the reduced plant itself passes the convergence rule at 0.25 ms
-    against 0.0625 ms (worst metric: RMS attitude error, 4.9%)."""
+    """The main job on the reduced-coordinate plant (``plant.kind: reduced``) at the default 0.5 ms step with
+    two integration substeps: judged ok, landing as often, and within a few percent of the MultibodyPlant's
+    run (two implementations of the model: augmented chain with meshed contact, and exact PCC dynamics
+    with the spheres in closed form). Measured: peak position error 0.430 m against 0.408 (5.5%), peak
+    attitude 15.4 against 15.4 deg, energy 1063 against 1060 J; and the reduced plant itself passes the
+    convergence rule there against 0.125 ms (worst metric: RMS attitude error, 4.9%). Without the
+    substeps it does not (peak position error 24% off)."""
     from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
 
     out = tmp_path / "reduced"
-    overrides = ["plant.kind=reduced", "plant.time_step_s=0.00025"]
+    overrides = ["plant.kind=reduced", "plant.reduced_substeps=2"]
     assert main(["simulate", JUMP, "--out", str(out)] + [a for o in overrides for a in ("--set", o)]) == 0
     multibody = json.loads((jump_run / "metrics.json").read_text())
     reduced = json.loads((out / "metrics.json").read_text())

@@ -323,3 +323,32 @@ def test_reduced_plant_kind_refuses_what_it_does_not_model(override, key):
         load_scenario("diagrams/jump.yaml", overrides=["plant.kind=reduced", *override])
     assert "plant.kind: reduced" in str(error.value) and "diagrams/jump.yaml" in str(error.value)
     load_scenario("diagrams/jump.yaml", overrides=override)  # the MultibodyPlant takes it
+
+
+def test_substeps_are_steps_of_a_fraction_of_h(params):
+    """``plant_step`` with n substeps is n kernel steps of h / n with the inputs held (bit-equal), and its
+    tip forces are their mean (the impulse over h divided by h)."""
+    from smors_drake.model.plant import PlantSettings, build_plant
+    from smors_drake.model.reduced_plant import plant_state_index, plant_step
+
+    x, (ints, floats, tips, contact) = _sliding_contact_state(params)
+    handles = build_plant(DiagramBuilder(), params, settings=PlantSettings())
+    index, lengths = plant_state_index(handles), np.asarray(handles.segment_lengths, float)
+    h = 5e-4
+    x_sub, tip_contact, plant_x, _, converged = plant_step(ints, floats, tips, contact, index, lengths, x, U, h, 2)
+    assert converged
+    x_half, f1, _, _, _ = reduced_plant_step(ints, floats, tips, contact, x, U, h / 2)
+    x_two, f2, _, _, _ = reduced_plant_step(ints, floats, tips, contact, x_half, U, h / 2)
+    np.testing.assert_array_equal(x_sub, x_two)
+    np.testing.assert_allclose(tip_contact[:9], (0.5 * (f1 + f2)).ravel(), rtol=1e-15)
+    assert np.abs(f1 - f2).max() > 0.01  # N: the two substeps' forces differ, so the mean is tested
+    one, *_ = plant_step(ints, floats, tips, contact, index, lengths, x, U, h, 1)
+    assert np.abs(one - x_sub).max() > 1e-9  # and the substeps change the step
+
+
+def test_substeps_belong_to_the_reduced_plant():
+    from smors_drake.scenario import load_scenario
+    from smors_drake.yaml_io import ParameterError
+
+    with pytest.raises(ParameterError, match="'plant.reduced_substeps'.*plant.kind: multibody"):
+        load_scenario("diagrams/jump.yaml", overrides=["plant.reduced_substeps=2"])

@@ -103,6 +103,9 @@ class PlantSettings:
     # hydroelastic spheres in closed form (~10x faster; the contact, chord and body-contact keys above do
     # not apply to it, and only the tips touch the ground).
     kind: str = spec("multibody", choices=PLANT_KINDS)
+    # "reduced" only: integration steps per plant step (each time_step_s / reduced_substeps, the inputs
+    # held); the controller, the loggers and the run's judgement stay at time_step_s.
+    reduced_substeps: int = spec(1, lo=1, hi=16)
 
 
 @dataclasses.dataclass

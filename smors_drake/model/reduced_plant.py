@@ -217,19 +217,30 @@ def _advance(x, nu, h):
 
 
 @njit(cache=True)
-def plant_step(ints, floats, tips, contact, index, lengths, x, u, h):
-    """``reduced_plant_step`` and what the system outputs after it: (x', tip contact (18: the tip forces,
-    then where each acts, zero where none), plant state [q; v] on the manifold (``augmented_plant_state``),
-    Newton iterations, converged)."""
-    x_next, forces, iterations, converged, centres = reduced_plant_step(ints, floats, tips, contact, x, u, h)
+def plant_step(ints, floats, tips, contact, index, lengths, x, u, h, substeps):
+    """``substeps`` steps of ``reduced_plant_step``, h / substeps each, the inputs held, and what the system
+    outputs after them: (x', tip contact (18: the tip forces averaged over the substeps, i.e. their impulse
+    over h, then where each acted in the last substep, zero where none), plant state [q; v] on the manifold
+    (``augmented_plant_state``), Newton iterations, converged)."""
+    dt = h / substeps
+    mean = np.zeros((N_TIPS, 3))
+    iterations = 0
+    converged = True
+    centres = np.zeros((N_TIPS, 3))
+    forces = np.zeros((N_TIPS, 3))
+    for _ in range(substeps):
+        x, forces, n, ok, centres = reduced_plant_step(ints, floats, tips, contact, x, u, dt)
+        iterations += n
+        converged = converged and ok
+        mean += forces / substeps
     tip_contact = np.zeros(6 * N_TIPS)
     for k in range(N_TIPS):
         for i in range(3):
-            tip_contact[3 * k + i] = forces[k, i]
+            tip_contact[3 * k + i] = mean[k, i]
         if forces[k, 2] > 0.0:  # the disc's centre, below the sphere's, on the ground
             tip_contact[9 + 3 * k] = centres[k, 0]
             tip_contact[9 + 3 * k + 1] = centres[k, 1]
-    return x_next, tip_contact, augmented_plant_state(index, lengths, x_next), iterations, converged
+    return x, tip_contact, augmented_plant_state(index, lengths, x), iterations, converged
 
 
 @njit(cache=True)
@@ -306,11 +317,17 @@ class ReducedPlant(LeafSystem):
 
     ``handles``: the vehicle's MultibodyPlant handles (``model.plant.build_plant``), for the plant-state
     layout; ``stiction_mps``: friction's regularisation velocity [m/s] (Drake's default stiction
-    tolerance); ``gravity_mps2``: along -z_W.
+    tolerance); ``gravity_mps2``: along -z_W; ``substeps``: integration steps per step (each h / substeps,
+    the inputs held): the dynamics resolved finer while the diagram (controller, loggers, judgement) runs
+    at h.
     """
 
-    def __init__(self, params, handles, time_step_s: float, gravity_mps2: float, stiction_mps: float = 1e-4):
+    def __init__(self, params, handles, time_step_s: float, gravity_mps2: float, stiction_mps: float = 1e-4,
+                 substeps: int = 1):
         super().__init__()
+        if int(substeps) != substeps or substeps < 1:
+            raise ValueError(f"substeps must be a whole number >= 1, got {substeps!r}")
+        self.substeps = int(substeps)
         self._vehicle = _compiled_vehicle(params, gravity_mps2, stiction_mps)
         self._index = plant_state_index(handles)
         self._lengths = np.asarray(handles.segment_lengths, float)
@@ -330,7 +347,7 @@ class ReducedPlant(LeafSystem):
         ints, floats, tips, contact = self._vehicle
         x_next, tip_contact, plant_x, iterations, converged = plant_step(
             ints, floats, tips, contact, self._index, self._lengths, context.get_discrete_state(self._x).get_value(),
-            self._u.Eval(context), self.time_step_s)
+            self._u.Eval(context), self.time_step_s, self.substeps)
         if not converged:  # the Simulator reports it as a failed step (a run: "diverged", its log kept)
             raise RuntimeError(f"reduced plant: the implicit step at t = {context.get_time():.6f} s did not "
                                f"converge in {iterations} Newton iterations")
