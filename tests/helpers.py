@@ -6,6 +6,16 @@ from smors_drake import pcc
 from smors_drake.model.reduced import ReducedState
 
 
+def undamped(params):
+    """A copy of ``params`` with no bending damping (the passive model then conserves energy)."""
+    import copy
+
+    p = copy.deepcopy(params)
+    for seg in p.segments:
+        seg.bending_damping_Nms_per_rad = 0.0
+    return p
+
+
 def random_state(rng, q_scale=1.0, v_scale=1.0, special=None) -> ReducedState:
     quat = rng.normal(size=4)
     quat /= np.linalg.norm(quat)

@@ -1,10 +1,9 @@
 """Reduced PCC dynamics against the plant it is projected from and against physics."""
 
-import copy
 
 import numpy as np
 import pytest
-from helpers import kkt_accelerations, pcc_constraints, random_state
+from helpers import kkt_accelerations, pcc_constraints, random_state, undamped
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.tree import MultibodyForces
 
@@ -145,9 +144,7 @@ def test_passive_free_flight_conserves_energy_and_momentum(params):
     """
     from scipy.integrate import solve_ivp
 
-    p = copy.deepcopy(params)
-    for seg in p.segments:
-        seg.bending_damping_Nms_per_rad = 0.0
+    p = undamped(params)
     model = ReducedPccModel(p, gravity_mps2=0.0)
     rng = np.random.default_rng(5)
     st0 = random_state(rng, q_scale=0.8, v_scale=1.0)

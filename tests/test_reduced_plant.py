@@ -1,11 +1,10 @@
 """The reduced-coordinate plant against independent references: the exact reduced dynamics, the
 pressure integral of the hydroelastic sphere, Drake's meshed hydroelastic contact, and statics."""
 
-import copy
 
 import numpy as np
 import pytest
-from helpers import integrate_reduced, random_state
+from helpers import integrate_reduced, random_state, undamped
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -129,9 +128,7 @@ def test_passive_undamped_flight_keeps_its_energy(params):
     (a numerical dissipation of semi-implicit Euler with configuration-dependent inertia). The
     velocity-product terms are explicit, as in Drake's discrete plant: flapping of +-0.8 rad at hundreds
     of rad/s gains energy at O(h^2), far from anything the jump does."""
-    p = copy.deepcopy(params)
-    for seg in p.segments:
-        seg.bending_damping_Nms_per_rad = 0.0
+    p = undamped(params)
     model = ReducedPccModel(p, gravity_mps2=0.0)
     rng = np.random.default_rng(5)
     state = random_state(rng, q_scale=0.3, v_scale=0.0)
