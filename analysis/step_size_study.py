@@ -51,8 +51,11 @@ def main() -> None:
     parser.add_argument("--overwrite", action="store_true")
     args = parser.parse_args()
     scenario = Path(args.scenario)
-    out = prepare_run_dir(args.out, args.overwrite)
     base = load_scenario(scenario, overrides=args.set)
+    if args.tip_meshes and base.scenario.plant.kind == "reduced":
+        raise SystemExit(f"{scenario}: --tip-meshes with plant.kind: reduced: the reduced plant has no tip mesh "
+                         "(its spheres are integrated in closed form), so every mesh would give the same run")
+    out = prepare_run_dir(args.out, args.overwrite)
     default = base.time_step_s
     default_mesh = base.params.contact.tip_mesh_resolution_m
     steps = tuple(sorted(set(args.steps) | {default, default / 4}, reverse=True))

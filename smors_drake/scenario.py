@@ -296,8 +296,10 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
                   "empty with arm_model: rigid (the rigid arms are welded at their rest shape)")
     if s.arm_model == "pcc" and not c.errors:
         omega = stiffest_arm_mode_radps(loaded.true_params)
-        c.require(omega * p.time_step_s <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
-                  f"<= {STEP_STABILITY / omega:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "
+        step = p.time_step_s / (p.reduced_substeps if p.kind == "reduced" else 1)  # what integrates the springs
+        limit = STEP_STABILITY / omega * p.time_step_s / step
+        c.require(omega * step <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
+                  f"<= {limit:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "
                   f"needs omega h <= {STEP_STABILITY} (the plant's springs are explicit: omega h > 2 is unstable)")
     c.require(p.reduced_substeps == 1 or p.kind == "reduced", "plant.reduced_substeps", p.reduced_substeps,
               "1 with plant.kind: multibody (the substeps are the reduced plant's)")
@@ -309,6 +311,11 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
                   f"zero (no gust) {why}: it takes no external force")
         c.require(p.body_ground_contact != "always", "plant.body_ground_contact", p.body_ground_contact,
                   f"auto {why}: only its tips touch the ground")
+        defaults = PlantSettings()
+        for key in ("contact_model", "discrete_contact_approximation", "chord_stiffness_N_per_m",
+                    "chord_damping_Ns_per_m"):
+            c.require(getattr(p, key) == getattr(defaults, key), f"plant.{key}", getattr(p, key),
+                      f"{getattr(defaults, key)!r} (the default) {why}: it sets the MultibodyPlant only")
         c.require(s.limits.ground_strike and s.limits.stop, "limits.stop", s.limits.stop,
                   f"true, with limits.ground_strike true, {why}: the hub and rotor discs are not in contact, so a "
                   "run must stop when they touch the ground")

@@ -236,7 +236,8 @@ def test_reduced_plant_kind_runs_the_main_job_like_the_multibody_plant(jump_run,
     reduced = json.loads((out / "metrics.json").read_text())
     assert reduced["status"] == "ok"
     assert len(reduced["contact_intervals_s"]) == len(multibody["contact_intervals_s"])
-    assert reduced["pcc_residual_max_m"] == 0.0  # no manifold to hold
+    assert "pcc_residual_max_m" not in reduced  # no manifold to hold: nothing measured, nothing reported
+    assert reduced["plant_kind"] == "reduced" and reduced["integration_step_s"] == 0.00025
     for key, tolerance in (("peak_position_error_m", 0.10), ("peak_attitude_error_deg", 0.05),
                            ("propeller_energy_J", 0.02)):
         assert abs(reduced[key] / multibody[key] - 1) < tolerance, (key, reduced[key], multibody[key])

@@ -349,3 +349,19 @@ def test_substeps_belong_to_the_reduced_plant():
 
     with pytest.raises(ParameterError, match="'plant.reduced_substeps'.*plant.kind: multibody"):
         load_scenario("diagrams/jump.yaml", overrides=["plant.reduced_substeps=2"])
+
+
+def test_a_hard_impact_is_retried_in_finer_substeps_and_judged():
+    """A 3 m drop at 2 ms: the landing step does not converge at 2 ms (the tip travels a pad radius per
+    step), is retried in finer substeps, and the run ends as the MultibodyPlant's does, with a ground
+    strike at ~0.775 s, not a divergence."""
+    from smors_drake.diagram import build_diagram
+    from smors_drake.scenario import load_scenario
+    from smors_drake.simulate import run
+
+    loaded = load_scenario("diagrams/drop.yaml", overrides=["plant.kind=reduced", "initial.hub_position_m=[0, 0, 3]"])
+    built = build_diagram(loaded)
+    result = run(loaded, built)
+    assert result.status == "ground_strike", (result.status, result.error)
+    assert 0.76 < result.failure_time_s < 0.79
+    assert built.reduced_plant.retried_steps > 0

@@ -30,8 +30,8 @@ def metrics_from(metrics: dict, series: dict) -> dict:
     the run's start or still goes on at its last sample is no landing (its touch-down or lift-off is
     not in the run), and a run without one has 0.
     """
-    out = {k: metrics[k] for k in ("peak_position_error_m", "peak_attitude_error_deg", "propeller_energy_J",
-                                   *REPORTED)}
+    out = {k: metrics.get(k) for k in ("peak_position_error_m", "peak_attitude_error_deg", "propeller_energy_J",
+                                       *REPORTED)}
     out["rms_position_error_m"] = float(np.sqrt(np.mean(series["position_error_m"] ** 2)))
     out["rms_attitude_error_deg"] = float(np.sqrt(np.mean(series["attitude_error_deg"] ** 2)))
     t, vx = series["time_s"], series["hub_velocity_mps"][:, 0]

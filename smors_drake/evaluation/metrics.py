@@ -78,6 +78,9 @@ def passive_metrics(result) -> dict:
         "arm_model": handles.arm_model,
         "sim_time_s": result.sim_time_s,
         "time_step_s": result.built.time_step_s,
+        "plant_kind": result.loaded.scenario.plant.kind,
+        "integration_step_s": result.built.time_step_s / (result.loaded.scenario.plant.reduced_substeps
+                                                          if result.loaded.scenario.plant.kind == "reduced" else 1),
         "log_period_s": result.loaded.log_period_s,
         "wall_time_s": result.wall_time_s,
         "realtime_factor": result.realtime_factor,
@@ -90,8 +93,9 @@ def passive_metrics(result) -> dict:
     last = t >= t[-1] - 0.5
     m["hub_height_range_last_0p5s_m"] = float(np.ptp(p[last, 2]))
     if handles.is_soft:
-        m["pcc_residual_max_m"] = float(s["chord_residual_m"].max())
-        m["coupler_residual_max_rad"] = float(s["coupler_residual_rad"].max())
+        if result.built.reduced_plant is None:  # the reduced plant is on the manifold by construction: no residual
+            m["pcc_residual_max_m"] = float(s["chord_residual_m"].max())
+            m["coupler_residual_max_rad"] = float(s["coupler_residual_rad"].max())
         m["curvature_final_rad"] = s["curvature_rad"][-1].tolist()
     else:
         m["pcc_residual_max_m"] = 0.0

@@ -140,7 +140,7 @@ def write_csv_log(out: Path, result) -> None:
     names = [f"{n} [{_unit(n)}]" for n in plant.GetStateNames(False)]
     columns = [result.times[:, None], result.states]
     header = ["time [s]"] + names
-    units = {"control": ["N"] * 6 + ["N m"] * 3, "thrust": ["N"] * 6}
+    units = {"control": ["N"] * 6 + ["N m"] * 3, "thrust": ["N"] * 6, "tip_contact": ["N"] * 9 + ["m"] * 9}
     for key, values in result.signals.items():
         if key == "contact_force":  # generalized forces on all 30 velocities: in log.npz only
             continue

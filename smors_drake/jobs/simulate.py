@@ -104,8 +104,8 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
         try:
             write_effective_scenario(stage, loaded, scenario_text)
             s = loaded.scenario
-            log.info("scenario %s (%s): %s arms, %.3f s at h = %.4g s", s.name, loaded.path, s.arm_model,
-                     s.duration_s, loaded.time_step_s)
+            log.info("scenario %s (%s): %s arms, %s plant, %.3f s at h = %.4g s", s.name, loaded.path, s.arm_model,
+                     s.plant.kind, s.duration_s, loaded.time_step_s)
             built = build_diagram(loaded)
             log.info("diagram built; simulating")
             if s.meshcat:
@@ -122,9 +122,11 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
             if replay:
                 log.info("Meshcat replay: %s", out / "replay.html")
             log.info("report: %s", out / "report.html")
-            log.info("simulated %.3f s in %.2f s wall (real-time factor %.2f); PCC residual max %.3g m; status %s",
-                     metrics["sim_time_s"], metrics["wall_time_s"], metrics["realtime_factor"],
-                     metrics["pcc_residual_max_m"], metrics["status"])
+            residual = metrics.get("pcc_residual_max_m")
+            log.info("simulated %.3f s in %.2f s wall (real-time factor %.2f) on the %s plant; %s; status %s",
+                     metrics["sim_time_s"], metrics["wall_time_s"], metrics["realtime_factor"], metrics["plant_kind"],
+                     f"PCC residual max {residual:.3g} m" if residual is not None else "on the PCC manifold exactly",
+                     metrics["status"])
             log.info("results in %s: %s", out, ", ".join(sorted(p.name for p in stage.iterdir())))
             if console:
                 print(f"{s.name}:\n{summary_table(metrics)}", file=sys.stderr)

@@ -100,8 +100,8 @@ class PlantSettings:
     body_ground_contact: str = spec("auto", choices=BODY_GROUND_CONTACT)
     # Which plant is simulated. "multibody": this module's augmented chain (SAP, hydroelastic meshes).
     # "reduced": ``model.reduced_plant``, the same vehicle stepped in its 12 PCC coordinates with the tips'
-    # hydroelastic spheres in closed form (~10x faster; the contact, chord and body-contact keys above do
-    # not apply to it, and only the tips touch the ground).
+    # hydroelastic spheres in closed form (the main job ~5x faster; the contact, chord and body-contact keys
+    # above do not apply to it and are refused if set, and only the tips touch the ground).
     kind: str = spec("multibody", choices=PLANT_KINDS)
     # "reduced" only: integration steps per plant step (each time_step_s / reduced_substeps, the inputs
     # held); the controller, the loggers and the run's judgement stay at time_step_s.

@@ -220,7 +220,7 @@ def _advance(x, nu, h):
 def plant_step(ints, floats, tips, contact, index, lengths, x, u, h, substeps):
     """``substeps`` steps of ``reduced_plant_step``, h / substeps each, the inputs held, and what the system
     outputs after them: (x', tip contact (18: the tip forces averaged over the substeps, i.e. their impulse
-    over h, then where each acted in the last substep, zero where none), plant state [q; v] on the manifold
+    over h, then where each acted in the last substep it touched, zero where none), plant state [q; v] on the manifold
     (``augmented_plant_state``), Newton iterations, converged)."""
     dt = h / substeps
     mean = np.zeros((N_TIPS, 3))
@@ -228,16 +228,21 @@ def plant_step(ints, floats, tips, contact, index, lengths, x, u, h, substeps):
     converged = True
     centres = np.zeros((N_TIPS, 3))
     forces = np.zeros((N_TIPS, 3))
+    touched = np.zeros(N_TIPS, dtype=np.bool_)
     for _ in range(substeps):
-        x, forces, n, ok, centres = reduced_plant_step(ints, floats, tips, contact, x, u, dt)
+        x, forces, n, ok, step_centres = reduced_plant_step(ints, floats, tips, contact, x, u, dt)
         iterations += n
         converged = converged and ok
         mean += forces / substeps
+        for k in range(N_TIPS):
+            if forces[k, 2] > 0.0:  # where the tip last touched within the step
+                touched[k] = True
+                centres[k] = step_centres[k]
     tip_contact = np.zeros(6 * N_TIPS)
     for k in range(N_TIPS):
         for i in range(3):
             tip_contact[3 * k + i] = mean[k, i]
-        if forces[k, 2] > 0.0:  # the disc's centre, below the sphere's, on the ground
+        if touched[k]:  # the disc's centre, below the sphere's, on the ground
             tip_contact[9 + 3 * k] = centres[k, 0]
             tip_contact[9 + 3 * k + 1] = centres[k, 1]
     return x, tip_contact, augmented_plant_state(index, lengths, x), iterations, converged
@@ -341,16 +346,28 @@ class ReducedPlant(LeafSystem):
         self.DeclareStateOutputPort("plant_state", self._plant_state)
         self.DeclareStateOutputPort("tip_contact", self._contact)
         self.newton_iterations = 0  # summed over every step this system took, in any context (a diagnostic)
+        self.retried_steps = 0  # steps retried in finer substeps (diagnostic, as newton_iterations)
         self.set_name("reduced_plant")
+        # compile (or load from numba's cache) now, not inside the first simulated step
+        rest = np.zeros(REDUCED_STATE.size)
+        rest[_QUAT], rest[_P + 2] = 1.0, 10.0
+        plant_step(*self._vehicle, self._index, self._lengths, rest, np.zeros(9), self.time_step_s, 1)
 
     def _update(self, context, discrete_state):
         ints, floats, tips, contact = self._vehicle
-        x_next, tip_contact, plant_x, iterations, converged = plant_step(
-            ints, floats, tips, contact, self._index, self._lengths, context.get_discrete_state(self._x).get_value(),
-            self._u.Eval(context), self.time_step_s, self.substeps)
+        x, u = context.get_discrete_state(self._x).get_value(), self._u.Eval(context)
+        substeps = self.substeps
+        while True:  # a hard impact the step cannot resolve: retry it in finer substeps, up to 16 times finer
+            x_next, tip_contact, plant_x, iterations, converged = plant_step(
+                ints, floats, tips, contact, self._index, self._lengths, x, u, self.time_step_s, substeps)
+            if converged or substeps >= 16 * self.substeps:
+                break
+            substeps *= 2
+            self.retried_steps += 1
         if not converged:  # the Simulator reports it as a failed step (a run: "diverged", its log kept)
-            raise RuntimeError(f"reduced plant: the implicit step at t = {context.get_time():.6f} s did not "
-                               f"converge in {iterations} Newton iterations")
+            raise RuntimeError(f"reduced plant: the implicit step at t = {context.get_time():.6f} s did not converge "
+                               f"in {substeps} substeps; a smaller plant.time_step_s or a larger "
+                               "plant.reduced_substeps may resolve the impact")
         self.newton_iterations += iterations
         discrete_state.get_mutable_vector(self._x).SetFromVector(x_next)
         discrete_state.get_mutable_vector(self._contact).SetFromVector(tip_contact)

@@ -10,11 +10,12 @@ from smors_drake.so3 import rpy_from_rotation
 
 
 def passive_run_figure(result, path) -> None:
-    """Hub height, segment curvatures and PCC residuals against time."""
+    """Hub height, segment curvatures and (on the MultibodyPlant) the PCC residuals against time."""
     handles = result.built.handles
     t, x = result.times, result.states
     p = hub_position(handles, x)
-    n = 3 if handles.is_soft else 1
+    residuals = handles.is_soft and result.built.reduced_plant is None  # the reduced plant has none
+    n = (3 if residuals else 2) if handles.is_soft else 1
     fig, axes = plt.subplots(n, 1, figsize=(8, 2.6 * n), sharex=True, squeeze=False)
     axes = axes[:, 0]
     axes[0].plot(t, p[:, 2], color="k")
@@ -26,6 +27,7 @@ def passive_run_figure(result, path) -> None:
             axes[1].plot(t, seg["curvature"][:, k], label=name, ls="-" if k % 2 == 0 else "--")
         axes[1].set_ylabel("curvature q [rad]")
         axes[1].legend(ncol=3, fontsize=7)
+    if residuals:
         axes[2].semilogy(t, np.maximum(seg["chord_residual"].max(axis=1), 1e-12), label="max |d - d*| [m]")
         axes[2].semilogy(
             t, np.maximum(seg["coupler_residual"].max(axis=1), 1e-12), label="max |theta1 - theta4| [rad]"

@@ -18,6 +18,10 @@ METRICS = {
     "duration_s": ("run", "s", "simulated time asked for"),
     "wall_time_s": ("run", "s", "wall-clock time of the simulation"),
     "realtime_factor": ("run", "", "simulated seconds per wall-clock second"),
+    "plant_kind": ("run", "", "the simulated plant: multibody (the augmented chain, SAP, meshed hydroelastic tips) or "
+                   "reduced (12 PCC coordinates, the tips' spheres in closed form; no manifold residual to report)"),
+    "integration_step_s": ("run", "s", "the dynamics' integration step: the plant step, or the reduced plant's "
+                           "substep"),
     "time_step_s": ("run", "s", "the discrete plant's step h"),
     "log_period_s": ("run", "s", "sample period of the written logs (metrics use every plant step)"),
     "arm_model": ("run", "", "soft (pcc) or rigid arms"),
