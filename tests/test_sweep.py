@@ -154,3 +154,17 @@ def test_energy_curve_breaks_at_points_that_are_not_ok():
     gammas, values = curve(rows, "energy_normalized")
     assert gammas == [0.1, 0.2, 0.3]
     assert values[0] == 1.04 and np.isnan(values[1]) and values[2] == 1.0
+
+
+def test_sweep_overrides_apply_to_every_point(tmp_path):
+    """A sweep file's ``overrides`` reach every point (here: the reduced-coordinate plant), are checked
+    before anything runs, and are recorded in each point's scenario."""
+    f = _sweep_file(tmp_path, [0.0, 0.5], limits="overrides: [plant.kind=reduced, plant.reduced_substeps=2]\n")
+    assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "out"), "--workers", "1"]) == 0
+    for key in ("gamma_0.000", "gamma_0.500"):
+        point = tmp_path / "out" / "points" / "jump" / key
+        assert json.loads((point / "metrics.json").read_text())["plant_kind"] == "reduced"
+        assert "reduced_substeps: 2" in (point / "scenario.yaml").read_text()
+    bad = _sweep_file(tmp_path, [0.0], name="bad.yaml", limits="overrides: [plant.kind=reduced, meshcat=true]\n")
+    assert main(["sweep", "energy", "--sweep", str(bad), "--out", str(tmp_path / "bad")]) == 2
+    assert not (tmp_path / "bad").exists()

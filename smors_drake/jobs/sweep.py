@@ -39,6 +39,8 @@ class EnergySweepConfig:
     # How every point is judged (lost_tracking, ground_strike); absent = each base scenario's own.
     limits: RunLimits | None = None
     write_replays: bool = False  # Meshcat replays per point (2.5 MB each)
+    # Scenario or vehicle overrides for every point, KEY=VALUE as --set (e.g. "plant.kind=reduced")
+    overrides: list[str] = dataclasses.field(default_factory=list)
 
 
 def load_sweep(path) -> tuple[EnergySweepConfig, list[tuple[str, Path]]]:
@@ -83,7 +85,7 @@ def sweep_points(cfg: EnergySweepConfig, gaits: list[tuple[str, Path]]) -> list[
 
     points = []
     for label, base in gaits:
-        loaded = load_scenario(base)
+        loaded = load_scenario(base, overrides=cfg.overrides)
         ball = loaded.scenario.reference
         if not hasattr(ball, "gravity_fraction"):
             raise ParameterError(f"{base}: key 'reference': the energy sweep needs a !BouncingBall reference")
@@ -93,8 +95,8 @@ def sweep_points(cfg: EnergySweepConfig, gaits: list[tuple[str, Path]]) -> list[
         h = loaded.time_step_s
         duration = max(1, round(cfg.forward_distance_m / ball.forward_speed_mps / h)) * h  # whole plant steps
         for g in sorted(cfg.gravity_fractions):
-            overrides = [f"reference.gravity_fraction={g!r}", f"duration_s={duration!r}",
-                         f"name={loaded.scenario.name}_{gamma_key(g)}"]
+            overrides = list(cfg.overrides) + [f"reference.gravity_fraction={g!r}", f"duration_s={duration!r}",
+                                               f"name={loaded.scenario.name}_{gamma_key(g)}"]
             if cfg.limits is not None:
                 lim = cfg.limits
                 overrides.append(f"limits={{max_position_error_m: {lim.max_position_error_m!r}, "
