@@ -8,8 +8,11 @@ controller system runs) and Drake-evaluated (its reference implementation).
 Prints only; nothing here is asserted.
 
     python analysis/benchmark_control.py [--repeats 5] [--duration 6] [--scenario FILE] [--time-step H]
+                                         [--set KEY=VALUE ...]
 
 ``--time-step 0`` runs at the scenario's own step (the jump's converged 0.5 ms) instead of 2 ms.
+``--set`` overrides scenario keys in every run, e.g. ``plant.kind=reduced`` (the bare plant is then the
+reduced-coordinate plant on the same constant trim inputs).
 """
 
 import argparse
@@ -42,10 +45,10 @@ def _time(diagram, context, duration):
     return duration / (time.perf_counter() - start)
 
 
-def closed_loop_rtf(duration, scenario=STEP, constant_law=False, h=H):
+def closed_loop_rtf(duration, scenario=STEP, constant_law=False, h=H, overrides=()):
     """The closed loop; with ``constant_law`` the same diagram whose law returns the hover trim
     (every system, port and logger still runs: the difference to the full loop is the law)."""
-    loaded = load_scenario(scenario, duration_s=duration, time_step_s=h)
+    loaded = load_scenario(scenario, duration_s=duration, time_step_s=h, overrides=list(overrides))
     built = build_diagram(loaded)
     if constant_law:
         u_trim = built.trim.u if built.trim is not None else solve_hover_trim(
@@ -56,10 +59,26 @@ def closed_loop_rtf(duration, scenario=STEP, constant_law=False, h=H):
     return _time(built.diagram, context, duration)
 
 
-def bare_plant_rtf(duration, scenario=STEP, h=H):
+def bare_plant_rtf(duration, scenario=STEP, h=H, overrides=()):
     """The scenario's vehicle, hovering on constant trim inputs (no controller, no contact)."""
-    loaded = load_scenario(scenario, duration_s=duration, time_step_s=h)
+    loaded = load_scenario(scenario, duration_s=duration, time_step_s=h, overrides=list(overrides))
     trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
+    if loaded.scenario.plant.kind == "reduced":
+        from smors_drake.model.reduced_plant import ReducedPlant
+
+        builder = DiagramBuilder()
+        handles = build_plant(DiagramBuilder(), loaded.params, settings=loaded.scenario.plant)  # its layout
+        plant = builder.AddSystem(ReducedPlant(loaded.params, handles, loaded.time_step_s,
+                                               loaded.scenario.plant.gravity_mps2,
+                                               substeps=loaded.scenario.plant.reduced_substeps))
+        inputs = builder.AddSystem(ConstantVectorSource(trim.u))
+        builder.Connect(inputs.get_output_port(), plant.get_input_port())
+        diagram = builder.Build()
+        context = diagram.CreateDefaultContext()
+        s = trim.state
+        plant.set_reduced_state(plant.GetMyMutableContextFromRoot(context),
+                                np.concatenate([s.p_WB, s.quat_WB, s.q_arms, s.nu]))
+        return _time(diagram, context, duration)
     builder = DiagramBuilder()
     handles = build_plant(builder, loaded.params, settings=loaded.scenario.plant)
     reaction = add_chord_reference(builder, handles)
@@ -107,15 +126,18 @@ def main():
     parser.add_argument("--scenario", default=str(STEP), help="closed-loop scenario (default: the step)")
     parser.add_argument("--time-step", type=float, default=H,
                         help="plant step [s] (default: 2 ms, the issues' benchmark step; 0: the scenario's own)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="scenario override for every run, e.g. plant.kind=reduced (repeatable)")
     args = parser.parse_args()
-    h = args.time_step or load_scenario(args.scenario).time_step_s
+    h = args.time_step or load_scenario(args.scenario, overrides=args.set).time_step_s
     closed, bare, infra = [], [], []
     for _ in range(args.repeats):
-        closed.append(closed_loop_rtf(args.duration, args.scenario, h=h))
-        bare.append(bare_plant_rtf(args.duration, args.scenario, h=h))
-        infra.append(closed_loop_rtf(args.duration, args.scenario, constant_law=True, h=h))
+        closed.append(closed_loop_rtf(args.duration, args.scenario, h=h, overrides=args.set))
+        bare.append(bare_plant_rtf(args.duration, args.scenario, h=h, overrides=args.set))
+        infra.append(closed_loop_rtf(args.duration, args.scenario, constant_law=True, h=h, overrides=args.set))
     ratio = [b / c for c, b in zip(closed, bare, strict=True)]
-    print(f"{args.duration:g} s at h = {h * 1e3:g} ms, {args.repeats} interleaved repeats (medians):")
+    print(f"{args.duration:g} s at h = {h * 1e3:g} ms, {args.repeats} interleaved repeats (medians)"
+          + (f", with {' '.join(args.set)}" if args.set else "") + ":")
     name = Path(args.scenario).stem
     print(f"  closed loop ({name:>5})       real-time factor {statistics.median(closed):6.2f}  (all: "
           + ", ".join(f"{v:.2f}" for v in closed) + ")")
