@@ -355,7 +355,10 @@ class ReducedPlant(LeafSystem):
 
     def _update(self, context, discrete_state):
         ints, floats, tips, contact = self._vehicle
-        x, u = context.get_discrete_state(self._x).get_value(), self._u.Eval(context)
+        # plain writable float arrays: the types the kernels were compiled for in __init__ (Drake hands out
+        # read-only views, which numba would compile anew inside the first simulated step)
+        x = np.array(context.get_discrete_state(self._x).get_value(), dtype=float)
+        u = np.array(self._u.Eval(context), dtype=float)
         substeps = self.substeps
         while True:  # a hard impact the step cannot resolve: retry it in finer substeps, up to 16 times finer
             x_next, tip_contact, plant_x, iterations, converged = plant_step(
