@@ -155,9 +155,13 @@ def _run(loaded: LoadedScenario, built: BuiltDiagram, progress, interrupt: threa
             times, states, data = times[:bad], states[:bad], {k: v[:bad] for k, v in data.items()}
         if len(times):
             chunk = step_series(loaded, built, times, states, data)
-            failure = first_failure(chunk, limits) if status == "ok" else None
+            # a run that diverged is judged on the samples it reached: with stop, a limit met before the
+            # divergence ended the run there (the solver's failure after it is kept in the message)
+            judge = status == "ok" or (status == "diverged" and limits.stop)
+            failure = first_failure(chunk, limits) if judge else None
             if failure is not None:
-                status, failure_time, error = failure[0], failure[1], failure[2]
+                later = f" (then, past the stop: {error})" if status == "diverged" else ""
+                status, failure_time, error = failure[0], failure[1], failure[2] + later
                 if limits.stop:
                     keep = times <= failure_time + 1e-12
                     times, states = times[keep], states[keep]

@@ -306,13 +306,15 @@ def test_attitude_from_velocity_is_a_proper_rotation():
 def test_non_finite_state_stops_with_clear_error_and_keeps_log(tmp_path):
     """A plant made to diverge (segment springs far too stiff for the step: the explicit spring of the
     discrete plant is unstable, a case the scenario check refuses, here bypassed) ends with status
-    diverged, the time in the message, and its finite log up to then."""
+    diverged, the time in the message, and its finite log up to then. The limits do not stop it (with
+    stop it is judged lost first: its attitude passes 45 deg before its state goes non-finite)."""
     import json
 
     from smors_drake.jobs.simulate import simulate_to_dir
 
     loaded = load_scenario(STEP, duration_s=2.0)
     loaded.params.soft_arm.segment2.bending_stiffness_Nm_per_rad = 1e5
+    loaded.scenario.limits.stop = False
     out = tmp_path / "run"
     metrics = simulate_to_dir(loaded, out, console=False)
     assert metrics["status"] == "diverged"

@@ -138,3 +138,29 @@ def test_ctrl_c_on_a_sweep_stops_cleanly_and_resumes(tmp_path, presses):
     assert rerun.returncode == 0, rerun.stderr
     assert f"{finished} of 8 points already done" in rerun.stderr
     assert len((out / "energy.csv").read_text().splitlines()) == 9
+
+
+def test_a_limit_met_before_a_divergence_is_what_ends_the_run(monkeypatch):
+    """The run is judged on the samples it reached before the solver failed: a ground strike earlier in the
+    same check interval is the run's status (with stop, the run ends there), and the failure after it is
+    kept in the message. Here the reduced plant's 3 m drop strikes at ~0.773 s and its step is made to
+    fail from 0.785 s, in the same 50 ms interval."""
+    from smors_drake.model.reduced_plant import ReducedPlant
+    from smors_drake.scenario import load_scenario
+    from smors_drake.simulate import run
+
+    step = ReducedPlant._update
+
+    def failing(self, context, discrete_state):
+        if context.get_time() >= 0.785:
+            raise RuntimeError("injected solver failure")
+        step(self, context, discrete_state)
+
+    monkeypatch.setattr(ReducedPlant, "_update", failing)
+    loaded = load_scenario("diagrams/drop.yaml", time_step_s=0.0005,
+                           overrides=["plant.kind=reduced", "initial.hub_position_m=[0, 0, 3]"])
+    result = run(loaded)
+    assert result.status == "ground_strike", (result.status, result.error)
+    assert 0.76 < result.failure_time_s < 0.785
+    assert "injected solver failure" in result.error
+    assert result.times[-1] <= result.failure_time_s + 1e-12

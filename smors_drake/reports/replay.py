@@ -22,6 +22,7 @@ def arc_points(q: float, L: float, n: int = ARC_BEADS) -> np.ndarray:
 FORCE_SCALE_M_PER_N = 0.02  # arrow length per newton of the ground's force on a tip (a tip's share of the
 # weight, ~6 N, draws 12 cm)
 FOLLOW_SPAN_M = 1.5  # a run whose hub moves farther than this is replayed with the view following it
+MAX_GROUND_LINES = 400  # the ground lines of a followed replay (a 200 m path at 0.5 m)
 OVERLAY = "/drake/smors_overlay"  # under /drake, so the view's shift moves it with the vehicle's world
 
 
@@ -97,7 +98,10 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     if follow:  # a 3/4 view 1.8 m from the vehicle, kept while the world moves under it
         meshcat.SetCameraPose(start + np.array([-1.0, -1.5, 0.8]), start + np.array([0.0, 0.0, -0.1]))
         meshcat.SetProperty("/Grid", "visible", False)  # the grid would stand still while the world moves
-        for x in np.arange(np.floor(hub_path[:, 0].min()) - 2.0, hub_path[:, 0].max() + 3.0, 0.5):
+        # every 0.5 m under the path, at most MAX_GROUND_LINES of them (a run that flew off, e.g. one that
+        # diverged, would otherwise ask for millions)
+        lines = np.arange(np.floor(hub_path[:, 0].min()) - 2.0, hub_path[:, 0].max() + 3.0, 0.5)
+        for x in lines[:: max(1, int(np.ceil(len(lines) / MAX_GROUND_LINES)))]:
             meshcat.SetLine(f"{OVERLAY}/ground_lines/x{x:+.1f}", np.array([[x, x], [-2.0, 2.0], [0.002, 0.002]]),
                             1.0, Rgba(0.5, 0.5, 0.45, 1.0))
     else:
