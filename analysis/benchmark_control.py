@@ -75,9 +75,7 @@ def bare_plant_rtf(duration, scenario=STEP, h=H, overrides=()):
         builder.Connect(inputs.get_output_port(), plant.get_input_port())
         diagram = builder.Build()
         context = diagram.CreateDefaultContext()
-        s = trim.state
-        plant.set_reduced_state(plant.GetMyMutableContextFromRoot(context),
-                                np.concatenate([s.p_WB, s.quat_WB, s.q_arms, s.nu]))
+        plant.set_reduced_state(plant.GetMyMutableContextFromRoot(context), reduced_state_to_vector(trim.state))
         return _time(diagram, context, duration)
     builder = DiagramBuilder()
     handles = build_plant(builder, loaded.params, settings=loaded.scenario.plant)

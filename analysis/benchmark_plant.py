@@ -43,6 +43,7 @@ def time_reduced_plant_drop(duration: float, h: float) -> tuple[float, float]:
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource
 
+    from smors_drake.control.law import reduced_state_to_vector
     from smors_drake.model.plant import build_plant
     from smors_drake.model.reduced_plant import ReducedPlant
 
@@ -56,7 +57,7 @@ def time_reduced_plant_drop(duration: float, h: float) -> tuple[float, float]:
     context = diagram.CreateDefaultContext()
     pc = plant.GetMyMutableContextFromRoot(context)
     s = initial_reduced_state(loaded)
-    plant.set_reduced_state(pc, np.concatenate([s.p_WB, s.quat_WB, s.q_arms, s.nu]))
+    plant.set_reduced_state(pc, reduced_state_to_vector(s))
     simulator = Simulator(diagram, context)
     simulator.Initialize()
     start = time.perf_counter()

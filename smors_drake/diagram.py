@@ -221,8 +221,7 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
         tips.set_name("tip_contact_forces")
         builder.Connect(reduced.GetOutputPort("tip_contact"), tips.get_input_port())
         ctx.systems["tip_contact_forces"] = tips
-    # every plant step (the metrics' resolution; simulate.run thins the written logs to log_period_s)
-    else:
+    else:  # every plant step (the metrics' resolution; simulate.run thins the written logs to log_period_s)
         ctx.logged["contact_force"] = plant.get_generalized_contact_forces_output_port(handles.model_instance)
     if handles.is_soft and reduced is None:  # the ground's force on each tip and where it acts (the replay draws it)
         from smors_drake.systems.contact_sensor import TipContactForces
@@ -256,8 +255,10 @@ def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None
     handles = built.handles
     plant = handles.plant
     if built.reduced_plant is not None:
+        from smors_drake.control.law import reduced_state_to_vector
+
         built.reduced_plant.set_reduced_state(built.reduced_plant.GetMyMutableContextFromRoot(context),
-                                              np.concatenate([state.p_WB, state.quat_WB, state.q_arms, state.nu]))
+                                              reduced_state_to_vector(state))
     elif handles.is_soft:
         pc = plant.GetMyMutableContextFromRoot(context)
         plant.SetPositions(pc, augmented_positions(handles, state))

@@ -262,3 +262,22 @@ def test_stale_compiled_layout_is_recompiled(monkeypatch):
     monkeypatch.setattr(compiled_law, "LAYOUT_SIGNATURE", compiled_law.LAYOUT_SIGNATURE + 1)
     compiled_law.warm_up()
     assert set(recompiled) == set(compiled.KERNELS) | set(compiled_law._KERNELS)
+
+
+def test_stale_reduced_plant_kernels_are_recompiled(monkeypatch, params):
+    """The reduced plant's kernels carry the compiled model's code: building the plant's vehicle checks both
+    signatures (the compiled model's too, as there may be no controller to warm up) and recompiles a
+    stale cache (the recompile calls recorded, not run)."""
+    from smors_drake.model import reduced_plant
+
+    assert reduced_plant.compiled_layout_signature() == reduced_plant.LAYOUT_SIGNATURE
+    recompiled = []
+    for module in (compiled, reduced_plant):
+        for name in module.KERNELS:
+            monkeypatch.setattr(getattr(module, name), "recompile", lambda name=name: recompiled.append(name))
+    reduced_plant._compiled_vehicle(params, 9.81, 1e-4)
+    assert recompiled == []
+    monkeypatch.setattr(compiled, "LAYOUT_SIGNATURE", compiled.LAYOUT_SIGNATURE + 1)
+    monkeypatch.setattr(reduced_plant, "LAYOUT_SIGNATURE", reduced_plant.LAYOUT_SIGNATURE + 1)
+    reduced_plant._compiled_vehicle(params, 9.81, 1e-4)
+    assert set(recompiled) == set(compiled.KERNELS) | set(reduced_plant.KERNELS)

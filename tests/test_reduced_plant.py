@@ -9,6 +9,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from smors_drake.control.law import reduced_state_to_vector
 from smors_drake.layout import REDUCED_STATE
 from smors_drake.model.reduced import ReducedPccModel, ReducedState
 from smors_drake.model.reduced_plant import ReducedPlant, _compiled_vehicle, reduced_plant_step, sphere_plane_force_N
@@ -16,10 +17,6 @@ from smors_drake.params import STANDARD_GRAVITY_MPS2
 
 U = np.array([4.0, 3.0, 2.0, 3.5, 2.5, 3.0, 0.8, -0.5, 1.2])  # N x 6, N m x 3 (as test_plant_vs_reduced)
 T_COMPARE = 0.01
-
-
-def _vector(state: ReducedState) -> np.ndarray:
-    return np.concatenate([state.p_WB, state.quat_WB, state.q_arms, state.nu])
 
 
 def _run_kernel(params, x, u, h, T, gravity=STANDARD_GRAVITY_MPS2):
@@ -105,14 +102,14 @@ def test_converges_to_the_exact_reduced_dynamics(params):
     change = np.abs(nu_T - state.nu).max()
     errors, q_errors = [], []
     for h in (5e-4, 1.25e-4):
-        x, _ = _run_kernel(params, _vector(state), U, h, T_COMPARE)
+        x, _ = _run_kernel(params, reduced_state_to_vector(state), U, h, T_COMPARE)
         errors.append(np.abs(x[REDUCED_STATE.start("v_WB"):] - nu_T).max() / change)
         q_errors.append(np.abs(REDUCED_STATE.get(x, "q_arms") - q_T).max())
     assert errors[0] / errors[1] > 3.0, errors  # first order: 4
     assert q_errors[0] / q_errors[1] > 3.0, q_errors
     assert q_errors[0] < 1e-2, q_errors
     nu_half, _ = integrate_reduced(model, state, U, T_COMPARE - 5e-4 / 2)
-    x, _ = _run_kernel(params, _vector(state), U, 5e-4, T_COMPARE)
+    x, _ = _run_kernel(params, reduced_state_to_vector(state), U, 5e-4, T_COMPARE)
     staggered = np.abs(x[REDUCED_STATE.start("v_WB"):] - nu_half).max() / change
     assert staggered < 0.05, staggered
 
@@ -143,7 +140,7 @@ def test_passive_undamped_flight_keeps_its_energy(params):
 
     spreads, drifts = [], []
     for h in (5e-4, 2.5e-4, 1.25e-4):
-        x = _vector(state)
+        x = reduced_state_to_vector(state)
         E0 = energy(x)
         trace = []
         for _ in range(round(2.0 / h)):
@@ -174,7 +171,7 @@ def test_resting_vehicle_carries_its_weight_on_the_tips(params):
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     pc = plant.GetMyMutableContextFromRoot(context)
-    plant.set_reduced_state(pc, _vector(initial_reduced_state(loaded)))
+    plant.set_reduced_state(pc, reduced_state_to_vector(initial_reduced_state(loaded)))
     simulator = Simulator(diagram, context)
     simulator.AdvanceTo(2.0)
     p_before = plant.GetOutputPort("reduced_state").Eval(pc)[:3].copy()
@@ -204,7 +201,7 @@ def _sliding_contact_state(params):
     from smors_drake.scenario import load_scenario
 
     state = initial_reduced_state(load_scenario("diagrams/drop.yaml"))
-    x = _vector(state)
+    x = reduced_state_to_vector(state)
     rng = np.random.default_rng(3)
     x[REDUCED_STATE.start("v_WB"):] = np.concatenate([[0.3, -0.2, -0.4], [0.5, -0.3, 0.8], rng.normal(size=6)])
     ints, floats, tips, contact = _compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
@@ -283,7 +280,7 @@ def test_plant_state_output_is_the_manifold_map(params):
     rng = np.random.default_rng(7)
     for k in range(6):
         state = random_state(rng, special=[0.0, 1e-7, -0.4, 1.1, 2.0, -2.5] if k == 0 else None)
-        system.set_reduced_state(context, _vector(state))
+        system.set_reduced_state(context, reduced_state_to_vector(state))
         J, _ = velocity_map(handles, state)
         expected = np.concatenate([augmented_positions(handles, state), J @ state.nu])
         np.testing.assert_allclose(system.GetOutputPort("plant_state").Eval(context), expected, rtol=0, atol=1e-14)
@@ -295,7 +292,7 @@ def test_hover_trim_is_an_equilibrium_of_the_reduced_plant(params):
     from smors_drake.model.trim import solve_hover_trim
 
     trim = solve_hover_trim(params, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0])
-    x0 = _vector(trim.state)
+    x0 = reduced_state_to_vector(trim.state)
     x, forces = _run_kernel(params, x0, trim.u, 5e-4, 1.0)
     assert np.abs(forces).max() == 0.0  # 1 m up: no contact
     np.testing.assert_allclose(x[:3], x0[:3], atol=1e-9)  # m after 1 s

@@ -295,12 +295,8 @@ def warm_up() -> None:
     if not any(here.glob("compiled_law.control_law-*.nbi")):
         print("smors: compiling the controller (numba; once per installation, ~30-60 s; cached afterwards)",
               file=sys.stderr, flush=True)
-    if model.compiled_layout_signature() != model.LAYOUT_SIGNATURE:
-        for name in model.KERNELS:
-            getattr(model, name).recompile()
-    if compiled_layout_signature() != LAYOUT_SIGNATURE:
-        for name in _KERNELS:
-            globals()[name].recompile()
+    model.recompile_if_stale(model)
+    model.recompile_if_stale(sys.modules[__name__], _KERNELS)
     f1, i1, f = types.float64[::1], types.int64[::1], types.float64
     control_law.compile((i1, f1, f1, f1, f1, f))
     control_law_from_plant.compile((i1, f1, f1, i1, f1, f1, f))

@@ -54,6 +54,16 @@ def compiled_layout_signature():
     return LAYOUT_SIGNATURE
 
 
+def recompile_if_stale(module, kernels=None) -> None:
+    """Recompile ``module``'s kernels (``kernels``, default ``module.KERNELS``) when the machine code in
+    numba's cache was built for another ``module.LAYOUT_SIGNATURE`` (its ``compiled_layout_signature()``
+    returns the one it was built with): numba freezes globals and the code of other files into its cache
+    and does not see them change."""
+    if module.compiled_layout_signature() != module.LAYOUT_SIGNATURE:
+        for name in kernels if kernels is not None else module.KERNELS:
+            getattr(module, name).recompile()
+
+
 @njit(cache=True)
 def _unpack(ints, floats):
     nb = ints[0]

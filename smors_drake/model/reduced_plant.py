@@ -43,15 +43,16 @@ _NU = REDUCED_STATE.start("v_WB")
 N_TIPS = 3
 MAX_NEWTON_ITERATIONS = 30
 NEWTON_TOLERANCE = 1e-8  # on a full Newton step [m/s, rad/s]: moves a position by < 1e-10 m per step
-# What numba freezes into the cached machine code besides this file: the layout's offsets and the compiled
-# model it calls (numba does not see a change in another file). ``_compiled_vehicle`` recompiles on a mismatch.
-SOURCE_SIGNATURE = zlib.crc32((repr(REDUCED_STATE.signature()) + Path(compiled.__file__).read_text()).encode())
+# What numba freezes into the cached machine code besides this file: the compiled model's layouts and
+# series (its LAYOUT_SIGNATURE) and the compiled model's own code, which these kernels carry a copy of
+# (numba does not see a change in another file). ``_compiled_vehicle`` recompiles on a mismatch.
+LAYOUT_SIGNATURE = zlib.crc32(repr((compiled.LAYOUT_SIGNATURE, Path(compiled.__file__).read_text())).encode())
 
 
 @njit(cache=True)
-def compiled_source_signature():
-    """SOURCE_SIGNATURE as it was when this machine code was compiled."""
-    return SOURCE_SIGNATURE
+def compiled_layout_signature():
+    """LAYOUT_SIGNATURE as it was when this machine code was compiled."""
+    return LAYOUT_SIGNATURE
 
 
 @njit(cache=True)
@@ -287,12 +288,13 @@ def plant_state_index(handles) -> np.ndarray:
 
 def _compiled_vehicle(params, gravity_mps2: float, stiction_mps: float):
     """(ints, floats, tips, contact): the compiled tree of ``params`` at ``gravity_mps2`` and its tip contact."""
+    import sys
+
     from smors_drake.model.compiled_tree import CompiledTree
     from smors_drake.model.reduced import ReducedPccModel
 
-    if compiled_source_signature() != SOURCE_SIGNATURE:  # cached for another layout or compiled model
-        for name in KERNELS:
-            globals()[name].recompile()
+    compiled.recompile_if_stale(compiled)  # also when no controller (whose warm-up checks it) is built
+    compiled.recompile_if_stale(sys.modules[__name__])
     model = ReducedPccModel(params, gravity_mps2=gravity_mps2)
     ints, floats = CompiledTree(model).packed()
     tips = np.array([int(s.end_body.index()) - 1 for s in model.handles.segments if s.j == 2], dtype=np.int64)
@@ -345,8 +347,7 @@ class ReducedPlant(LeafSystem):
         self.DeclareStateOutputPort("reduced_state", self._x)
         self.DeclareStateOutputPort("plant_state", self._plant_state)
         self.DeclareStateOutputPort("tip_contact", self._contact)
-        self.newton_iterations = 0  # summed over every step this system took, in any context (a diagnostic)
-        self.retried_steps = 0  # steps retried in finer substeps (diagnostic, as newton_iterations)
+        self.retried_steps = 0  # steps retried in finer substeps, summed over this system's runs (a diagnostic)
         self.set_name("reduced_plant")
         # compile (or load from numba's cache) now, not inside the first simulated step
         rest = np.zeros(REDUCED_STATE.size)
@@ -369,9 +370,8 @@ class ReducedPlant(LeafSystem):
             self.retried_steps += 1
         if not converged:  # the Simulator reports it as a failed step (a run: "diverged", its log kept)
             raise RuntimeError(f"reduced plant: the implicit step at t = {context.get_time():.6f} s did not converge "
-                               f"in {substeps} substeps; a smaller plant.time_step_s or a larger "
-                               "plant.reduced_substeps may resolve the impact")
-        self.newton_iterations += iterations
+                               f"in {substeps} substeps ({iterations} Newton iterations); a smaller "
+                               "plant.time_step_s or a larger plant.reduced_substeps may resolve the impact")
         discrete_state.get_mutable_vector(self._x).SetFromVector(x_next)
         discrete_state.get_mutable_vector(self._contact).SetFromVector(tip_contact)
         discrete_state.get_mutable_vector(self._plant_state).SetFromVector(plant_x)
@@ -387,5 +387,5 @@ class ReducedPlant(LeafSystem):
         context.SetDiscreteState(int(self._contact), np.zeros(6 * N_TIPS))
 
 
-KERNELS = ("compiled_source_signature", "sphere_plane_force", "_contact", "_residual", "_quaternion_step",
+KERNELS = ("compiled_layout_signature", "sphere_plane_force", "_contact", "_residual", "_quaternion_step",
            "reduced_plant_step", "_advance", "plant_step", "augmented_plant_state")
