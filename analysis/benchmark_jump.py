@@ -1,18 +1,17 @@
-"""Benchmark: the main job (diagrams/jump.yaml) at its default step against the old default, and what
-writing its outputs costs.
+"""Benchmark: the main job (diagrams/jump.yaml) at its default, against the MultibodyPlant and the old
+default, and what writing its outputs costs.
 
     python analysis/benchmark_jump.py [--repeats 3] [--duration 4.0]
 
-Interleaved in one run, ``--repeats`` times each: the jump as it was simulated before issue #12's
-convergence work (h = 0.25 ms, 7.5 mm tip mesh), at today's step with the old mesh, at today's
-defaults (h = 0.5 ms, 3.75 mm tip mesh: the converged step and mesh of analysis/step_size_study.py),
-and on the reduced-coordinate plant (``plant.kind: reduced``) at 0.25 ms, at 0.5 ms with two
-integration substeps (both converged by the rule) and at 0.5 ms (not converged); all with the
-zero-delay control hold of today (its cost is within the noise: ~12 us per step).
-Printed: real-time factor of the simulation, CPU time of the process per plant step and per
+Interleaved in one run, ``--repeats`` times each: the jump on the MultibodyPlant as it was simulated
+before issue #12's convergence work (h = 0.25 ms, 7.5 mm tip mesh) and at its converged step (h = 0.5
+ms, 3.75 mm tip mesh: analysis/step_size_study.py), and on the reduced-coordinate plant (the default,
+``plant.kind: reduced``) at 0.5 ms in two integration substeps (the default: converged by the rule), at
+0.25 ms (converged) and at 0.5 ms without substeps (not converged); all with the zero-delay control
+hold. Printed: real-time factor of the simulation, CPU time of the process per plant step and per
 simulated second (medians; the CPU time is less sensitive to other load on a shared machine), each
 configuration's CPU per simulated second relative to the first (median of the per-repeat ratios),
-and, for the defaults, the wall time of each output the job writes (``jobs.simulate.write_run_outputs``
+and, for the default, the wall time of each output the job writes (``jobs.simulate.write_run_outputs``
 with its timing dict: the job's own code, log.csv included as ``--csv`` writes it), medians.
 Prints only; nothing here is asserted.
 """
@@ -25,20 +24,17 @@ from pathlib import Path
 
 from smors_drake.diagram import build_diagram
 from smors_drake.jobs.simulate import write_run_outputs
-from smors_drake.scenario import load_scenario
+from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
 from smors_drake.simulate import run
 
 JUMP = Path(__file__).resolve().parents[1] / "diagrams" / "jump.yaml"
 OLD_MESH = "vehicle.contact.tip_mesh_resolution_m=0.0075"
 CONFIGS = {
-    "h 0.25 ms, 7.5 mm tips (before)": ["plant.time_step_s=0.00025", OLD_MESH],
-    "h 0.5 ms, 7.5 mm tips": [OLD_MESH],
-    "h 0.5 ms, 3.75 mm tips (default)": [],
-    # the same scenario on the reduced-coordinate plant: at its converged step (the step-size study
-    # with --set plant.kind=reduced) and at the default step, where it is not converged
-    "reduced plant, h 0.25 ms (converged)": ["plant.kind=reduced", "plant.time_step_s=0.00025"],
-    "reduced plant, h 0.5 ms, 2 substeps (converged)": ["plant.kind=reduced", "plant.reduced_substeps=2"],
-    "reduced plant, h 0.5 ms (not converged)": ["plant.kind=reduced"],
+    "MultibodyPlant, h 0.25 ms, 7.5 mm tips (before)": [*MULTIBODY_PLANT, "plant.time_step_s=0.00025", OLD_MESH],
+    "MultibodyPlant, h 0.5 ms, 3.75 mm tips (converged)": list(MULTIBODY_PLANT),
+    "reduced plant, h 0.5 ms, 2 substeps (default)": [],
+    "reduced plant, h 0.25 ms (converged)": ["plant.reduced_substeps=1", "plant.time_step_s=0.00025"],
+    "reduced plant, h 0.5 ms (not converged)": ["plant.reduced_substeps=1"],
 }
 
 
@@ -84,7 +80,7 @@ def main():
           "build = diagram build):")
     for name in CONFIGS:
         ratio = statistics.median(a / b for a, b in zip(cpu_per_s[name], cpu_per_s[base], strict=True))
-        print(f"  {name:<48} {statistics.median(rtf[name]):.2f}x real time, {statistics.median(us_per_step[name]):.0f} "
+        print(f"  {name:<52} {statistics.median(rtf[name]):.2f}x real time, {statistics.median(us_per_step[name]):.0f} "
               f"us CPU per plant step, {statistics.median(cpu_per_s[name]):.2f} s CPU per simulated s "
               f"({ratio:.2f} of the first), build {statistics.median(build[name]):.2f} s")
     print("outputs of the default configuration [s], medians: " + ", ".join(

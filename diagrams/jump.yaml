@@ -7,11 +7,21 @@ vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
 plant:
-  # s: 0.5 ms, by the convergence rule (analysis/step_size_study.py): every metric within 5%, the
-  # energy within 2%, of the run at h/4 (measured against 0.125 ms: peak position and attitude errors
-  # 1.6% and 0.1%, RMS 4.0% and 3.2%, speed lost per landing 3.4%, energy 0.2%). At 1 ms the peak
-  # position error is 13% low, at the paper's 2 ms 24%. The controller still runs every 2 ms.
+  # The reduced-coordinate plant (model/reduced_plant.py): the vehicle in its 12 PCC coordinates,
+  # the tips' hydroelastic spheres in closed form. The MultibodyPlant (the augmented chain with
+  # Drake's meshed hydroelastic contact, `--set plant.kind=multibody --set plant.reduced_substeps=1`)
+  # gives the same run within 5.5% (tests/test_jump.py) at a fifth of the speed: its SAP step
+  # costs more than a 4x-real-time budget allows at any converged step (README, modelling).
+  kind: reduced
+  # s: 0.5 ms with two integration substeps (the dynamics at 0.25 ms; controller inputs, logs and
+  # judgement every 0.5 ms), by the convergence rule (analysis/step_size_study.py): every metric
+  # within 5%, the energy within 2%, of the run at h/4 (measured against 0.125 ms with two
+  # substeps: peak position and attitude errors 1.1% and 0.2%, RMS 2.9% and 4.9%, speed lost per
+  # landing 2.6%, energy 0.7%). Without the substeps the peak position error is 24% off. The
+  # MultibodyPlant passes the rule at 0.5 ms too (1.6, 0.1, 4.0, 3.2, 2.9, 0.2%). The controller
+  # still runs every 2 ms.
   time_step_s: 0.0005
+  reduced_substeps: 2
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
   hub_rpy_deg: [0.0, 0.0, 0.0]

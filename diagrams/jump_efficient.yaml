@@ -11,10 +11,14 @@ vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
 plant:
-  # s: 0.5 ms, by the convergence rule (analysis/step_size_study.py): every metric within 2.9%, the
-  # energy within 0.1%, of h/4 at this gravity fraction (0.3); at full gravity within 3.1% and 0.5%.
-  # 2 ms passes at 0.3 (within 2.8% of 0.5 ms) but not at full gravity (energy 5.4%, RMS position 11%).
+  # The reduced-coordinate plant, as jump.yaml (which says why).
+  kind: reduced
+  # s: 0.5 ms with two integration substeps, by the convergence rule (analysis/step_size_study.py):
+  # every metric within 1.6%, the energy within 0.2%, of h/4 (0.125 ms, two substeps) at this gravity
+  # fraction (0.3); at full gravity within 0.8% and 0.4%; on vehicles/second.yaml within 2.0% and 0.2%.
+  # On the MultibodyPlant 0.5 ms passes too (2.9% and 0.1%; at full gravity 3.1% and 0.5%).
   time_step_s: 0.0005
+  reduced_substeps: 2
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
   hub_rpy_deg: [0.0, 0.0, 0.0]

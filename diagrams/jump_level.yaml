@@ -10,11 +10,15 @@ vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
 plant:
-  # s: 0.25 ms, by the convergence rule (analysis/step_size_study.py): every metric within 3.4%, the
-  # energy within 0.2%, of h/4. At 0.5 ms the peaks, RMS errors and energy pass (within 1.6%), but the
-  # speed lost per landing is 12.5% off: a short rebound after the first landing loses -0.045 m/s
-  # at 0.5 ms against +0.003 m/s at 0.125 ms.
-  time_step_s: 0.00025
+  # The reduced-coordinate plant, as jump.yaml (which says why).
+  kind: reduced
+  # s: 0.5 ms with four integration substeps (the dynamics at 0.125 ms), by the convergence rule
+  # (analysis/step_size_study.py): every metric within 2.9%, the energy within 0.1%, of h/4 (0.125 ms,
+  # four substeps). With two substeps the peak position and attitude errors are 7.2% off: a short
+  # rebound after the first landing needs the finer step. On the MultibodyPlant this variant needs
+  # h = 0.25 ms (at 0.5 ms the speed lost per landing is 12.5% off).
+  time_step_s: 0.0005
+  reduced_substeps: 4
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
   hub_rpy_deg: [0.0, 0.0, 0.0]

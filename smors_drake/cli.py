@@ -315,7 +315,7 @@ def main(argv=None) -> int:
     except (ParameterError, RunDirectoryError) as e:
         print(f"smors: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:  # outside a simulation (which keeps what it did): nothing half-written is left
+    except KeyboardInterrupt:  # a simulation keeps what it did; a run whose log and metrics are written is kept
         print("smors: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except SystemError as e:  # a Ctrl-C inside compiled (numba) code comes out wrapped like this

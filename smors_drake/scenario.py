@@ -246,6 +246,12 @@ def _builtin_variants() -> None:
     import smors_drake.variants  # noqa: F401
 
 
+# The overrides that put a scenario on the other plant kind (the jump scenarios run on the reduced
+# plant; drop, hover and step on the MultibodyPlant). As --set arguments, or overrides= of load_scenario.
+MULTIBODY_PLANT = ("plant.kind=multibody", "plant.reduced_substeps=1")
+REDUCED_PLANT = ("plant.kind=reduced", "plant.reduced_substeps=2")
+
+
 # omega h of the stiffest arm mode the plant step may reach: the discrete plant applies the bending
 # springs explicitly, unstable beyond 2 (measured: drops diverged from omega h = 2.0-2.3 and were
 # clean up to 1.5-2.2 for stiffnesses of 30-300 N m/rad); 1.5 keeps a margin.

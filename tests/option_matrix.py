@@ -29,8 +29,14 @@ DIAGRAMS = ROOT / "diagrams"
 BASES = {
     "closed": ("step.yaml", 0.3),  # 0.5 m and 20 deg steps from hover, pseudo-inverse, 2 ms
     "passive": ("drop.yaml", 0.3),  # the passive drop: the tips land at about 0.21 s
-    "jump": ("jump_efficient.yaml", 0.8),  # the gait: release, landing, push-off; 0.5 ms, bounded QP
+    "jump": ("jump_efficient.yaml", 0.8),  # the gait: release, landing, push-off; 0.5 ms, bounded QP, reduced plant
 }
+# Options the reduced-coordinate plant refuses (it does not model them): in a base on the reduced plant
+# they are run on the MultibodyPlant (scenario.MULTIBODY_PLANT); the refusal itself is tested in
+# tests/test_reduced_plant.py.
+MULTIBODY_ONLY = ("plant.contact_model", "plant.discrete_contact_approximation", "plant.chord_",
+                  "plant.body_ground_contact", "limits.stop", "limits.ground_strike", "meshcat", "wind_gust.")
+ON_MULTIBODY = {"plant.kind": "multibody", "plant.reduced_substeps": 1}
 
 # Where each option acts (first matching key prefix wins).
 PLACES = (
@@ -76,6 +82,8 @@ CONTEXT = {
     ("plant.time_step_s", "hi", "passive"): {"arm_model": "rigid"},  # the PCC arms need h <= 4 ms (step rule)
     ("duration_s", "lo"): {"plant.time_step_s": 0.001, "controller.period_s": 0.001},  # one plant step
     ("plant.reduced_substeps", "hi"): {"plant.kind": "reduced"},  # the reduced plant's own option
+    ("plant.reduced_substeps", "lo", "jump"): {},  # one substep on the reduced plant
+    ("plant.kind", "multibody", "jump"): {"plant.reduced_substeps": 1},  # the substeps are the reduced plant's
     ("controller.period_s", "lo"): {"plant.time_step_s": 1e-5, "duration_s": 0.01},
     ("controller.contact_sensor.period_s", "lo"): {"plant.time_step_s": 1e-5, "duration_s": 0.02},
     ("controller.contact_sensor.force_on_N", "lo"): {"controller.contact_sensor.force_off_N": 0.0},
@@ -274,6 +282,8 @@ def cases(only: str = "") -> list[Case]:
                 if (key, end) in SKIPPED_ENDS:
                     continue
                 extra = CONTEXT.get((key, end), {}) | CONTEXT.get((key, end, base), {})
+                if key.startswith(MULTIBODY_ONLY) and loaded.scenario.plant.kind == "reduced":
+                    extra = ON_MULTIBODY | extra
                 duration = extra.pop("duration_s", BASES[base][1])
                 if loaded.scenario.controller.needs_reference is False:
                     extra = {k: v for k, v in extra.items() if not k.startswith("controller.")}

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from smors_drake.diagram import build_diagram
-from smors_drake.scenario import load_scenario
+from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
 from smors_drake.simulate import run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,12 +31,14 @@ BODIES = {"hub_collision"} | {f"rotor{i}_collision" for i in range(1, 7)}
 
 def test_tips_only_when_a_ground_strike_stops_the_run_else_every_body():
     jump = ROOT / "diagrams/jump.yaml"
-    assert _ground_partners(load_scenario(jump, duration_s=0.01)) == TIPS  # limits: strike stops (the default)
-    assert _ground_partners(load_scenario(jump, duration_s=0.01, overrides=["limits.stop=false"])) == TIPS | BODIES
-    assert _ground_partners(load_scenario(jump, duration_s=0.01, overrides=["limits.ground_strike=false"])) == \
-        TIPS | BODIES
-    assert _ground_partners(load_scenario(jump, duration_s=0.01, overrides=["plant.body_ground_contact=always"])) \
-        == TIPS | BODIES
+
+    def partners(*overrides):  # the main job on the MultibodyPlant (the reduced plant has tips only)
+        return _ground_partners(load_scenario(jump, duration_s=0.01, overrides=[*MULTIBODY_PLANT, *overrides]))
+
+    assert partners() == TIPS  # limits: strike stops (the default)
+    assert partners("limits.stop=false") == TIPS | BODIES
+    assert partners("limits.ground_strike=false") == TIPS | BODIES
+    assert partners("plant.body_ground_contact=always") == TIPS | BODIES
 
 
 def test_left_out_pairs_change_nothing_up_to_the_strike_and_the_kept_pairs_hold_the_hub_up():

@@ -18,7 +18,7 @@ from smors_drake.model.manifold import add_chord_reference
 from smors_drake.model.plant import PlantSettings, build_plant
 from smors_drake.model.reduced import ReducedState, augmented_positions, velocity_map
 from smors_drake.model.trim import solve_hover_trim
-from smors_drake.scenario import load_scenario
+from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
 from smors_drake.simulate import run
 from smors_drake.systems.contact_sensor import ContactSensorConfig, TipContactSensor, tip_normal_forces
 from smors_drake.systems.rotors import hover_power_W
@@ -50,10 +50,10 @@ def test_three_energy_measures_against_closed_forms_for_constant_thrust(params):
     assert hover_power_W(f, params) == pytest.approx(p_mt)
 
 
-@pytest.fixture(scope="module")
-def efficient_run():
-    """The energy-saving gait over its first two landings."""
-    loaded = load_scenario(EFFICIENT, duration_s=1.6)
+@pytest.fixture(scope="module", params=[(), MULTIBODY_PLANT], ids=["reduced", "multibody"])
+def efficient_run(request):
+    """The energy-saving gait over its first two landings, on its reduced plant and on the MultibodyPlant."""
+    loaded = load_scenario(EFFICIENT, duration_s=1.6, overrides=list(request.param))
     return run(loaded)
 
 
@@ -178,13 +178,13 @@ def test_contact_law_at_zero_gains_is_gravity_compensation(params):
 
 
 def test_efficient_gait_meets_the_convergence_rule():
-    """jump_efficient.yaml's default step (0.5 ms) passes the convergence rule against h/4 = 0.125 ms
-    (evaluation.convergence: each metric within 5%, the energy within 2%; measured 0.2, 1.7, 1.9, 2.9, 2.9
-    and 0.1%; even 2 ms passes against 0.5 ms, within 2.8%)."""
+    """jump_efficient.yaml's default step (0.5 ms in two substeps on the reduced plant) passes the
+    convergence rule against h/4 = 0.125 ms (evaluation.convergence: each metric within 5%, the energy
+    within 2%; measured 1.6, 0.8, 1.2, 0.7, 1.1 and 0.2%)."""
     from smors_drake.evaluation.convergence import against_quarter_step
 
     default = load_scenario(EFFICIENT)
-    assert default.time_step_s == 0.0005
+    assert default.time_step_s == 0.0005 and default.scenario.plant.kind == "reduced"
     coarse, fine, failed = against_quarter_step(default)
     assert not failed, (failed, coarse, fine)
 

@@ -9,16 +9,17 @@ import pytest
 from smors_drake.cli import main
 from smors_drake.control.trajectories import BouncingBallConfig, DeformableBall, bouncing_ball_reference
 from smors_drake.layout import REFERENCE
-from smors_drake.scenario import load_scenario, scenario_yaml
+from smors_drake.scenario import MULTIBODY_PLANT, load_scenario, scenario_yaml
 from smors_drake.simulate import run
 
 JUMP = "diagrams/jump.yaml"
 DOCUMENTED_KEYS = (
     "peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
     "peak_attitude_error_deg_contact", "peak_position_error_m_flight", "peak_attitude_error_deg_flight",
-    "contact_intervals_s", "first_touch_order", "propeller_energy_J", "realtime_factor", "pcc_residual_max_m",
-    "scenario", "scenario_definition", "parameter_hash",
+    "contact_intervals_s", "first_touch_order", "propeller_energy_J", "realtime_factor", "plant_kind",
+    "integration_step_s", "scenario", "scenario_definition", "parameter_hash",
 )
+ON_MULTIBODY = [a for o in MULTIBODY_PLANT for a in ("--set", o)]  # the main job on the MultibodyPlant
 
 
 def test_ball_apex_period_and_energy_match_closed_forms():
@@ -110,17 +111,31 @@ def jump_run(tmp_path_factory):
     return out
 
 
-def test_default_jump_metrics(jump_run):
-    m = json.loads((jump_run / "metrics.json").read_text())
+@pytest.fixture(scope="module")
+def multibody_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("jump") / "multibody"
+    assert main(["simulate", JUMP, "--out", str(out), *ON_MULTIBODY]) == 0
+    return out
+
+
+@pytest.mark.parametrize("kind", ["reduced", "multibody"])
+def test_default_jump_metrics(kind, request):
+    run_dir = request.getfixturevalue("jump_run" if kind == "reduced" else "multibody_run")
+    m = json.loads((run_dir / "metrics.json").read_text())
     for key in DOCUMENTED_KEYS:
         assert key in m, key
-    assert m["status"] == "ok"
+    assert m["status"] == "ok" and m["plant_kind"] == kind
     for key in DOCUMENTED_KEYS:
         if isinstance(m[key], float):
             assert np.isfinite(m[key]), key
     assert len(m["contact_intervals_s"]) >= 3  # it lands on every bounce
     assert sorted(m["first_touch_order"]) == [1, 3, 5]
-    assert m["pcc_residual_max_m"] < 1e-4  # measured 2.0e-5 m at the default 0.5 ms, 4.4e-4 m at 2 ms
+    if kind == "multibody":
+        assert m["pcc_residual_max_m"] < 1e-4  # measured 2.0e-5 m at the default 0.5 ms, 4.4e-4 m at 2 ms
+        assert m["integration_step_s"] == 0.0005
+    else:
+        assert "pcc_residual_max_m" not in m  # no manifold to hold: nothing measured, nothing reported
+        assert m["integration_step_s"] == 0.00025  # 0.5 ms in two substeps
     assert m["commands_outside_limits_fraction"] == 0.0  # bounded allocation
     assert 0.0 < m["peak_position_error_m_contact"] < 1.0 and m["peak_attitude_error_deg"] < 45
 
@@ -157,9 +172,10 @@ def test_report_command_rewrites_report(jump_run):
 
 
 @pytest.mark.parametrize("h", [0.0005, 0.001, 0.002])
-def test_contact_is_stable_for_step_sizes(h):
+@pytest.mark.parametrize("plant", [(), MULTIBODY_PLANT], ids=["reduced", "multibody"])
+def test_contact_is_stable_for_step_sizes(h, plant):
     """Through the first landing (0.8 s) at each step: no solver failure, no energy blow-up."""
-    loaded = load_scenario(JUMP, duration_s=0.8, time_step_s=h)
+    loaded = load_scenario(JUMP, duration_s=0.8, time_step_s=h, overrides=list(plant))
     r = run(loaded)
     assert r.status == "ok", r.error
     v = r.states[:, r.built.handles.plant.num_positions():]
@@ -186,14 +202,16 @@ def test_replay_draws_the_arcs():
 
 
 def test_default_jump_meets_the_convergence_rule(jump_run):
-    """The main job's default step (0.5 ms) passes the convergence rule against h/4 = 0.125 ms: peak
-    and RMS position and attitude errors and the speed lost per landing within 5%, energy within 2%,
-    the same landings (measured 1.6, 0.1, 4.0, 3.2, 2.9 and 0.2%); at the paper's 2 ms the peak
-    position error is 24% low, so the default is not 2 ms. The default run is the CLI's (its log.npz)."""
+    """The main job's default step (0.5 ms in two substeps on the reduced plant) passes the convergence
+    rule against h/4 = 0.125 ms (two substeps): peak and RMS position and attitude errors and the speed
+    lost per landing within 5%, energy within 2%, the same landings (measured 1.1, 0.2, 2.9, 4.9, 2.6 and
+    0.7%). Without the substeps it does not (peak position error 24% off). The default run is the CLI's
+    (its log.npz)."""
     from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
 
     default = load_scenario(JUMP)
-    assert default.time_step_s == 0.0005
+    plant = default.scenario.plant
+    assert (plant.kind, plant.time_step_s, plant.reduced_substeps) == ("reduced", 0.0005, 2)
     log = np.load(jump_run / "log.npz")
     series = {k[len("step_"):]: log[k] for k in log.files if k.startswith("step_")}
     coarse = metrics_from(json.loads((jump_run / "metrics.json").read_text()), series)
@@ -202,10 +220,24 @@ def test_default_jump_meets_the_convergence_rule(jump_run):
     assert not failed, (failed, coarse, fine)
 
 
+def test_multibody_plant_meets_the_convergence_rule_at_the_same_step(multibody_run):
+    """The MultibodyPlant passes the rule at 0.5 ms too (measured 1.6, 0.1, 4.0, 3.2, 2.9 and 0.2% against
+    0.125 ms); at the paper's 2 ms its peak position error is 24% low."""
+    from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
+
+    loaded = load_scenario(JUMP, overrides=list(MULTIBODY_PLANT))
+    assert loaded.time_step_s == 0.0005
+    log = np.load(multibody_run / "log.npz")
+    series = {k[len("step_"):]: log[k] for k in log.files if k.startswith("step_")}
+    coarse = metrics_from(json.loads((multibody_run / "metrics.json").read_text()), series)
+    coarse, fine, failed = against_quarter_step(loaded, coarse)
+    assert coarse["landings"] >= 3
+    assert not failed, (failed, coarse, fine)
+
+
 def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
-    """jump_level.yaml is a copy of jump.yaml but for its attitude and its step (each scenario's own
-    by the convergence rule: 0.25 ms, where 0.5 ms fails on the speed lost per landing); this keeps
-    the copy from drifting."""
+    """jump_level.yaml is a copy of jump.yaml but for its attitude and its substeps (each scenario's own
+    by the convergence rule: four, where two fail on the peak errors); this keeps the copy from drifting."""
     import dataclasses
 
     main_job = load_scenario(JUMP).scenario
@@ -214,35 +246,22 @@ def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
     variant = dataclasses.replace(variant, name=main_job.name, description=main_job.description)
     variant.reference.attitude = main_job.reference.attitude
     variant.reference.level_band_m = main_job.reference.level_band_m
-    assert variant.plant.time_step_s == 0.00025
-    variant.plant.time_step_s = main_job.plant.time_step_s
+    assert variant.plant.reduced_substeps == 4
+    variant.plant.reduced_substeps = main_job.plant.reduced_substeps
     assert scenario_yaml(variant) == scenario_yaml(main_job)
 
 
-def test_reduced_plant_kind_runs_the_main_job_like_the_multibody_plant(jump_run, tmp_path):
-    """The main job on the reduced-coordinate plant (``plant.kind: reduced``) at the default 0.5 ms step with
-    two integration substeps: judged ok, landing as often, and within a few percent of the MultibodyPlant's
-    run (two implementations of the model: augmented chain with meshed contact, and exact PCC dynamics
-    with the spheres in closed form). Measured: peak position error 0.430 m against 0.408 (5.5%), peak
-    attitude 15.4 against 15.4 deg, energy 1063 against 1060 J; and the reduced plant itself passes the
-    convergence rule there against 0.125 ms (worst metric: RMS attitude error, 4.9%). Without the
-    substeps it does not (peak position error 24% off)."""
-    from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
-
-    out = tmp_path / "reduced"
-    overrides = ["plant.kind=reduced", "plant.reduced_substeps=2"]
-    assert main(["simulate", JUMP, "--out", str(out)] + [a for o in overrides for a in ("--set", o)]) == 0
-    multibody = json.loads((jump_run / "metrics.json").read_text())
-    reduced = json.loads((out / "metrics.json").read_text())
-    assert reduced["status"] == "ok"
+def test_the_main_job_on_both_plants_agrees(jump_run, multibody_run):
+    """The main job on the reduced-coordinate plant (its default) and on the MultibodyPlant, at the same
+    0.5 ms step: both ok, landing as often, and within a few percent (two implementations of the model:
+    exact PCC dynamics with the spheres in closed form, and the augmented chain with Drake's meshed
+    hydroelastic contact). Measured: peak position error 0.430 m against 0.408 (5.5%), peak attitude
+    15.4 against 15.4 deg, energy 1063 against 1060 J."""
+    multibody = json.loads((multibody_run / "metrics.json").read_text())
+    reduced = json.loads((jump_run / "metrics.json").read_text())
+    assert reduced["status"] == multibody["status"] == "ok"
+    assert (reduced["plant_kind"], multibody["plant_kind"]) == ("reduced", "multibody")
     assert len(reduced["contact_intervals_s"]) == len(multibody["contact_intervals_s"])
-    assert "pcc_residual_max_m" not in reduced  # no manifold to hold: nothing measured, nothing reported
-    assert reduced["plant_kind"] == "reduced" and reduced["integration_step_s"] == 0.00025
     for key, tolerance in (("peak_position_error_m", 0.10), ("peak_attitude_error_deg", 0.05),
                            ("propeller_energy_J", 0.02)):
         assert abs(reduced[key] / multibody[key] - 1) < tolerance, (key, reduced[key], multibody[key])
-    log = np.load(out / "log.npz")
-    series = {k[len("step_"):]: log[k] for k in log.files if k.startswith("step_")}
-    coarse, fine, failed = against_quarter_step(load_scenario(JUMP, overrides=overrides),
-                                                metrics_from(reduced, series))
-    assert not failed, (failed, coarse, fine)

@@ -310,13 +310,14 @@ def test_hover_trim_is_an_equilibrium_of_the_reduced_plant(params):
 def test_reduced_plant_kind_refuses_what_it_does_not_model(override, key):
     """Options the reduced plant does not model are refused in one line naming the file and key, before
     anything runs (the hub and discs are not in contact, so a run must stop at a ground strike)."""
-    from smors_drake.scenario import load_scenario
+    from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
     from smors_drake.yaml_io import ParameterError
 
+    assert load_scenario("diagrams/jump.yaml").scenario.plant.kind == "reduced"  # the main job's plant
     with pytest.raises(ParameterError, match=key) as error:
-        load_scenario("diagrams/jump.yaml", overrides=["plant.kind=reduced", *override])
+        load_scenario("diagrams/jump.yaml", overrides=override)
     assert "plant.kind: reduced" in str(error.value) and "diagrams/jump.yaml" in str(error.value)
-    load_scenario("diagrams/jump.yaml", overrides=override)  # the MultibodyPlant takes it
+    load_scenario("diagrams/jump.yaml", overrides=[*MULTIBODY_PLANT, *override])  # the MultibodyPlant takes it
 
 
 def test_substeps_are_steps_of_a_fraction_of_h(params):
@@ -345,7 +346,9 @@ def test_substeps_belong_to_the_reduced_plant():
     from smors_drake.yaml_io import ParameterError
 
     with pytest.raises(ParameterError, match="'plant.reduced_substeps'.*plant.kind: multibody"):
-        load_scenario("diagrams/jump.yaml", overrides=["plant.reduced_substeps=2"])
+        load_scenario("diagrams/drop.yaml", overrides=["plant.reduced_substeps=2"])
+    with pytest.raises(ParameterError, match="'plant.reduced_substeps'.*plant.kind: multibody"):
+        load_scenario("diagrams/jump.yaml", overrides=["plant.kind=multibody"])  # its 2 substeps too
 
 
 def test_a_hard_impact_is_retried_in_finer_substeps_and_judged():

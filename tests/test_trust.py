@@ -83,8 +83,10 @@ def _wait_for(predicate, timeout: float, what: str, explain=None) -> None:
 
 def test_ctrl_c_on_simulate_keeps_the_run_so_far(tmp_path):
     out = tmp_path / "run"
-    proc = subprocess.Popen(SMORS + ["simulate", str(ROOT / "diagrams/jump.yaml"), "--out", str(out)], cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True, text=True)
+    # 40 s simulated (8-20 s of wall time): the interrupt lands inside the simulation
+    command = ["simulate", str(ROOT / "diagrams/jump.yaml"), "--out", str(out), "--duration", "40"]
+    proc = subprocess.Popen(SMORS + command, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            start_new_session=True, text=True)
     stage = lambda: [p for p in tmp_path.glob(".run.partial-*") if (p / "run.log").exists()]  # noqa: E731
     _wait_for(lambda: stage() and "simulating" in (stage()[0] / "run.log").read_text(), 120, "the run to start")
     time.sleep(1.5)
@@ -95,8 +97,36 @@ def test_ctrl_c_on_simulate_keeps_the_run_so_far(tmp_path):
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["status"] == "interrupted" and "interrupted" in metrics["error"]
     log = np.load(out / "log.npz")
-    assert 0.0 < log["time_s"][-1] < 4.0
+    assert 0.0 < log["time_s"][-1] < 40.0
     assert "run interrupted" in (out / "run.log").read_text()
+
+
+def test_ctrl_c_while_the_outputs_are_written_keeps_the_run(tmp_path, monkeypatch):
+    """Ctrl-C after the simulation, while the replay is written: the run directory is kept with the run's log
+    and metrics (and what reproduces it), without the half-written replay, run.log says so, the command exits
+    130; before log.npz and metrics.json are complete nothing is kept."""
+    import smors_drake.reports.replay as replay
+
+    def interrupted(result, path):
+        Path(path).write_text("<html>half")  # a half-written file must not be left
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(replay, "write_replay", interrupted)
+    out = tmp_path / "run"
+    assert main(["simulate", str(ROOT / "diagrams/drop.yaml"), "--out", str(out), "--duration", "0.05"]) == 130
+    kept = {p.name for p in out.iterdir()}
+    assert {"log.npz", "metrics.json", "scenario.yaml", "run.log", "diagram.dot"} <= kept
+    assert not kept & {"replay.html", "report.html", "response.png"}, kept
+    assert json.loads((out / "metrics.json").read_text())["status"] == "ok"
+    assert "interrupted while writing the outputs" in (out / "run.log").read_text()
+    assert not list(tmp_path.glob(".run.partial-*"))
+
+    import smors_drake.jobs.simulate as job
+
+    monkeypatch.setattr(job, "write_state_log", lambda out, result: (_ for _ in ()).throw(KeyboardInterrupt))
+    early = tmp_path / "early"
+    assert main(["simulate", str(ROOT / "diagrams/drop.yaml"), "--out", str(early), "--duration", "0.05"]) == 130
+    assert not early.exists() and not list(tmp_path.glob(".early.partial-*"))
 
 
 def _small_sweep(tmp_path) -> Path:

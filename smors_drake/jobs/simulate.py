@@ -67,7 +67,7 @@ def write_run_outputs(out: Path, result, replay: bool = True, csv: bool = False,
 
     timed("log.npz", lambda: write_state_log(out, result))
     metrics = timed("metrics", lambda: {"job": "simulate"} | run_metrics(result))
-    write_metrics(out, metrics)
+    timed("metrics.json", lambda: write_metrics(out, metrics))
     if log is not None:
         for warning in metrics.get("warnings", []):
             log.warning(warning)
@@ -99,6 +99,7 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
     from smors_drake.simulate import run
 
     out = Path(out)
+    interrupted = False
     with staged_run_dir(out, overwrite) as stage:
         log = open_run_log(stage, console=console, name=out)
         try:
@@ -118,18 +119,46 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
                     progress.done()
             if result.status != "ok":
                 log.error("run %s: %s", result.status.replace("_", " "), result.error)
-            metrics = write_run_outputs(stage, result, replay=replay, csv=csv, log=log)
-            if replay:
-                log.info("Meshcat replay: %s", out / "replay.html")
-            log.info("report: %s", out / "report.html")
-            residual = metrics.get("pcc_residual_max_m")
-            log.info("simulated %.3f s in %.2f s wall (real-time factor %.2f) on the %s plant; %s; status %s",
-                     metrics["sim_time_s"], metrics["wall_time_s"], metrics["realtime_factor"], metrics["plant_kind"],
-                     f"PCC residual max {residual:.3g} m" if residual is not None else "on the PCC manifold exactly",
-                     metrics["status"])
-            log.info("results in %s: %s", out, ", ".join(sorted(p.name for p in stage.iterdir())))
-            if console:
-                print(f"{s.name}:\n{summary_table(metrics)}", file=sys.stderr)
+            written = {}  # output -> wall time [s], filled as each output is complete
+            try:
+                metrics = write_run_outputs(stage, result, replay=replay, csv=csv, log=log, timings=written)
+            except KeyboardInterrupt:
+                if "metrics.json" not in written:
+                    raise  # the run's log and metrics are not written yet: the staged directory goes
+                _keep_the_run(stage, written, log, out)
+                interrupted = True
+            if not interrupted:
+                if replay:
+                    log.info("Meshcat replay: %s", out / "replay.html")
+                log.info("report: %s", out / "report.html")
+                residual = metrics.get("pcc_residual_max_m")
+                log.info("simulated %.3f s in %.2f s wall (real-time factor %.2f) on the %s plant; %s; status %s",
+                         metrics["sim_time_s"], metrics["wall_time_s"], metrics["realtime_factor"],
+                         metrics["plant_kind"], f"PCC residual max {residual:.3g} m" if residual is not None
+                         else "on the PCC manifold exactly", metrics["status"])
+                log.info("results in %s: %s", out, ", ".join(sorted(p.name for p in stage.iterdir())))
+                if console:
+                    print(f"{s.name}:\n{summary_table(metrics)}", file=sys.stderr)
         finally:
             close_run_log(log)
+    if interrupted:
+        raise KeyboardInterrupt  # the command exits 130 ("smors: interrupted"); the run directory is kept
     return metrics
+
+
+# What a run directory keeps when Ctrl-C stops the writing of its figures, replay or report: the run
+# itself (its log and metrics) and what reproduces it.
+KEPT_ON_INTERRUPT = frozenset({"scenario.yaml", "vehicle.yaml", "scenario_source.yaml", "run.log", "log.npz",
+                               "metrics.json"})
+
+
+def _keep_the_run(stage: Path, written: dict, log, out: Path) -> None:
+    """Ctrl-C while the outputs were written, after log.npz and metrics.json: remove what is not complete
+    (a half-written figure or replay) and say in run.log what is kept and how to get the rest."""
+    keep = KEPT_ON_INTERRUPT | {name for name in ("log.csv", "diagram.dot") if name in written}
+    for path in stage.iterdir():
+        if path.name not in keep:
+            shutil.rmtree(path) if path.is_dir() else path.unlink()
+    log.error("interrupted while writing the outputs; kept %s. The figures, the replay and the report are not kept "
+              "(one may be half-written): `smors simulate %s --out NEW` reruns the run (bit-identical)",
+              ", ".join(sorted(p.name for p in stage.iterdir())), out / "scenario.yaml")
