@@ -64,18 +64,10 @@ def bare_plant_rtf(duration, scenario=STEP, h=H, overrides=()):
     loaded = load_scenario(scenario, duration_s=duration, time_step_s=h, overrides=list(overrides))
     trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
     if loaded.scenario.plant.kind == "reduced":
-        from smors_drake.model.reduced_plant import ReducedPlant
+        from smors_drake.model.reduced_plant import bare_reduced_plant
 
-        builder = DiagramBuilder()
-        handles = build_plant(DiagramBuilder(), loaded.params, settings=loaded.scenario.plant)  # its layout
-        plant = builder.AddSystem(ReducedPlant(loaded.params, handles, loaded.time_step_s,
-                                               loaded.scenario.plant.gravity_mps2,
-                                               substeps=loaded.scenario.plant.reduced_substeps))
-        inputs = builder.AddSystem(ConstantVectorSource(trim.u))
-        builder.Connect(inputs.get_output_port(), plant.get_input_port())
-        diagram = builder.Build()
-        context = diagram.CreateDefaultContext()
-        plant.set_reduced_state(plant.GetMyMutableContextFromRoot(context), reduced_state_to_vector(trim.state))
+        diagram, context, _ = bare_reduced_plant(loaded.params, loaded.scenario.plant,
+                                                 reduced_state_to_vector(trim.state), trim.u)
         return _time(diagram, context, duration)
     builder = DiagramBuilder()
     handles = build_plant(builder, loaded.params, settings=loaded.scenario.plant)

@@ -40,24 +40,13 @@ def time_drop(arm_model: str, duration: float, h: float) -> float:
 
 def time_reduced_plant_drop(duration: float, h: float) -> tuple[float, float]:
     """(real-time factor, final hub height [m]) of the drop on the reduced-coordinate plant."""
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource
-
     from smors_drake.control.law import reduced_state_to_vector
-    from smors_drake.model.plant import build_plant
-    from smors_drake.model.reduced_plant import ReducedPlant
+    from smors_drake.model.reduced_plant import bare_reduced_plant
 
     loaded = load_scenario(DROP, duration_s=duration, time_step_s=h)
-    builder = DiagramBuilder()
-    handles = build_plant(DiagramBuilder(), loaded.true_params, settings=loaded.scenario.plant)  # its layout
-    plant = builder.AddSystem(ReducedPlant(loaded.true_params, handles, h, loaded.scenario.plant.gravity_mps2))
-    zero = builder.AddSystem(ConstantVectorSource(np.zeros(9)))  # the drop is passive
-    builder.Connect(zero.get_output_port(), plant.get_input_port())
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    pc = plant.GetMyMutableContextFromRoot(context)
-    s = initial_reduced_state(loaded)
-    plant.set_reduced_state(pc, reduced_state_to_vector(s))
+    diagram, context, plant = bare_reduced_plant(loaded.true_params, loaded.scenario.plant,
+                                                 reduced_state_to_vector(initial_reduced_state(loaded)))
+    pc = plant.GetMyContextFromRoot(context)
     simulator = Simulator(diagram, context)
     simulator.Initialize()
     start = time.perf_counter()

@@ -22,7 +22,7 @@ Drake plant (``smors_drake.params``, the packaged default vehicle) and has the s
   (``ContactChoice``), friction 0.8 on elliptic cones.
 
 One run prints side by side: the cost of a step (MuJoCo at 2 ms and 0.25 ms against the Drake
-soft plant), a free oscillation (no gravity, no ground, hub free in space) against the Drake
+soft plant and Drake's reduced-coordinate plant), a free oscillation (no gravity, no ground, hub free in space) against the Drake
 plant and the continuous reduced PCC model, and the passive drop of ``diagrams/drop.yaml``.
 Nothing is asserted here (``tests/test_mujoco_anchor.py`` checks the model).
 
@@ -425,6 +425,30 @@ def time_drake(params, h, duration, repeats) -> list[float]:
     return out
 
 
+def time_reduced_plant(params, h, duration, repeats) -> list[float]:
+    """Microseconds per step of Drake's reduced-coordinate plant (``plant.kind: reduced``) alone on the
+    same drop (no loggers)."""
+    from pydrake.systems.analysis import Simulator
+
+    from smors_drake.control.law import reduced_state_to_vector
+    from smors_drake.model.plant import PlantSettings
+    from smors_drake.model.reduced import ReducedState
+    from smors_drake.model.reduced_plant import bare_reduced_plant
+
+    x0 = reduced_state_to_vector(ReducedState([0.0, 0.0, 0.3], [1.0, 0.0, 0.0, 0.0],
+                                              params.per_segment("rest_curvature_rad")))
+    n = round(duration / h)
+    out = []
+    for _ in range(repeats):
+        diagram, ctx, _ = bare_reduced_plant(params, PlantSettings(time_step_s=h), x0)
+        sim = Simulator(diagram, ctx)
+        sim.Initialize()
+        start = time.perf_counter()
+        sim.AdvanceTo(n * h)
+        out.append((time.perf_counter() - start) / n * 1e6)
+    return out
+
+
 # ----------------------------------------------------------------------------- 2. free oscillation
 def free_initial(params) -> np.ndarray:
     q = np.array(params.per_segment("rest_curvature_rad"))
@@ -728,16 +752,21 @@ def main() -> None:
 
     # -- 1. speed
     print(f"\n1. speed: microseconds per step over the passive drop from 0.3 m ({args.duration:g} s), medians")
-    print(_row("", "MuJoCo", "Drake", "Drake/MuJoCo"))
+    print(_row("", "MuJoCo", "Drake", "Drake reduced", "Drake/MuJoCo", "reduced/MuJoCo"))
     n_drake = max(1, (args.repeats + 1) // 2)
     for h in STEPS_S:
         mj = time_mujoco(params, h, args.duration, args.repeats, contact)
         dr = time_drake(params, h, args.duration, n_drake)
-        print(_row(f"h = {h * 1e3:g} ms", f"{statistics.median(mj):.1f}", f"{statistics.median(dr):.1f}",
-                   f"{statistics.median(dr) / statistics.median(mj):.1f}x")
-              + f"   (MuJoCo {', '.join(f'{v:.1f}' for v in mj)}; Drake {', '.join(f'{v:.0f}' for v in dr)})")
+        rd = time_reduced_plant(params, h, args.duration, args.repeats)
+        mj_, dr_, rd_ = statistics.median(mj), statistics.median(dr), statistics.median(rd)
+        print(_row(f"h = {h * 1e3:g} ms", f"{mj_:.1f}", f"{dr_:.1f}", f"{rd_:.1f}", f"{dr_ / mj_:.1f}x",
+                   f"{rd_ / mj_:.1f}x")
+              + f"   (MuJoCo {', '.join(f'{v:.1f}' for v in mj)}; Drake {', '.join(f'{v:.0f}' for v in dr)}; "
+                f"reduced {', '.join(f'{v:.0f}' for v in rd)})")
     print(f"  MuJoCo: mj_step, Euler, Newton, elliptic cones, {args.repeats} repeats. Drake: plant + SceneGraph + "
-          f"chord reference and reaction, SAP 'lagged', hydroelastic, no loggers, {n_drake} repeats. One thread each.")
+          f"chord reference and reaction, SAP 'lagged', hydroelastic, no loggers, {n_drake} repeats. Drake reduced: "
+          f"the reduced-coordinate plant alone (12 PCC coordinates, the tips in closed form), {args.repeats} repeats. "
+          "One thread each.")
 
     # -- 2. free oscillation
     theta_seen = []

@@ -24,6 +24,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, Multiplexer
+from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from smors_drake.model.manifold import add_chord_reference, connect_generalized_forces
 from smors_drake.model.plant import SmorsPlantHandles, build_plant
@@ -133,11 +134,19 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
     if s.plant.kind == "reduced":
         from smors_drake.model.reduced_plant import ReducedPlant
 
-        # the same vehicle as a MultibodyPlant, outside the diagram: kinematics, layouts, judgement, replay
-        handles = build_plant(DiagramBuilder(), loaded.true_params, s.arm_model, settings=s.plant)
+        # the same vehicle as a MultibodyPlant, outside the diagram: kinematics, layouts, judgement, replay;
+        # its SceneGraph in the diagram, the poses driven by the reduced plant's plant_state (live Meshcat,
+        # and geometry queries for a plugin)
+        handles = build_plant(None, loaded.true_params, s.arm_model, settings=s.plant)
         reduced = builder.AddSystem(ReducedPlant(loaded.true_params, handles, h, s.plant.gravity_mps2,
                                                  substeps=s.plant.reduced_substeps))
         state_port = reduced.GetOutputPort("plant_state")
+        builder.AddSystem(handles.scene_graph)
+        to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(handles.plant, input_multibody_state=True))
+        to_pose.set_name("plant_state_to_geometry_pose")
+        builder.Connect(state_port, to_pose.get_input_port())
+        builder.Connect(to_pose.get_output_port(),
+                        handles.scene_graph.get_source_pose_port(handles.plant.get_source_id()))
     else:
         handles = build_plant(builder, loaded.true_params, s.arm_model, settings=s.plant,  # the simulated vehicle
                               body_ground_contact=body_contact)
@@ -176,7 +185,7 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
             applied.set_name("applied_inputs")
             builder.Connect(actuators.thrust, applied.get_input_port(0))
             builder.Connect(actuators.tendon_torque, applied.get_input_port(1))
-            builder.Connect(applied.get_output_port(), reduced.get_input_port())
+            builder.Connect(applied.get_output_port(), reduced.GetInputPort("u"))
         else:
             propellers = add_propellers(builder, handles, connect_forces=False)
             spatial_forces.append(propellers.get_spatial_forces_output_port())
@@ -195,7 +204,10 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
 
         gust = builder.AddSystem(HubGust(handles.hub.index(), s.wind_gust))
         gust.set_name("wind_gust")
-        spatial_forces.append(gust.get_output_port())
+        if reduced is not None:
+            builder.Connect(gust.GetOutputPort("force_W"), reduced.GetInputPort("hub_force_W"))
+        else:
+            spatial_forces.append(gust.GetOutputPort("spatial_forces"))
         ctx.systems["wind_gust"] = gust
     if len(spatial_forces) == 1:
         builder.Connect(spatial_forces[0], plant.get_applied_spatial_force_input_port())
@@ -213,7 +225,7 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
 
             zero = builder.AddSystem(ConstantVectorSource(np.zeros(9)))
             zero.set_name("no_inputs")
-            builder.Connect(zero.get_output_port(), reduced.get_input_port())
+            builder.Connect(zero.get_output_port(), reduced.GetInputPort("u"))
         ctx.logged["tip_contact"] = reduced.GetOutputPort("tip_contact")
         from smors_drake.systems.contact_sensor import TipContactSamples
 

@@ -312,9 +312,6 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
     if p.kind == "reduced":  # what the reduced-coordinate plant does not model
         why = "with plant.kind: reduced"
         c.require(s.arm_model == "pcc", "arm_model", s.arm_model, f"pcc {why} (it is the PCC model)")
-        c.require(not s.meshcat, "meshcat", s.meshcat, f"false {why} (no SceneGraph to draw live; the replay works)")
-        c.require(not s.wind_gust.active, "wind_gust.force_N", s.wind_gust.force_N,
-                  f"zero (no gust) {why}: it takes no external force")
         c.require(p.body_ground_contact != "always", "plant.body_ground_contact", p.body_ground_contact,
                   f"auto {why}: only its tips touch the ground")
         defaults = PlantSettings()

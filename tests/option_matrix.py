@@ -31,11 +31,12 @@ BASES = {
     "passive": ("drop.yaml", 0.3),  # the passive drop: the tips land at about 0.21 s
     "jump": ("jump_efficient.yaml", 0.8),  # the gait: release, landing, push-off; 0.5 ms, bounded QP, reduced plant
 }
-# Options the reduced-coordinate plant refuses (it does not model them): in a base on the reduced plant
+# Options the reduced-coordinate plant refuses (the MultibodyPlant's own keys, and the hub's and discs'
+# contact, which it does not model): in a base on the reduced plant
 # they are run on the MultibodyPlant (scenario.MULTIBODY_PLANT); the refusal itself is tested in
 # tests/test_reduced_plant.py.
 MULTIBODY_ONLY = ("plant.contact_model", "plant.discrete_contact_approximation", "plant.chord_",
-                  "plant.body_ground_contact", "limits.stop", "limits.ground_strike", "meshcat", "wind_gust.")
+                  "plant.body_ground_contact", "limits.stop", "limits.ground_strike")
 ON_MULTIBODY = {"plant.kind": "multibody", "plant.reduced_substeps": 1}
 
 # Where each option acts (first matching key prefix wins).

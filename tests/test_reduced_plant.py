@@ -5,6 +5,7 @@ pressure integral of the hydroelastic sphere, Drake's meshed hydroelastic contac
 import numpy as np
 import pytest
 from helpers import integrate_reduced, random_state, undamped
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -167,7 +168,7 @@ def test_resting_vehicle_carries_its_weight_on_the_tips(params):
     handles = build_plant(DiagramBuilder(), params, settings=PlantSettings(time_step_s=h))
     plant = builder.AddSystem(ReducedPlant(params, handles, h, STANDARD_GRAVITY_MPS2))
     zero = builder.AddSystem(ConstantVectorSource(np.zeros(9)))
-    builder.Connect(zero.get_output_port(), plant.get_input_port())
+    builder.Connect(zero.get_output_port(), plant.GetInputPort("u"))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     pc = plant.GetMyMutableContextFromRoot(context)
@@ -300,12 +301,78 @@ def test_hover_trim_is_an_equilibrium_of_the_reduced_plant(params):
     assert np.abs(x[REDUCED_STATE.start("v_WB"):]).max() < 1e-9
 
 
+@pytest.mark.parametrize("kind", ["reduced", "multibody"])
+def test_a_gust_on_the_hub_gives_the_vehicle_its_impulse(kind):
+    """The passive vehicle in the air with a 1 - cosine gust on the hub: the vehicle's horizontal momentum
+    (from the logged plant state, through the MultibodyPlant's own momentum) changes by the gust's impulse
+    F T / 2, on the reduced plant (its ``hub_force_W`` input) and on the MultibodyPlant (a spatial force),
+    and the two plants' hub positions agree. Measured: both within 1e-7 of the impulse (the gust sampled at
+    the 0.5 ms steps); hub positions 6e-10 m apart after 0.5 s."""
+    from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
+    from smors_drake.simulate import run
+
+    gust = ["wind_gust.force_N=[3.0, -2.0, 0.0]", "wind_gust.start_s=0.05", "wind_gust.duration_s=0.3"]
+    common = ["initial.hub_position_m=[0.0, 0.0, 5.0]", "plant.time_step_s=0.0005", *gust]
+    plant = [*MULTIBODY_PLANT] if kind == "multibody" else ["plant.kind=reduced"]
+    r = run(load_scenario("diagrams/drop.yaml", duration_s=0.5, overrides=common + plant))
+    assert r.status == "ok", r.error
+    handles = r.built.handles
+    ctx = handles.plant.CreateDefaultContext()
+
+    def momentum(x):
+        handles.plant.SetPositionsAndVelocities(ctx, x)
+        return handles.plant.CalcSpatialMomentumInWorldAboutPoint(ctx, np.zeros(3)).translational()
+
+    impulse = np.array([3.0, -2.0]) * 0.3 / 2
+    change = momentum(r.states[-1])[:2] - momentum(r.states[0])[:2]
+    np.testing.assert_allclose(change, impulse, rtol=1e-5)
+    assert r.states[-1, 4] > 0.01  # m: the hub moved with it (x of p_WB)
+    other = run(load_scenario("diagrams/drop.yaml", duration_s=0.5, overrides=common + (
+        ["plant.kind=reduced"] if kind == "multibody" else [*MULTIBODY_PLANT])))
+    np.testing.assert_allclose(r.states[-1, 4:7], other.states[-1, 4:7], atol=1e-6)
+
+
+def test_its_scene_graph_draws_the_state_it_simulates():
+    """On the reduced plant the diagram holds the vehicle's SceneGraph with its poses from the plant_state
+    output, so live Meshcat draws it: after 0.3 s of the main job (landed), every body's geometry sits where
+    the MultibodyPlant's kinematics of that state put the body (1e-12 m)."""
+    from pydrake.geometry import Role
+    from pydrake.systems.analysis import Simulator
+
+    from smors_drake.diagram import build_diagram, initial_reduced_state, set_initial_state
+    from smors_drake.scenario import load_scenario
+
+    loaded = load_scenario("diagrams/jump.yaml", duration_s=0.3)
+    loaded.scenario.meshcat = True
+    built = build_diagram(loaded)
+    assert built.systems["meshcat"].web_url().startswith("http://localhost")
+    context = built.diagram.CreateDefaultContext()
+    set_initial_state(built, context, initial_reduced_state(loaded, built.trim))
+    Simulator(built.diagram, context).AdvanceTo(0.3)
+    handles = built.handles
+    scene_graph = handles.scene_graph
+    query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
+    x = built.reduced_plant.GetOutputPort("plant_state").Eval(built.reduced_plant.GetMyContextFromRoot(context))
+    assert x[6] < 0.3  # m: the hub has come down from its 0.38 m release
+    plant_context = handles.plant.CreateDefaultContext()
+    handles.plant.SetPositionsAndVelocities(plant_context, x)
+    inspector = query.inspector()
+    checked = 0
+    for body_index in range(handles.plant.num_bodies()):
+        body = handles.plant.get_body(BodyIndex(body_index))
+        for geometry in handles.plant.GetCollisionGeometriesForBody(body):
+            X_WG = query.GetPoseInWorld(geometry)
+            X_WB = handles.plant.EvalBodyPoseInWorld(plant_context, body)
+            X_BG = inspector.GetPoseInFrame(geometry)
+            np.testing.assert_allclose(X_WG.GetAsMatrix4(), (X_WB @ X_BG).GetAsMatrix4(), atol=1e-12)
+            checked += 1
+    assert checked >= 10 and inspector.NumGeometriesWithRole(Role.kIllustration) > 0
+
+
 @pytest.mark.parametrize("override, key", [
-    (["meshcat=true"], "'meshcat'"),
     (["plant.body_ground_contact=always"], "'plant.body_ground_contact'"),
     (["limits.stop=false"], "'limits.stop'"),
     (["limits.ground_strike=false"], "'limits.stop'"),
-    (["wind_gust.force_N=[1.0, 0.0, 0.0]", "wind_gust.duration_s=0.2"], "'wind_gust.force_N'"),
 ])
 def test_reduced_plant_kind_refuses_what_it_does_not_model(override, key):
     """Options the reduced plant does not model are refused in one line naming the file and key, before

@@ -165,6 +165,7 @@ def test_sweep_overrides_apply_to_every_point(tmp_path):
         point = tmp_path / "out" / "points" / "jump" / key
         assert json.loads((point / "metrics.json").read_text())["plant_kind"] == "reduced"
         assert "reduced_substeps: 2" in (point / "scenario.yaml").read_text()
-    bad = _sweep_file(tmp_path, [0.0], name="bad.yaml", limits="overrides: [plant.kind=reduced, meshcat=true]\n")
+    bad = _sweep_file(tmp_path, [0.0], name="bad.yaml",
+                      limits="overrides: [plant.kind=reduced, plant.body_ground_contact=always]\n")
     assert main(["sweep", "energy", "--sweep", str(bad), "--out", str(tmp_path / "bad")]) == 2
     assert not (tmp_path / "bad").exists()

@@ -8,9 +8,6 @@ description: >-
   lag, a state estimate with noise, and a gust on the hub.
 base_scenario: ../jump_efficient.yaml
 overrides:
-  # on the MultibodyPlant: the gust is an external force on the hub, which the reduced plant does not take
-  - "plant.kind=multibody"
-  - "plant.reduced_substeps=1"
   # what a motion-capture or VIO estimate and an IMU give: 5 mm, 0.5 deg, 5 cm/s, 0.02 rad/s
   - "controller.state_noise={position_std_m: 0.005, attitude_std_deg: 0.5, velocity_std_mps: 0.05, angular_velocity_std_radps: 0.02}"
   - "wind_gust.duration_s=0.5"                  # s, a 1 - cosine gust of half a second

@@ -346,6 +346,9 @@ def build_plant(builder, params: VehicleParams, arm_model: str = "pcc", settings
                 ) -> SmorsPlantHandles:
     """Add plant + SceneGraph with one finalized SMORS vehicle (and its geometry) to ``builder``.
 
+    ``builder`` None: the plant and its SceneGraph stand alone, in no diagram (the reduced-coordinate
+    plant's calculator: a diagram may add the SceneGraph and drive its poses from a state port).
+
     With ``arm_model="pcc"`` the plant must be discrete (time_step_s > 0) since
     coupler constraints and PD actuators are SAP constraints; call
     ``model.manifold.add_chord_reference`` to connect the chord PD reference and its reaction.
@@ -357,7 +360,15 @@ def build_plant(builder, params: VehicleParams, arm_model: str = "pcc", settings
     config = make_plant_config(settings)
     if arm_model == "pcc" and config.time_step <= 0:
         raise ValueError("the constrained PCC plant must be discrete; use the reduced model for continuous time")
-    plant, scene_graph = AddMultibodyPlant(config, builder)
+    if builder is None:
+        from pydrake.geometry import SceneGraph
+        from pydrake.multibody.plant import ApplyMultibodyPlantConfig, MultibodyPlant
+
+        scene_graph, plant = SceneGraph(), MultibodyPlant(config.time_step)
+        ApplyMultibodyPlantConfig(config, plant)
+        plant.RegisterAsSourceForSceneGraph(scene_graph)
+    else:
+        plant, scene_graph = AddMultibodyPlant(config, builder)
     plant.mutable_gravity_field().set_gravity_vector([0, 0, -settings.gravity_mps2])
     if ground:
         add_ground(plant, params)

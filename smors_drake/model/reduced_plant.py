@@ -148,13 +148,17 @@ def _quaternion_step(quat, w_B, h):
 def reduced_plant_step(ints, floats, tips, contact, x, u, h):
     """(x', tip forces (3, 3) world [N], Newton iterations, converged, the tip spheres' centres at x (3, 3),
     world [m]: the forces act below them) of one step h from reduced state x
-    with inputs u (6 thrusts [N], 3 tendon torques [N m]), as the module docstring. ``tips``: tree indices
+    with inputs u (6 thrusts [N], 3 tendon torques [N m], optionally then a force [N] at the hub frame's
+    origin, world frame: its generalized force is itself on v_B), as the module docstring. ``tips``: tree indices
     of the three tip bodies; ``contact``: [R, E, d, mu, v_s]. Converged: a full Newton step (no line
     search) smaller than NEWTON_TOLERANCE."""
     damping = _unpack(ints, floats)[20]
     B, hh, G, p_tip, Jv, Jw = body_kinematics(ints, floats, x, tips)
     nu0 = x[_NU:_NU + 12].copy()
-    rhs = G @ u - hh  # hh holds D qdot_n: the implicit damping term adds D (qdot' - qdot_n)
+    rhs = G @ u[:9] - hh  # hh holds D qdot_n: the implicit damping term adds D (qdot' - qdot_n)
+    if u.shape[0] > 9:  # a force at O_B in W: v_B is O_B's velocity in W, so J^T F = [F; 0]
+        for i in range(3):
+            rhs[i] += u[9 + i]
     depth0 = np.empty(N_TIPS)
     for k in range(N_TIPS):
         depth0[k] = contact[0] - p_tip[k, 2]
@@ -310,6 +314,8 @@ class ReducedPlant(LeafSystem):
     Input ports:
         u (9, N x 6 and N m x 3): the applied rotor thrusts f_1..f_6 and tendon torques tau_1..tau_3,
             held over each step.
+        hub_force_W (3, N; optional, zero when not connected): an external force at the hub frame's
+            origin, world frame (the wind gust's ``force_W``), held over each step.
     Output ports:
         reduced_state (25, m, quaternion, rad, m/s, rad/s): the discrete state, ``layout.REDUCED_STATE``.
         plant_state (61, m, rad, m/s, rad/s): [q; v] of the same vehicle's MultibodyPlant (``handles``) on
@@ -340,6 +346,7 @@ class ReducedPlant(LeafSystem):
         self._lengths = np.asarray(handles.segment_lengths, float)
         self.time_step_s = float(time_step_s)
         self._u = self.DeclareVectorInputPort("u", 9)
+        self._hub_force = self.DeclareVectorInputPort("hub_force_W", 3)
         self._x = self.DeclareDiscreteState(REDUCED_STATE.size)
         self._contact = self.DeclareDiscreteState(6 * N_TIPS)
         self._plant_state = self.DeclareDiscreteState(int(self._index[0] + self._index[1]))
@@ -352,14 +359,17 @@ class ReducedPlant(LeafSystem):
         # compile (or load from numba's cache) now, not inside the first simulated step
         rest = np.zeros(REDUCED_STATE.size)
         rest[_QUAT], rest[_P + 2] = 1.0, 10.0
-        plant_step(*self._vehicle, self._index, self._lengths, rest, np.zeros(9), self.time_step_s, 1)
+        plant_step(*self._vehicle, self._index, self._lengths, rest, np.zeros(12), self.time_step_s, 1)
 
     def _update(self, context, discrete_state):
         ints, floats, tips, contact = self._vehicle
         # plain writable float arrays: the types the kernels were compiled for in __init__ (Drake hands out
         # read-only views, which numba would compile anew inside the first simulated step)
         x = np.array(context.get_discrete_state(self._x).get_value(), dtype=float)
-        u = np.array(self._u.Eval(context), dtype=float)
+        u = np.zeros(12)
+        u[:9] = self._u.Eval(context)
+        if self._hub_force.HasValue(context):
+            u[9:] = self._hub_force.Eval(context)
         substeps = self.substeps
         while True:  # a hard impact the step cannot resolve: retry it in finer substeps, up to 16 times finer
             x_next, tip_contact, plant_x, iterations, converged = plant_step(
@@ -385,6 +395,27 @@ class ReducedPlant(LeafSystem):
         context.SetDiscreteState(int(self._x), x)
         context.SetDiscreteState(int(self._plant_state), augmented_plant_state(self._index, self._lengths, x))
         context.SetDiscreteState(int(self._contact), np.zeros(6 * N_TIPS))
+
+
+def bare_reduced_plant(params, settings, x0, u=None):
+    """(diagram, context, plant): the reduced-coordinate plant alone on constant inputs ``u`` (9: thrusts,
+    tendon torques; None: zero, passive), at reduced state ``x0`` (25), with ``settings`` (a
+    ``PlantSettings``: step, gravity, substeps). What the benchmarks time beside a scenario's diagram."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from smors_drake.model.plant import build_plant
+
+    handles = build_plant(None, params, settings=settings)  # the plant-state layout
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(ReducedPlant(params, handles, settings.time_step_s, settings.gravity_mps2,
+                                           substeps=settings.reduced_substeps))
+    inputs = builder.AddSystem(ConstantVectorSource(np.zeros(9) if u is None else np.asarray(u, float)))
+    builder.Connect(inputs.get_output_port(), plant.GetInputPort("u"))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant.set_reduced_state(plant.GetMyMutableContextFromRoot(context), x0)
+    return diagram, context, plant
 
 
 KERNELS = ("compiled_layout_signature", "sphere_plane_force", "_contact", "_residual", "_quaternion_step",

@@ -51,6 +51,8 @@ class HubGust(LeafSystem):
     Output ports:
         spatial_forces (abstract, list of ExternallyAppliedSpatialForce: N at O_B, in W): for the
         plant's applied_spatial_force input (through a multiplexer beside the propellers).
+        force_W (3, N at O_B, in W): the same force as a vector, for the reduced-coordinate plant's
+        ``hub_force_W`` input.
     """
 
     def __init__(self, hub_body_index, gust: WindGust):
@@ -58,6 +60,8 @@ class HubGust(LeafSystem):
         self._gust, self._body = gust, hub_body_index
         self.DeclareAbstractOutputPort("spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
                                        self._calc)
+        self.DeclareVectorOutputPort("force_W", 3, lambda context, out: out.SetFromVector(
+            self._gust.force_at(context.get_time())))
 
     def _calc(self, context, output):
         f = ExternallyAppliedSpatialForce()
