@@ -9,10 +9,6 @@ description: >-
   design and normalised by the same design's pure forward flight.
 base_scenario: ../jump_efficient.yaml
 overrides:
-  # on the MultibodyPlant, where the README's result was measured (the reduced plant, the gait's
-  # default, runs it about twice as fast: drop these two lines)
-  - "plant.kind=multibody"
-  - "plant.reduced_substeps=1"
   - "reference.gravity_fraction=1.0"
   - "limits={max_position_error_m: 0.5, max_attitude_error_deg: 30.0, ground_strike: true, stop: true}"
 forward_distance_m: 10.0     # m: every design covers the same distance (its duration follows its speed)
