@@ -22,8 +22,9 @@ Drake plant (``smors_drake.params``, the packaged default vehicle) and has the s
   (``ContactChoice``), friction 0.8 on elliptic cones.
 
 One run prints side by side: the cost of a step (MuJoCo at 2 ms and 0.25 ms against the Drake
-soft plant and Drake's reduced-coordinate plant), a free oscillation (no gravity, no ground, hub free in space) against the Drake
-plant and the continuous reduced PCC model, and the passive drop of ``diagrams/drop.yaml``.
+soft plant and Drake's reduced-coordinate plant), a free oscillation (no gravity, no ground, hub
+free in space) against the Drake plant and the continuous reduced PCC model, and the passive drop
+of ``diagrams/drop.yaml``.
 Nothing is asserted here (``tests/test_mujoco_anchor.py`` checks the model).
 
     python analysis/mujoco_anchor.py [--duration 3.0] [--repeats 5]
@@ -752,7 +753,7 @@ def main() -> None:
 
     # -- 1. speed
     print(f"\n1. speed: microseconds per step over the passive drop from 0.3 m ({args.duration:g} s), medians")
-    print(_row("", "MuJoCo", "Drake", "Drake reduced", "Drake/MuJoCo", "reduced/MuJoCo"))
+    print(_row("", "MuJoCo", "Drake", "Drake reduced", "Drake/MuJoCo", "reduced/MuJoCo", w=16))
     n_drake = max(1, (args.repeats + 1) // 2)
     for h in STEPS_S:
         mj = time_mujoco(params, h, args.duration, args.repeats, contact)
@@ -760,7 +761,7 @@ def main() -> None:
         rd = time_reduced_plant(params, h, args.duration, args.repeats)
         mj_, dr_, rd_ = statistics.median(mj), statistics.median(dr), statistics.median(rd)
         print(_row(f"h = {h * 1e3:g} ms", f"{mj_:.1f}", f"{dr_:.1f}", f"{rd_:.1f}", f"{dr_ / mj_:.1f}x",
-                   f"{rd_ / mj_:.1f}x")
+                   f"{rd_ / mj_:.1f}x", w=16)
               + f"   (MuJoCo {', '.join(f'{v:.1f}' for v in mj)}; Drake {', '.join(f'{v:.0f}' for v in dr)}; "
                 f"reduced {', '.join(f'{v:.0f}' for v in rd)})")
     print(f"  MuJoCo: mj_step, Euler, Newton, elliptic cones, {args.repeats} repeats. Drake: plant + SceneGraph + "
