@@ -1,8 +1,9 @@
 """Scenario -> Drake Diagram.
 
-Every diagram has the MultibodyPlant + SceneGraph (hydroelastic ground contact), the PCC
-chord reference and reaction that hold the soft arms on the manifold, and a logger of the
-plant state. The scenario's variant parts then add themselves (``scenario.Variant``):
+Every diagram has the plant and a logger of its state: the MultibodyPlant + SceneGraph
+(hydroelastic ground contact) with the PCC chord reference and reaction that hold the soft arms on
+the manifold, or (``plant.kind: reduced``) the reduced-coordinate plant, whose ``plant_state`` output
+poses the same vehicle's SceneGraph. The scenario's variant parts then add themselves (``scenario.Variant``):
 
     reference.add_to_builder            -> the 33-vector reference port
     controller.add_to_builder(reference) -> the 9-vector command port, or None (passive)
@@ -141,7 +142,7 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
         reduced = builder.AddSystem(ReducedPlant(loaded.true_params, handles, h, s.plant.gravity_mps2,
                                                  substeps=s.plant.reduced_substeps))
         state_port = reduced.GetOutputPort("plant_state")
-        builder.AddSystem(handles.scene_graph)
+        builder.AddSystem(handles.scene_graph).set_name("scene_graph")
         to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(handles.plant, input_multibody_state=True))
         to_pose.set_name("plant_state_to_geometry_pose")
         builder.Connect(state_port, to_pose.get_input_port())

@@ -246,10 +246,9 @@ def _builtin_variants() -> None:
     import smors_drake.variants  # noqa: F401
 
 
-# The overrides that put a scenario on the other plant kind (the jump scenarios run on the reduced
-# plant; drop, hover and step on the MultibodyPlant). As --set arguments, or overrides= of load_scenario.
+# The overrides that put a scenario on the MultibodyPlant (the jump scenarios run on the reduced plant;
+# drop, hover and step on the MultibodyPlant). As --set arguments, or overrides= of load_scenario.
 MULTIBODY_PLANT = ("plant.kind=multibody", "plant.reduced_substeps=1")
-REDUCED_PLANT = ("plant.kind=reduced", "plant.reduced_substeps=2")
 
 
 # omega h of the stiffest arm mode the plant step may reach: the discrete plant applies the bending

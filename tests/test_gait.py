@@ -61,9 +61,10 @@ def test_rotor_and_ground_impulse_balance_the_momentum(efficient_run):
     """Rotors + ground - weight = change of the vehicle's vertical momentum, to 1% of the weight's impulse.
 
     The three sides are measured independently: the rotor force from the applied thrusts and the
-    propeller axes of the closed-form kinematics, the ground force from the plant's generalized
-    contact forces, the momentum from the plant's state (internal forces, the PCC constraints and the
-    tendons, cancel).
+    propeller axes of the closed-form kinematics, the ground force from the plant's contact output (the
+    MultibodyPlant's generalized contact forces; the reduced plant's tip forces), the momentum from the
+    logged plant state through the MultibodyPlant's own algorithm (internal forces, the PCC constraints
+    and the tendons, cancel). On both plants.
     """
     r = efficient_run
     assert r.status == "ok", r.error

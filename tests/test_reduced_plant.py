@@ -301,35 +301,37 @@ def test_hover_trim_is_an_equilibrium_of_the_reduced_plant(params):
     assert np.abs(x[REDUCED_STATE.start("v_WB"):]).max() < 1e-9
 
 
-@pytest.mark.parametrize("kind", ["reduced", "multibody"])
-def test_a_gust_on_the_hub_gives_the_vehicle_its_impulse(kind):
-    """The passive vehicle in the air with a 1 - cosine gust on the hub: the vehicle's horizontal momentum
-    (from the logged plant state, through the MultibodyPlant's own momentum) changes by the gust's impulse
-    F T / 2, on the reduced plant (its ``hub_force_W`` input) and on the MultibodyPlant (a spatial force),
-    and the two plants' hub positions agree. Measured: both within 1e-7 of the impulse (the gust sampled at
-    the 0.5 ms steps); hub positions 6e-10 m apart after 0.5 s."""
+def test_a_gust_on_the_hub_gives_the_vehicle_its_impulse():
+    """The passive vehicle in the air, tilted, with a 1 - cosine gust on the hub that has a vertical part:
+    the vehicle's momentum (from the logged plant state, through the MultibodyPlant's own momentum)
+    changes by the gust's impulse F T / 2 plus the weight's, on the reduced plant (its ``hub_force_W``
+    input) and on the MultibodyPlant (a spatial force), and the two plants' states agree. A force taken
+    in the hub's frame instead of the world's would miss both. Measured: within 8.5e-8 N s of the impulses;
+    hub positions 1.2e-8 m apart after 0.5 s."""
     from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
     from smors_drake.simulate import run
 
-    gust = ["wind_gust.force_N=[3.0, -2.0, 0.0]", "wind_gust.start_s=0.05", "wind_gust.duration_s=0.3"]
-    common = ["initial.hub_position_m=[0.0, 0.0, 5.0]", "plant.time_step_s=0.0005", *gust]
-    plant = [*MULTIBODY_PLANT] if kind == "multibody" else ["plant.kind=reduced"]
-    r = run(load_scenario("diagrams/drop.yaml", duration_s=0.5, overrides=common + plant))
-    assert r.status == "ok", r.error
-    handles = r.built.handles
-    ctx = handles.plant.CreateDefaultContext()
+    force = np.array([3.0, -2.0, 4.0])  # N, in W
+    common = ["initial.hub_position_m=[0.0, 0.0, 5.0]", "initial.hub_rpy_deg=[30.0, 20.0, 40.0]",
+              "plant.time_step_s=0.0005", f"wind_gust.force_N={force.tolist()}", "wind_gust.start_s=0.05",
+              "wind_gust.duration_s=0.3"]
+    runs = {kind: run(load_scenario("diagrams/drop.yaml", duration_s=0.5, overrides=common + plant))
+            for kind, plant in (("reduced", ["plant.kind=reduced"]), ("multibody", list(MULTIBODY_PLANT)))}
+    for kind, r in runs.items():
+        assert r.status == "ok", (kind, r.error)
+        handles = r.built.handles
+        ctx = handles.plant.CreateDefaultContext()
 
-    def momentum(x):
-        handles.plant.SetPositionsAndVelocities(ctx, x)
-        return handles.plant.CalcSpatialMomentumInWorldAboutPoint(ctx, np.zeros(3)).translational()
+        def momentum(x, plant=handles.plant, ctx=ctx):
+            plant.SetPositionsAndVelocities(ctx, x)
+            return plant.CalcSpatialMomentumInWorldAboutPoint(ctx, np.zeros(3)).translational()
 
-    impulse = np.array([3.0, -2.0]) * 0.3 / 2
-    change = momentum(r.states[-1])[:2] - momentum(r.states[0])[:2]
-    np.testing.assert_allclose(change, impulse, rtol=1e-5)
-    assert r.states[-1, 4] > 0.01  # m: the hub moved with it (x of p_WB)
-    other = run(load_scenario("diagrams/drop.yaml", duration_s=0.5, overrides=common + (
-        ["plant.kind=reduced"] if kind == "multibody" else [*MULTIBODY_PLANT])))
-    np.testing.assert_allclose(r.states[-1, 4:7], other.states[-1, 4:7], atol=1e-6)
+        weight = r.loaded.params.total_mass_kg() * r.loaded.scenario.plant.gravity_mps2
+        expected = force * 0.3 / 2 + np.array([0.0, 0.0, -weight * r.sim_time_s])
+        np.testing.assert_allclose(momentum(r.states[-1]) - momentum(r.states[0]), expected, atol=2e-6)
+    reduced, multibody = runs["reduced"].states[-1], runs["multibody"].states[-1]
+    assert reduced[4] > 0.01  # m: the hub moved with it (x of p_WB)
+    np.testing.assert_allclose(reduced[4:7], multibody[4:7], atol=1e-6)
 
 
 def test_its_scene_graph_draws_the_state_it_simulates():
@@ -367,6 +369,18 @@ def test_its_scene_graph_draws_the_state_it_simulates():
             np.testing.assert_allclose(X_WG.GetAsMatrix4(), (X_WB @ X_BG).GetAsMatrix4(), atol=1e-12)
             checked += 1
     assert checked >= 10 and inspector.NumGeometriesWithRole(Role.kIllustration) > 0
+    # and the tips are drawn where the reduced plant's own kinematics (the compiled tree, not the
+    # MultibodyPlant's state map) put the spheres whose contact it computes
+    from smors_drake.model.compiled import body_kinematics
+
+    ints, floats, tips, _ = built.reduced_plant._vehicle
+    x_reduced = built.reduced_plant.GetOutputPort("reduced_state").Eval(
+        built.reduced_plant.GetMyContextFromRoot(context))
+    centres = body_kinematics(ints, floats, np.array(x_reduced), tips)[3]
+    drawn = {inspector.GetName(g).rsplit("::", 1)[-1]: query.GetPoseInWorld(g).translation()
+             for g in inspector.GetAllGeometryIds(Role.kProximity)}
+    for k, arm in enumerate((1, 3, 5)):
+        np.testing.assert_allclose(drawn[f"tip{arm}_collision"], centres[k], atol=1e-12)
 
 
 @pytest.mark.parametrize("override, key", [

@@ -121,6 +121,16 @@ def test_ctrl_c_while_the_outputs_are_written_keeps_the_run(tmp_path, monkeypatc
     assert "interrupted while writing the outputs" in (out / "run.log").read_text()
     assert not list(tmp_path.glob(".run.partial-*"))
 
+    # a plugin scenario: its plugin file stays beside scenario.yaml, which names it, and the rerun works
+    from test_extensions import _blocks
+
+    files = _blocks(tmp_path)
+    plugin = tmp_path / "plugin"
+    assert main(["simulate", str(files["circle.yaml"]), "--out", str(plugin), "--duration", "0.05"]) == 130
+    assert (plugin / "circle_reference.py").is_file()
+    assert main(["simulate", str(plugin / "scenario.yaml"), "--out", str(tmp_path / "again"), "--duration", "0.05",
+                 "--check"]) == 0
+
     import smors_drake.jobs.simulate as job
 
     monkeypatch.setattr(job, "write_state_log", lambda out, result: (_ for _ in ()).throw(KeyboardInterrupt))

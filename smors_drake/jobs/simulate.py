@@ -125,7 +125,7 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
             except KeyboardInterrupt:
                 if "metrics.json" not in written:
                     raise  # the run's log and metrics are not written yet: the staged directory goes
-                _keep_the_run(stage, written, log, out)
+                _keep_the_run(stage, written, log, out, loaded.scenario.plugins)
                 interrupted = True
             if not interrupted:
                 if replay:
@@ -152,10 +152,12 @@ KEPT_ON_INTERRUPT = frozenset({"scenario.yaml", "vehicle.yaml", "scenario_source
                                "metrics.json"})
 
 
-def _keep_the_run(stage: Path, written: dict, log, out: Path) -> None:
+def _keep_the_run(stage: Path, written: dict, log, out: Path, plugins=()) -> None:
     """Ctrl-C while the outputs were written, after log.npz and metrics.json: remove what is not complete
-    (a half-written figure or replay) and say in run.log what is kept and how to get the rest."""
-    keep = KEPT_ON_INTERRUPT | {name for name in ("log.csv", "diagram.dot") if name in written}
+    (a half-written figure or replay) and say in run.log what is kept and how to get the rest.
+    ``plugins``: the scenario's plugin files (copied beside scenario.yaml, which names them)."""
+    keep = (KEPT_ON_INTERRUPT | {name for name in ("log.csv", "diagram.dot") if name in written}
+            | {Path(name).name for name in plugins})  # scenario.yaml names them: the rerun needs them
     for path in stage.iterdir():
         if path.name not in keep:
             shutil.rmtree(path) if path.is_dir() else path.unlink()
