@@ -411,13 +411,20 @@ def time_mujoco(params, h, duration, repeats, contact) -> list[float]:
 
 def time_drake(params, h, duration, repeats) -> list[float]:
     """Microseconds per step of the passive Drake soft plant on the same drop (no loggers)."""
+    diagram, handles, _ = drake_passive_diagram(params, h, STANDARD_GRAVITY_MPS2, True, log=False)
+    return _us_per_step(lambda: (diagram, drake_context(diagram, handles, params.per_segment("rest_curvature_rad"))),
+                        h, duration, repeats)
+
+
+def _us_per_step(make, h, duration, repeats) -> list[float]:
+    """Microseconds per step of ``repeats`` simulations of ``duration`` at step h, each from a fresh
+    (diagram, context) = ``make()``."""
     from pydrake.systems.analysis import Simulator
 
-    diagram, handles, _ = drake_passive_diagram(params, h, STANDARD_GRAVITY_MPS2, True, log=False)
     n = round(duration / h)
     out = []
     for _ in range(repeats):
-        ctx = drake_context(diagram, handles, params.per_segment("rest_curvature_rad"))
+        diagram, ctx = make()
         sim = Simulator(diagram, ctx)
         sim.Initialize()
         start = time.perf_counter()
@@ -429,8 +436,6 @@ def time_drake(params, h, duration, repeats) -> list[float]:
 def time_reduced_plant(params, h, duration, repeats) -> list[float]:
     """Microseconds per step of Drake's reduced-coordinate plant (``plant.kind: reduced``) alone on the
     same drop (no loggers)."""
-    from pydrake.systems.analysis import Simulator
-
     from smors_drake.control.law import reduced_state_to_vector
     from smors_drake.model.plant import PlantSettings
     from smors_drake.model.reduced import ReducedState
@@ -438,16 +443,8 @@ def time_reduced_plant(params, h, duration, repeats) -> list[float]:
 
     x0 = reduced_state_to_vector(ReducedState([0.0, 0.0, 0.3], [1.0, 0.0, 0.0, 0.0],
                                               params.per_segment("rest_curvature_rad")))
-    n = round(duration / h)
-    out = []
-    for _ in range(repeats):
-        diagram, ctx, _ = bare_reduced_plant(params, PlantSettings(time_step_s=h), x0)
-        sim = Simulator(diagram, ctx)
-        sim.Initialize()
-        start = time.perf_counter()
-        sim.AdvanceTo(n * h)
-        out.append((time.perf_counter() - start) / n * 1e6)
-    return out
+    return _us_per_step(lambda: bare_reduced_plant(params, PlantSettings(time_step_s=h), x0)[:2], h, duration,
+                        repeats)
 
 
 # ----------------------------------------------------------------------------- 2. free oscillation

@@ -207,15 +207,20 @@ def test_default_jump_meets_the_convergence_rule(jump_run):
     lost per landing within 5%, energy within 2%, the same landings (measured 1.1, 0.2, 2.9, 4.9, 2.6 and
     0.7%). Without the substeps it does not (peak position error 24% off). The default run is the CLI's
     (its log.npz)."""
-    from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
-
     default = load_scenario(JUMP)
     plant = default.scenario.plant
     assert (plant.kind, plant.time_step_s, plant.reduced_substeps) == ("reduced", 0.0005, 2)
-    log = np.load(jump_run / "log.npz")
+    _passes_the_convergence_rule(default, jump_run)
+
+
+def _passes_the_convergence_rule(loaded, run_dir):
+    """The run in ``run_dir`` (``loaded`` at its step) against ``loaded`` at a quarter of the step."""
+    from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
+
+    log = np.load(run_dir / "log.npz")
     series = {k[len("step_"):]: log[k] for k in log.files if k.startswith("step_")}
-    coarse = metrics_from(json.loads((jump_run / "metrics.json").read_text()), series)
-    coarse, fine, failed = against_quarter_step(default, coarse)
+    coarse = metrics_from(json.loads((run_dir / "metrics.json").read_text()), series)
+    coarse, fine, failed = against_quarter_step(loaded, coarse)
     assert coarse["landings"] >= 3
     assert not failed, (failed, coarse, fine)
 
@@ -223,16 +228,9 @@ def test_default_jump_meets_the_convergence_rule(jump_run):
 def test_multibody_plant_meets_the_convergence_rule_at_the_same_step(multibody_run):
     """The MultibodyPlant passes the rule at 0.5 ms too (measured 1.6, 0.1, 4.0, 3.2, 2.9 and 0.2% against
     0.125 ms); at the paper's 2 ms its peak position error is 24% low."""
-    from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
-
     loaded = load_scenario(JUMP, overrides=list(MULTIBODY_PLANT))
     assert loaded.time_step_s == 0.0005
-    log = np.load(multibody_run / "log.npz")
-    series = {k[len("step_"):]: log[k] for k in log.files if k.startswith("step_")}
-    coarse = metrics_from(json.loads((multibody_run / "metrics.json").read_text()), series)
-    coarse, fine, failed = against_quarter_step(loaded, coarse)
-    assert coarse["landings"] >= 3
-    assert not failed, (failed, coarse, fine)
+    _passes_the_convergence_rule(loaded, multibody_run)
 
 
 def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
