@@ -157,14 +157,20 @@ def test_energy_curve_breaks_at_points_that_are_not_ok():
 
 
 def test_sweep_overrides_apply_to_every_point(tmp_path):
-    """A sweep file's ``overrides`` reach every point (here: the reduced-coordinate plant), are checked
-    before anything runs, and are recorded in each point's scenario."""
-    f = _sweep_file(tmp_path, [0.0, 0.5], limits="overrides: [plant.kind=reduced, plant.reduced_substeps=2]\n")
+    """A sweep file's ``overrides`` reach every point (here: the MultibodyPlant instead of the jump's reduced
+    plant, and the second vehicle), are checked before anything runs, are recorded in each point's
+    scenario, and the report's vehicle is the overridden one (25 deg tilt, 2.735 kg: not the default's
+    35 deg and 1.935 kg)."""
+    second = Path("diagrams/vehicles/second.yaml").resolve()
+    f = _sweep_file(tmp_path, [0.0, 0.5], limits=f"overrides: [plant.kind=multibody, plant.reduced_substeps=1, "
+                                                  f"vehicle_file={second}]\n")
     assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "out"), "--workers", "1"]) == 0
     for key in ("gamma_0.000", "gamma_0.500"):
         point = tmp_path / "out" / "points" / "jump" / key
-        assert json.loads((point / "metrics.json").read_text())["plant_kind"] == "reduced"
-        assert "reduced_substeps: 2" in (point / "scenario.yaml").read_text()
+        assert json.loads((point / "metrics.json").read_text())["plant_kind"] == "multibody"
+        assert "reduced_substeps: 1" in (point / "scenario.yaml").read_text()
+    vehicle = json.loads((tmp_path / "out" / "metrics.json").read_text())["vehicle"]
+    assert vehicle["tilt_deg"] == pytest.approx(24.98, abs=0.01) and vehicle["total_mass_kg"] == pytest.approx(2.735)
     bad = _sweep_file(tmp_path, [0.0], name="bad.yaml",
                       limits="overrides: [plant.kind=reduced, plant.body_ground_contact=always]\n")
     assert main(["sweep", "energy", "--sweep", str(bad), "--out", str(tmp_path / "bad")]) == 2

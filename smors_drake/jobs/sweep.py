@@ -250,16 +250,18 @@ def write_sweep_outputs(out: Path, sweep_file, interrupted: bool = False) -> dic
                               "gravity fraction; a gait that lets the legs carry the landing gets close to it."),
     ])
     metrics = sweep_metrics(cfg, gaits, rows, interrupted)
-    metrics.update(authority_metrics(gaits))
+    metrics.update(authority_metrics(gaits, cfg.overrides))
     write_metrics(out, metrics)
     write_sweep_report(out)
     return metrics
 
 
-def authority_metrics(gaits) -> dict:
+def authority_metrics(gaits, overrides=()) -> dict:
     """Per gait: its reference attitude and contact law, and the forward-acceleration authority of its
     vehicle at the paper's velocity-aligned landing pitch for its ball and for the same ball at full
-    gravity (``evaluation.actuation.landing_pitch_authority``), for the report's explanation."""
+    gravity (``evaluation.actuation.landing_pitch_authority``), for the report's explanation; and the
+    vehicle's summary. ``overrides``: the sweep file's, as its points get them (a vehicle override
+    changes what the report says)."""
     import copy
 
     from smors_drake.evaluation.actuation import landing_pitch_authority
@@ -267,7 +269,7 @@ def authority_metrics(gaits) -> dict:
 
     out = {}
     for label, base in gaits:
-        loaded = load_scenario(base)
+        loaded = load_scenario(base, overrides=list(overrides))
         full = copy.deepcopy(loaded)
         full.scenario.reference.gravity_fraction = 1.0
         law = getattr(loaded.scenario.controller, "contact_law", None)
@@ -275,4 +277,4 @@ def authority_metrics(gaits) -> dict:
                       "contact_law": bool(law is not None and law.enabled),
                       "at_scenario_gravity": landing_pitch_authority(loaded),
                       "at_full_gravity": landing_pitch_authority(full)}
-    return {"authority": out, "vehicle": load_scenario(gaits[0][1]).params.summary()}
+    return {"authority": out, "vehicle": load_scenario(gaits[0][1], overrides=list(overrides)).params.summary()}
