@@ -71,7 +71,7 @@ def _sweep(args) -> int:
 
     from smors_drake.jobs import sweep as S
 
-    cfg, gaits = S.load_sweep(args.sweep)  # bad input fails here, before any simulation
+    cfg, gaits = S.load_sweep(args.sweep, args.set)  # bad input fails here, before any simulation
     points = S.sweep_points(cfg, gaits)  # and every point's scenario is loaded and checked
     out = Path(args.out)
     if args.check:
@@ -82,12 +82,12 @@ def _sweep(args) -> int:
         print(f"smors: {args.sweep}: ok ({len(points)} points); nothing written")
         return 0
     engine = _engine(args)
-    _prepare_out(out, args.sweep, args.overwrite, "sweep", "sweep.yaml")
+    _prepare_out(out, args.sweep, args.overwrite, "sweep", "sweep.yaml", args.set)
     try:
-        rows, interrupted = S.run_energy_sweep(args.sweep, out, engine=engine)
+        rows, interrupted = S.run_energy_sweep(args.sweep, out, engine=engine, overrides=args.set)
     finally:
         engine.close()
-    S.write_sweep_outputs(out, args.sweep, interrupted)
+    S.write_sweep_outputs(out, args.sweep, interrupted, overrides=args.set)
     for r in rows:
         if r["status"] != "ok":
             print(f"smors: {r['gait']} at gamma = {r['gravity_fraction']}: {r['status']}: {r['error']}",
@@ -139,21 +139,25 @@ def _engine(args):
     return engine_from_args(args.workers, args.scheduler, args.dask_local)
 
 
-def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str) -> None:
-    """An output directory that holds nothing, or the same definition's results (which resume)."""
+def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str, overrides=()) -> None:
+    """An output directory that holds nothing, or the same definition's results (the same file and
+    ``--set``: they resume)."""
     from pathlib import Path
+
+    from smors_drake.jobs.rundir import definition_copy
 
     out, definition = Path(out), Path(definition)
     previous = out / copy_name
     if out.exists() and not out.is_dir():
         raise RunDirectoryError(f"{out} exists and is not a directory")
     if out.is_dir() and any(out.iterdir()):
-        same = previous.is_file() and previous.read_text() == definition.read_text()
+        same = previous.is_file() and previous.read_text() == definition_copy(definition, overrides)
         if overwrite:
             shutil.rmtree(out)  # only now: the new definition has been read and checked
         elif not same:
             raise RunDirectoryError(
-                f"{out} holds other results (not this {what}'s {definition}); choose another --out or pass "
+                f"{out} holds other results (not this {what}'s {definition} with these --set); choose another "
+                "--out or pass "
                 f"--overwrite. The same {what} in the same directory resumes: finished points are kept.")
 
 
@@ -163,7 +167,7 @@ def _study(args) -> int:
     if not S.is_study_file(args.study):  # an energy-sweep file: the sweep job
         args.sweep = args.study
         return _sweep(args)
-    study = S.load_study(args.study)  # bad input fails here, before any simulation
+    study = S.load_study(args.study, args.set)  # bad input fails here, before any simulation
     if isinstance(study.design, S.CmaEs):
         from smors_drake.jobs.optimize import check_optimization
 
@@ -175,8 +179,8 @@ def _study(args) -> int:
         print(f"smors: {args.study}: ok ({n}); nothing written")
         return 0
     engine = _engine(args)
-    _prepare_out(args.out, args.study, args.overwrite, "study", "study.yaml")
-    metrics = S.run_study(args.study, args.out, engine)
+    _prepare_out(args.out, args.study, args.overwrite, "study", "study.yaml", args.set)
+    metrics = S.run_study(args.study, args.out, engine, overrides=args.set)
     print(_study_table(metrics), file=sys.stderr)
     print(f"study {metrics['study']}: {metrics['points_finished']} of {metrics['points']} points, "
           f"{', '.join(f'{v} {k}' for k, v in sorted(metrics['statuses'].items()))}; results "
@@ -234,11 +238,10 @@ def _positive_int(minimum: int):
     return parse
 
 
-def _set_argument(parser) -> None:
+def _set_argument(parser, where: str = "recorded in the run's scenario.yaml and vehicle.yaml") -> None:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override a scenario key, e.g. --set reference.gravity_fraction=0.5, or a vehicle key, "
-                             "e.g. --set vehicle.rotor.tilt_rad=0.5 (repeatable; recorded in the run's "
-                             "scenario.yaml and vehicle.yaml)")
+                             f"e.g. --set vehicle.rotor.tilt_rad=0.5 (repeatable; {where})")
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -284,6 +287,8 @@ def make_parser() -> argparse.ArgumentParser:
     _engine_arguments(sweep)
     sweep.add_argument("--overwrite", action="store_true", help="discard earlier results in --out (after the new "
                        "sweep file has been checked)")
+    _set_argument(sweep, "every point, after the file's overrides; recorded in sweep.yaml and each point's "
+                  "scenario.yaml")
     sweep.add_argument("--check", action="store_true", help="check the input (load, validate, build) and exit; "
                      "writes nothing")
     sweep.set_defaults(func=_sweep)
@@ -295,6 +300,8 @@ def make_parser() -> argparse.ArgumentParser:
     _engine_arguments(study)
     study.add_argument("--overwrite", action="store_true", help="discard earlier results in --out (after the "
                        "new study file has been checked)")
+    _set_argument(study, "every point, after the file's overrides; recorded in study.yaml and each point's "
+                  "scenario.yaml")
     study.add_argument("--check", action="store_true", help="check the study and every point's scenario and exit; "
                        "writes nothing")
     study.set_defaults(func=_study)

@@ -315,3 +315,16 @@ def test_smors_study_command_line_check_and_run(tmp_path):
                               str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
     assert refused.returncode == 2 and "holds other results" in refused.stderr
     shutil.rmtree(tmp_path / "out")
+
+
+def test_study_takes_set_on_the_command_line(tmp_path):
+    """``smors study --set`` applies after the file's overrides (the grid's 0.2 s becomes 0.1 s at every
+    point) and is recorded in the directory's copy of the study file."""
+    from smors_drake.cli import main
+
+    path = _write(tmp_path, "g.yaml", GRID)
+    out = tmp_path / "out"
+    assert main(["study", str(path), "--out", str(out), "--workers", "1", "--set", "duration_s=0.1"]) == 0
+    rows = _results(out / "results.csv")
+    assert len(rows) == 6 and {float(r["sim_time_s"]) for r in rows} == {0.1}
+    assert "--set duration_s=0.1" in (out / "study.yaml").read_text()

@@ -175,3 +175,23 @@ def test_sweep_overrides_apply_to_every_point(tmp_path):
                       limits="overrides: [plant.kind=reduced, plant.body_ground_contact=always]\n")
     assert main(["sweep", "energy", "--sweep", str(bad), "--out", str(tmp_path / "bad")]) == 2
     assert not (tmp_path / "bad").exists()
+
+
+def test_sweep_takes_set_on_the_command_line(tmp_path, capsys):
+    """``--set`` reaches every point after the file's overrides, is recorded in the directory's copy of the
+    sweep file, resumes there with the same --set and is refused with another (or none)."""
+    f = _sweep_file(tmp_path, [0.0])
+    out = tmp_path / "out"
+    args = ["sweep", "energy", "--sweep", str(f), "--out", str(out), "--workers", "1"]
+    on_multibody = ["--set", "plant.kind=multibody", "--set", "plant.reduced_substeps=1"]
+    assert main(args + on_multibody) == 0
+    point = out / "points" / "jump" / "gamma_0.000"
+    assert json.loads((point / "metrics.json").read_text())["plant_kind"] == "multibody"
+    assert "--set plant.kind=multibody" in (out / "sweep.yaml").read_text()
+    capsys.readouterr()
+    assert main(args + on_multibody) == 0  # the same command: resumes, nothing to run
+    assert "1 of 1 points already done" in capsys.readouterr().err
+    assert main(args) == 2  # the file without the --set: other results
+    assert "holds other results" in capsys.readouterr().err
+    assert main(args[:-4] + ["--out", str(tmp_path / "bad"), "--set", "plant.kind=bogus"]) == 2  # checked first
+    assert "plant.kind" in capsys.readouterr().err and not (tmp_path / "bad").exists()

@@ -66,6 +66,17 @@ def staged_run_dir(out, overwrite: bool):
         shutil.rmtree(old, ignore_errors=True)
 
 
+def definition_copy(path, overrides=()) -> str:
+    """The text a sweep or study directory keeps of its definition file: the file, and the command line's
+    ``--set`` overrides (which apply after the file's ``overrides:``) in a closing comment, so that the
+    same command resumes there and another is refused."""
+    text = Path(path).read_text()
+    if overrides:
+        text += ("\n# smors --set, after the file's overrides (rerun with the same --set to resume):\n"
+                 + "".join(f"#   --set {item}\n" for item in overrides))
+    return text
+
+
 def prepare_run_dir(out, overwrite: bool) -> Path:
     """Create ``out`` in place (the analysis scripts; jobs use ``staged_run_dir``); an existing
     non-empty folder is refused unless ``overwrite``."""

@@ -169,13 +169,15 @@ def base_value(loaded, key: str):
     return obj
 
 
-def load_study(path) -> Study:
-    """The study file, checked: its keys and ranges, its base scenario with the study's overrides."""
+def load_study(path, overrides=()) -> Study:
+    """The study file, checked: its keys and ranges, its base scenario with the study's overrides
+    (``overrides``: KEY=VALUE after the file's own, the command line's ``--set``)."""
     from smors_drake.scenario import load_scenario
     from smors_drake.yaml_io import check_schema
 
     path = Path(path)
     cfg = load_typed(path, StudyConfig)
+    cfg.overrides = [*cfg.overrides, *overrides]
     c = Checker(str(path))
     check_schema(c, cfg)
     base = path.parent / cfg.base_scenario
@@ -336,17 +338,18 @@ def study_points(study: Study) -> list[Point]:
     return [make_point(study, f"p{i:0{width}d}", a, i) for i, a in enumerate(assignments)]
 
 
-def run_study(study_file, out, engine=None, progress=None, recompute_changed: bool = False) -> dict:
-    """Run (or resume) a study into ``out``: its points, results.csv, figures, metrics.json, report.html."""
-    import shutil
+def run_study(study_file, out, engine=None, progress=None, recompute_changed: bool = False,
+              overrides=()) -> dict:
+    """Run (or resume) a study into ``out`` (``overrides`` after the file's): its points, results.csv,
+    figures, metrics.json, report.html."""
     import time
 
-    from smors_drake.jobs.rundir import write_metrics
+    from smors_drake.jobs.rundir import definition_copy, write_metrics
 
-    study = load_study(study_file)
+    study = load_study(study_file, overrides)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(study.path, out / "study.yaml")
+    (out / "study.yaml").write_text(definition_copy(study.path, overrides))
     start = time.perf_counter()
     from smors_drake.jobs.engines import ProcessPoolEngine
 

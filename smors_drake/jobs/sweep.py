@@ -43,10 +43,12 @@ class EnergySweepConfig:
     overrides: list[str] = dataclasses.field(default_factory=list)
 
 
-def load_sweep(path) -> tuple[EnergySweepConfig, list[tuple[str, Path]]]:
-    """(config, [(gait label, base scenario path)]) of a sweep file, checked; errors name file and key."""
+def load_sweep(path, overrides=()) -> tuple[EnergySweepConfig, list[tuple[str, Path]]]:
+    """(config, [(gait label, base scenario path)]) of a sweep file, checked; errors name file and key.
+    ``overrides``: KEY=VALUE for every point after the file's own (the command line's ``--set``)."""
     path = Path(path)
     cfg = load_typed(path, EnergySweepConfig)
+    cfg.overrides = [*cfg.overrides, *overrides]
     c = Checker(str(path))
     fractions = cfg.gravity_fractions
     c.require(bool(fractions) and all(isinstance(g, float) and 0.0 <= g <= 1.0 for g in fractions),
@@ -201,14 +203,16 @@ def sweep_metrics(cfg: EnergySweepConfig, gaits, rows: list[dict], interrupted: 
 
 
 def run_energy_sweep(sweep_file, out, workers: int | None = None, progress=None,
-                     recompute_changed: bool = False, engine=None) -> tuple[list[dict], bool]:
-    """Run (or resume) the sweep (on ``engine``, default a pool of ``workers``); returns (its CSV rows,
-    interrupted). Writes sweep.yaml and energy.csv."""
-    cfg, gaits = load_sweep(sweep_file)
+                     recompute_changed: bool = False, engine=None, overrides=()) -> tuple[list[dict], bool]:
+    """Run (or resume) the sweep (on ``engine``, default a pool of ``workers``; ``overrides`` after the
+    file's); returns (its CSV rows, interrupted). Writes sweep.yaml and energy.csv."""
+    from smors_drake.jobs.rundir import definition_copy
+
+    cfg, gaits = load_sweep(sweep_file, overrides)
     points = sweep_points(cfg, gaits)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "sweep.yaml").write_text(Path(sweep_file).read_text())
+    (out / "sweep.yaml").write_text(definition_copy(sweep_file, overrides))
     rows, interrupted = run_points(points, out, workers, progress, recompute_changed, engine=engine)
     table = energy_rows(points, rows)
     write_energy_csv(out, table)
@@ -226,15 +230,16 @@ def point_reports(out: Path, cfg, gaits) -> dict:
     return links
 
 
-def write_sweep_outputs(out: Path, sweep_file, interrupted: bool = False) -> dict:
-    """energy.png, impulse.png, metrics.json and report.html of a finished (or partial) sweep."""
+def write_sweep_outputs(out: Path, sweep_file, interrupted: bool = False, overrides=()) -> dict:
+    """energy.png, impulse.png, metrics.json and report.html of a finished (or partial) sweep (``overrides``:
+    the command line's, as ``run_energy_sweep`` got them)."""
     from smors_drake.jobs.rundir import write_metrics
     from smors_drake.plots.sweep import energy_figure, impulse_figure
     from smors_drake.reports.html import write_figure_list
     from smors_drake.reports.sweep import write_sweep_report
 
     out = Path(out)
-    cfg, gaits = load_sweep(sweep_file)
+    cfg, gaits = load_sweep(sweep_file, overrides)
     rows = read_energy_csv(out / "energy.csv")
     labels = [label for label, _ in gaits]
     energy_figure(rows, out / "energy.png", labels)
