@@ -306,7 +306,7 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
         c.require(omega * step <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
                   f"<= {limit:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "
                   f"needs omega h <= {STEP_STABILITY} (the plant's springs are explicit: omega h > 2 is unstable)")
-    c.require(p.reduced_substeps == 1 or p.kind == "reduced", "plant.reduced_substeps", p.reduced_substeps,
+    c.require(p.reduced_substeps == 1 or p.kind != "multibody", "plant.reduced_substeps", p.reduced_substeps,
               "1 with plant.kind: multibody (the substeps are the reduced plant's)")
     if p.kind == "reduced":  # what the reduced-coordinate plant does not model
         why = "with plant.kind: reduced"

@@ -430,6 +430,9 @@ def test_substeps_belong_to_the_reduced_plant():
         load_scenario("diagrams/drop.yaml", overrides=["plant.reduced_substeps=2"])
     with pytest.raises(ParameterError, match="'plant.reduced_substeps'.*plant.kind: multibody"):
         load_scenario("diagrams/jump.yaml", overrides=["plant.kind=multibody"])  # its 2 substeps too
+    with pytest.raises(ParameterError) as error:  # an unknown kind: that error alone, not the substeps' too
+        load_scenario("diagrams/jump.yaml", overrides=["plant.kind=bogus"])
+    assert "'plant.kind' = 'bogus'" in str(error.value) and "reduced_substeps" not in str(error.value)
 
 
 def test_a_hard_impact_is_retried_in_finer_substeps_and_judged():
