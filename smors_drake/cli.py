@@ -156,9 +156,9 @@ def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str, ov
             shutil.rmtree(out)  # only now: the new definition has been read and checked
         elif not same:
             raise RunDirectoryError(
-                f"{out} holds other results (not this {what}'s {definition} with these --set); choose another "
-                "--out or pass "
-                f"--overwrite. The same {what} in the same directory resumes: finished points are kept.")
+                f"{out} holds other results (not this {what}'s {definition}"
+                f"{' with these --set' if overrides else ''}); choose another --out or pass --overwrite. "
+                f"The same {what} in the same directory resumes: finished points are kept.")
 
 
 def _study(args) -> int:

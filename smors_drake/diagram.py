@@ -236,13 +236,13 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
         ctx.systems["tip_contact_forces"] = tips
     else:  # every plant step (the metrics' resolution; simulate.run thins the written logs to log_period_s)
         ctx.logged["contact_force"] = plant.get_generalized_contact_forces_output_port(handles.model_instance)
-    if handles.is_soft and reduced is None:  # the ground's force on each tip and where it acts (the replay draws it)
-        from smors_drake.systems.contact_sensor import TipContactForces
+        if handles.is_soft:  # the ground's force on each tip and where it acts (the replay draws it)
+            from smors_drake.systems.contact_sensor import TipContactForces
 
-        tips = builder.AddSystem(TipContactForces(handles))
-        tips.set_name("tip_contact_forces")
-        builder.Connect(plant.get_contact_results_output_port(), tips.get_input_port())
-        ctx.systems["tip_contact_forces"] = tips
+            tips = builder.AddSystem(TipContactForces(handles))
+            tips.set_name("tip_contact_forces")
+            builder.Connect(plant.get_contact_results_output_port(), tips.get_input_port())
+            ctx.systems["tip_contact_forces"] = tips
     for name, port in ctx.logged.items():
         loggers[name] = LogVectorOutput(port, builder, publish_period=h)
         loggers[name].set_name(f"{name}_logger")

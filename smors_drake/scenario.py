@@ -301,7 +301,7 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
                   "empty with arm_model: rigid (the rigid arms are welded at their rest shape)")
     if s.arm_model == "pcc" and not c.errors:
         omega = stiffest_arm_mode_radps(loaded.true_params)
-        step = p.time_step_s / (p.reduced_substeps if p.kind == "reduced" else 1)  # what integrates the springs
+        step = p.integration_step_s  # what integrates the springs
         limit = STEP_STABILITY / omega * p.time_step_s / step
         c.require(omega * step <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
                   f"<= {limit:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "

@@ -79,8 +79,7 @@ def passive_metrics(result) -> dict:
         "sim_time_s": result.sim_time_s,
         "time_step_s": result.built.time_step_s,
         "plant_kind": result.loaded.scenario.plant.kind,
-        "integration_step_s": result.built.time_step_s / (result.loaded.scenario.plant.reduced_substeps
-                                                          if result.loaded.scenario.plant.kind == "reduced" else 1),
+        "integration_step_s": result.loaded.scenario.plant.integration_step_s,
         "log_period_s": result.loaded.log_period_s,
         "wall_time_s": result.wall_time_s,
         "realtime_factor": result.realtime_factor,

@@ -272,9 +272,10 @@ def authority_metrics(gaits, overrides=()) -> dict:
     from smors_drake.evaluation.actuation import landing_pitch_authority
     from smors_drake.scenario import load_scenario
 
-    out = {}
+    out, vehicle = {}, None
     for label, base in gaits:
         loaded = load_scenario(base, overrides=list(overrides))
+        vehicle = vehicle or loaded.params.summary()  # the first gait's vehicle
         full = copy.deepcopy(loaded)
         full.scenario.reference.gravity_fraction = 1.0
         law = getattr(loaded.scenario.controller, "contact_law", None)
@@ -282,4 +283,4 @@ def authority_metrics(gaits, overrides=()) -> dict:
                       "contact_law": bool(law is not None and law.enabled),
                       "at_scenario_gravity": landing_pitch_authority(loaded),
                       "at_full_gravity": landing_pitch_authority(full)}
-    return {"authority": out, "vehicle": load_scenario(gaits[0][1], overrides=list(overrides)).params.summary()}
+    return {"authority": out, "vehicle": vehicle}

@@ -107,6 +107,11 @@ class PlantSettings:
     # held); the controller, the loggers and the run's judgement stay at time_step_s.
     reduced_substeps: int = spec(1, lo=1, hi=16)
 
+    @property
+    def integration_step_s(self) -> float:
+        """The step the dynamics are integrated with [s]: the plant step, or the reduced plant's substep."""
+        return self.time_step_s / (self.reduced_substeps if self.kind == "reduced" else 1)
+
 
 @dataclasses.dataclass
 class SegmentHandles:
