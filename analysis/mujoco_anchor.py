@@ -47,8 +47,8 @@ except ImportError:  # the script says so in one line (main); the test skips
     mujoco = None
 
 from smors_drake import pcc
-from smors_drake.model.plant import RIGID_ARMS, SOFT_ARMS
 from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams, load_vehicle
+from smors_drake.pcc import RIGID_ARMS, SOFT_ARMS
 
 DROP = Path(__file__).resolve().parents[1] / "diagrams" / "drop.yaml"
 STEPS_S = (0.002, 0.00025)  # s, the paper's 2 ms and a step 8x finer

@@ -163,14 +163,12 @@ class VehicleParams:
 
 def rotor_disc_spacing_m(p: VehicleParams) -> float:
     """The smallest distance [m] between two rotor centres with the soft arms at their rest shape."""
-    import types
-
     import numpy as np
 
-    from smors_drake.model.kinematics import body_frame_points
+    from smors_drake.pcc import body_frame_points
 
     q = np.array([p.per_segment("rest_curvature_rad")])
-    centres = body_frame_points(types.SimpleNamespace(params=p), q)["p_BP"][0]
+    centres = body_frame_points(p, q)["p_BP"][0]
     d = np.linalg.norm(centres[:, None, :] - centres[None, :, :], axis=-1)
     return float(d[~np.eye(6, dtype=bool)].min())
 

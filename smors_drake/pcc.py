@@ -23,6 +23,9 @@ import math
 import numpy as np
 from pydrake.symbolic import Expression, if_then_else
 
+SOFT_ARMS = (1, 3, 5)  # the soft arms' indices i (odd arms, paper Fig. 1)
+RIGID_ARMS = (2, 4, 6)
+
 # |x| below which sinc and its derivatives use their Taylor series. At 0.1 the
 # series (to x^8 / x^9) are exact to ~1e-17 and the closed forms lose at most
 # ~1e-14 to cancellation, so the two branches meet to ~1e-14.
@@ -254,3 +257,39 @@ def end_effector_position(i: int, q1, q2, L1: float, L2: float, root_offset: flo
 def propeller_spin_sign(i: int) -> float:
     """(-1)^(i-1) of eq. propell_drag: neighbouring rotors spin in opposite senses."""
     return 1.0 if i % 2 == 1 else -1.0
+
+
+def _rot_y(a) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+
+
+def _planar(T) -> np.ndarray:
+    """(..., 3) arm-frame position (u, 0, -w) of planar transforms (..., 3, 3)."""
+    return np.stack([T[..., 0, 2], np.zeros_like(T[..., 0, 2]), -T[..., 1, 2]], -1)
+
+
+def body_frame_points(params, q: np.ndarray) -> dict:
+    """Propeller frames and tips in the hub frame B for curvatures q (N, 6) of the vehicle ``params``
+    (``params.VehicleParams``; this module sits below it and reads its fields only).
+
+    Returns {"p_BP": (N, 6, 3), "z_BP": (N, 6, 3) propeller axes, "p_BT": (N, 3, 3) tips}.
+    """
+    sa, r = params.soft_arm, params.rotor
+    n = len(q)
+    p_BP, z_BP, p_BT = np.zeros((n, 6, 3)), np.zeros((n, 6, 3)), np.zeros((n, 3, 3))
+    for i in RIGID_ARMS:
+        R_BP, p = rigid_arm_pose(i, r.rigid_arm_length_m, r.tilt_rad)
+        p_BP[:, i - 1], z_BP[:, i - 1] = p, R_BP[:, 2]
+    z_tilted = np.array([0.0, np.sin(r.tilt_rad), np.cos(r.tilt_rad)])  # R_x(-alpha) e_z
+    for k, i in enumerate(SOFT_ARMS):
+        R_BA = rot_z(arm_yaw(i))
+        p_BA = R_BA @ np.array([sa.root_offset_m, 0.0, 0.0])
+        q1, q2 = q[:, 2 * k], q[:, 2 * k + 1]
+        T1 = segment_transform(q1, sa.segment1.length_m)
+        T12 = T1 @ segment_transform(q2, sa.segment2.length_m)
+        p_BP[:, i - 1] = p_BA + _planar(T1) @ R_BA.T
+        z_BP[:, i - 1] = (R_BA @ _rot_y(q1) @ z_tilted)
+        p_BT[:, k] = p_BA + _planar(T12) @ R_BA.T
+    return {"p_BP": p_BP, "z_BP": z_BP, "p_BT": p_BT}

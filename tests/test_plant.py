@@ -6,8 +6,9 @@ from pydrake.systems.framework import DiagramBuilder
 
 from smors_drake import pcc
 from smors_drake.model.manifold import add_chord_reference
-from smors_drake.model.plant import RIGID_ARMS, SOFT_ARMS, PlantSettings, build_plant
+from smors_drake.model.plant import PlantSettings, build_plant
 from smors_drake.model.reduced import ReducedState, augmented_positions
+from smors_drake.pcc import RIGID_ARMS, SOFT_ARMS
 
 SPECIAL = [0.0, 1e-6, -1e-6]
 

@@ -7,7 +7,7 @@ spheres' lowest point above the ground, ``model.kinematics``).
 import numpy as np
 
 from smors_drake.control.trajectories import intervals
-from smors_drake.model.plant import SOFT_ARMS
+from smors_drake.pcc import SOFT_ARMS
 
 __all__ = ["CONTACT_MARGIN_M", "intervals", "contact_masks", "contact_metrics"]
 

@@ -51,7 +51,7 @@ def step_series(loaded, built, times: np.ndarray, states: np.ndarray, signals: d
     handles = built.handles
     params = loaded.true_params  # what happened: the simulated vehicle
     points = world_points(handles, states)
-    cl = clearances(handles, points)
+    cl = clearances(handles.params, points)
     nq = handles.plant.num_positions()
     fv = handles.floating_joint.velocity_start()
     out = {"time_s": times, "hub_position_m": points["p_WB"], "hub_velocity_mps": states[:, nq + fv + 3:nq + fv + 6],

@@ -6,8 +6,7 @@
 
 import numpy as np
 
-from smors_drake.model.plant import SOFT_ARMS
-from smors_drake.pcc import propeller_spin_sign
+from smors_drake.pcc import SOFT_ARMS, propeller_spin_sign
 
 REVOLUTE, PRISMATIC = 1, 2  # joint types, as model.compiled reads them
 

@@ -51,6 +51,7 @@ from pydrake.multibody.tree import (
 
 from smors_drake import pcc
 from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
+from smors_drake.pcc import RIGID_ARMS, SOFT_ARMS
 from smors_drake.yaml_io import spec
 
 
@@ -64,8 +65,6 @@ class _DropDeformableHalfSpaceWarning(logging.Filter):
 
 logging.getLogger("drake").addFilter(_DropDeformableHalfSpaceWarning())
 
-SOFT_ARMS = (1, 3, 5)
-RIGID_ARMS = (2, 4, 6)
 ARM_MODELS = ("pcc", "rigid")
 CONTACT_MODELS = ("hydroelastic_with_fallback", "hydroelastic", "point")
 BODY_GROUND_CONTACT = ("auto", "always")

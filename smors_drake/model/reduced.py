@@ -32,8 +32,9 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from smors_drake import pcc
-from smors_drake.model.plant import SOFT_ARMS, SmorsPlantHandles, add_smors, finalize
+from smors_drake.model.plant import SmorsPlantHandles, add_smors, finalize
 from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
+from smors_drake.pcc import SOFT_ARMS
 from smors_drake.so3 import rotation_from_quaternion
 
 N_BODY = 6

@@ -5,7 +5,7 @@ import numpy as np
 
 from smors_drake.evaluation.metrics import hub_position, hub_rotations, segment_series, tracking_errors
 from smors_drake.layout import REFERENCE
-from smors_drake.model.plant import SOFT_ARMS
+from smors_drake.pcc import SOFT_ARMS
 from smors_drake.so3 import attitude_error, rpy_from_rotation
 
 

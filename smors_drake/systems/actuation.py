@@ -17,7 +17,8 @@ from pydrake.multibody.plant import Propeller, PropellerInfo
 from pydrake.systems.primitives import MatrixGain
 
 from smors_drake import pcc
-from smors_drake.model.plant import SOFT_ARMS, SmorsPlantHandles
+from smors_drake.model.plant import SmorsPlantHandles
+from smors_drake.pcc import SOFT_ARMS
 
 
 def add_propellers(builder, handles: SmorsPlantHandles, connect_forces: bool = True) -> Propeller:

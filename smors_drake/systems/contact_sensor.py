@@ -17,7 +17,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from smors_drake.model.plant import SOFT_ARMS
+from smors_drake.pcc import SOFT_ARMS
 from smors_drake.yaml_io import spec
 
 
