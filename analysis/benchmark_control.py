@@ -11,7 +11,7 @@ Prints only; nothing here is asserted.
                                          [--set KEY=VALUE ...]
 
 ``--time-step 0`` runs at the scenario's own step (the jump's converged 0.5 ms) instead of 2 ms.
-``--set`` overrides scenario keys in every run, e.g. ``plant.kind=reduced`` (the bare plant is then the
+``--set`` overrides scenario keys in every run, e.g. ``plant.kind=!ReducedCoordinates {}`` (the bare plant is then the
 reduced-coordinate plant on the same constant trim inputs).
 """
 
@@ -63,14 +63,15 @@ def bare_plant_rtf(duration, scenario=STEP, h=H, overrides=()):
     """The scenario's vehicle, hovering on constant trim inputs (no controller, no contact)."""
     loaded = load_scenario(scenario, duration_s=duration, time_step_s=h, overrides=list(overrides))
     trim = solve_hover_trim(loaded.params, [0, 0, 1], [1, 0, 0, 0])
-    if loaded.scenario.plant.kind == "reduced":
+    plant = loaded.scenario.plant
+    if plant.kind.name == "reduced":
         from smors_drake.model.reduced_plant import bare_reduced_plant
 
-        diagram, context, _ = bare_reduced_plant(loaded.params, loaded.scenario.plant,
-                                                 reduced_state_to_vector(trim.state), trim.u)
+        diagram, context, _ = bare_reduced_plant(loaded.params, plant.settings(), reduced_state_to_vector(trim.state),
+                                                 trim.u, substeps=plant.kind.substeps)
         return _time(diagram, context, duration)
     builder = DiagramBuilder()
-    handles = build_plant(builder, loaded.params, settings=loaded.scenario.plant)
+    handles = build_plant(builder, loaded.params, settings=plant.settings())
     reaction = add_chord_reference(builder, handles)
     propellers = add_propellers(builder, handles)
     thrust = builder.AddSystem(ConstantVectorSource(trim.u[:6]))
@@ -117,7 +118,7 @@ def main():
     parser.add_argument("--time-step", type=float, default=H,
                         help="plant step [s] (default: 2 ms, the issues' benchmark step; 0: the scenario's own)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="scenario override for every run, e.g. plant.kind=reduced (repeatable)")
+                        help="scenario override for every run, e.g. 'plant.kind=!ReducedCoordinates {}' (repeatable)")
     args = parser.parse_args()
     h = args.time_step or load_scenario(args.scenario, overrides=args.set).time_step_s
     closed, bare, infra = [], [], []

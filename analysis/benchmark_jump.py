@@ -6,7 +6,7 @@ default, and what writing its outputs costs.
 Interleaved in one run, ``--repeats`` times each: the jump on the MultibodyPlant as it was simulated
 before issue #12's convergence work (h = 0.25 ms, 7.5 mm tip mesh) and at its converged step (h = 0.5
 ms, 3.75 mm tip mesh: analysis/step_size_study.py), and on the reduced-coordinate plant (the default,
-``plant.kind: reduced``) at 0.5 ms in two integration substeps (the default: converged by the rule), at
+``plant.kind: !ReducedCoordinates``) at 0.5 ms in two integration substeps (the default: converged by the rule), at
 0.25 ms (converged) and at 0.5 ms without substeps (not converged); all with the zero-delay control
 hold. Printed: real-time factor of the simulation, CPU time of the process per plant step and per
 simulated second (medians; the CPU time is less sensitive to other load on a shared machine), each
@@ -33,8 +33,8 @@ CONFIGS = {
     "MultibodyPlant, h 0.25 ms, 7.5 mm tips (before)": [*MULTIBODY_PLANT, "plant.time_step_s=0.00025", OLD_MESH],
     "MultibodyPlant, h 0.5 ms, 3.75 mm tips (converged)": list(MULTIBODY_PLANT),
     "reduced plant, h 0.5 ms, 2 substeps (default)": [],
-    "reduced plant, h 0.25 ms (converged)": ["plant.reduced_substeps=1", "plant.time_step_s=0.00025"],
-    "reduced plant, h 0.5 ms (not converged)": ["plant.reduced_substeps=1"],
+    "reduced plant, h 0.25 ms (converged)": ["plant.kind.substeps=1", "plant.time_step_s=0.00025"],
+    "reduced plant, h 0.5 ms (not converged)": ["plant.kind.substeps=1"],
 }
 
 

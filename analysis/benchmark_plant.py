@@ -44,7 +44,7 @@ def time_reduced_plant_drop(duration: float, h: float) -> tuple[float, float]:
     from smors_drake.model.reduced_plant import bare_reduced_plant
 
     loaded = load_scenario(DROP, duration_s=duration, time_step_s=h)
-    diagram, context, plant = bare_reduced_plant(loaded.true_params, loaded.scenario.plant,
+    diagram, context, plant = bare_reduced_plant(loaded.true_params, loaded.scenario.plant.settings(),
                                                  reduced_state_to_vector(initial_reduced_state(loaded)))
     pc = plant.GetMyContextFromRoot(context)
     simulator = Simulator(diagram, context)

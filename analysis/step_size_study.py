@@ -52,8 +52,8 @@ def main() -> None:
     args = parser.parse_args()
     scenario = Path(args.scenario)
     base = load_scenario(scenario, overrides=args.set)
-    if args.tip_meshes and base.scenario.plant.kind == "reduced":
-        raise SystemExit(f"{scenario}: --tip-meshes with plant.kind: reduced: the reduced plant has no tip mesh "
+    if args.tip_meshes and base.scenario.plant.kind.name == "reduced":
+        raise SystemExit(f"{scenario}: --tip-meshes with plant.kind: !ReducedCoordinates: it has no tip mesh "
                          "(its spheres are integrated in closed form), so every mesh would give the same run")
     out = prepare_run_dir(args.out, args.overwrite)
     default = base.time_step_s

@@ -7,12 +7,6 @@ vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
 plant:
-  # The reduced-coordinate plant (model/reduced_plant.py): the vehicle in its 12 PCC coordinates,
-  # the tips' hydroelastic spheres in closed form. The MultibodyPlant (the augmented chain with
-  # Drake's meshed hydroelastic contact, `--set plant.kind=multibody --set plant.reduced_substeps=1`)
-  # gives the same run within 5.5% (tests/test_jump.py) at a fifth of the speed: its SAP step
-  # costs more than a 4x-real-time budget allows at any converged step (README, modelling).
-  kind: reduced
   # s: 0.5 ms with two integration substeps (the dynamics at 0.25 ms; controller inputs, logs and
   # judgement every 0.5 ms), by the convergence rule (analysis/step_size_study.py): every metric
   # within 5%, the energy within 2%, of the run at h/4 (measured against 0.125 ms with two
@@ -21,7 +15,13 @@ plant:
   # MultibodyPlant passes the rule at 0.5 ms too (1.6, 0.1, 4.0, 3.2, 2.9, 0.2%). The controller
   # still runs every 2 ms.
   time_step_s: 0.0005
-  reduced_substeps: 2
+  # The reduced-coordinate plant (variants/reduced_coordinates.py): the vehicle in its 12 PCC
+  # coordinates, the tips' hydroelastic spheres in closed form. The MultibodyPlant (the augmented
+  # chain with Drake's meshed hydroelastic contact, `--set 'plant.kind=!MultibodyChain {}'`) gives
+  # the same run within 5.5% (tests/test_jump.py) at a fifth of the speed: its SAP step costs more
+  # than a 4x-real-time budget allows at any converged step (smors_drake/model/README.md).
+  kind: !ReducedCoordinates
+    substeps: 2
 initial:
   hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
   hub_rpy_deg: [0.0, 0.0, 0.0]

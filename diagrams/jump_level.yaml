@@ -1,65 +1,20 @@
-# The forward jump of diagrams/jump.yaml with one change to the reference: the desired
-# attitude follows the velocity in flight, as in the paper, but levels out over the
-# last 5 cm before touch-down and stays level in contact, so the legs land and push
-# off level instead of the body swinging its pitch through ~46 deg within each 0.16 s
-# contact. With the paper's attitude that swing keeps a command at a limit ~73% of the
-# time and the peak position error in contact is 0.41 m; here ~30% and 0.084 m.
+# The forward jump of jump.yaml with one change to the reference: the desired attitude follows
+# the velocity in flight, as in the paper, but levels out over the last 5 cm before touch-down
+# and stays level in contact, so the legs land and push off level instead of the body swinging
+# its pitch through ~46 deg within each 0.16 s contact. With the paper's attitude that swing
+# keeps a command at a limit ~73% of the time and the peak position error in contact is 0.41 m;
+# here ~30% and 0.084 m.
+base_scenario: jump.yaml
 name: jump_level
 description: "Forward jumping at 30% gravity, attitude level in contact (variant of jump.yaml)"
-vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file)
-arm_model: pcc
-duration_s: 4.0             # s, three and a half bounces
 plant:
-  # The reduced-coordinate plant, as jump.yaml (which says why).
-  kind: reduced
-  # s: 0.5 ms with four integration substeps (the dynamics at 0.125 ms), by the convergence rule
+  # 0.5 ms with four integration substeps (the dynamics at 0.125 ms), by the convergence rule
   # (analysis/step_size_study.py): every metric within 2.9%, the energy within 0.1%, of h/4 (0.125 ms,
   # four substeps). With two substeps the peak position and attitude errors are 7.2% off: a short
   # rebound after the first landing needs the finer step. On the MultibodyPlant this variant needs
   # h = 0.25 ms (at 0.5 ms the speed lost per landing is 12.5% off).
-  time_step_s: 0.0005
-  reduced_substeps: 4
-initial:
-  hub_position_m: [0.0, 0.0, 0.38]   # m, at the release height
-  hub_rpy_deg: [0.0, 0.0, 0.0]
-  hub_velocity_mps: [2.5, 0.0, 0.0]  # m/s, already moving with the ball
-  start_at_hover_trim: true
-controller: !PaperController
-  # The contacts ask more than the rotors can give; the bounded allocation keeps
-  # every command within its limits.
-  allocation: bounded
-  period_s: 0.002
-  gains:
-    # Position 3 rad/s (critically damped): each landing costs some forward speed
-    # to friction, and 1.5 rad/s (the step's gains) recovered it too slowly
-    # (peak error 0.67 m against 0.36 m).
-    k_p: [9.0, 9.0, 9.0]
-    k_v: [6.0, 6.0, 6.0]
-    k_R: [36.0, 36.0, 36.0]
-    k_w: [12.0, 12.0, 12.0]
-    k_p_arm: 400.0
-    k_d_arm: 40.0
-    # Impedance arms: the tendons hold the hover tip depth as springs and let the
-    # ground deflect the arms. With the PFL tip task a tip pinned to the ground was
-    # inverted, the tendons chattered between their limits and the vehicle flipped.
-    arm_control: impedance
-    k_imp_arm_Nm_per_m: 20.0   # N m/m: 1 N m of tendon torque per 5 cm of tip depth error
-    d_imp_arm_Nms_per_m: 2.0
+  kind: !ReducedCoordinates
+    substeps: 4
 reference: !BouncingBall
-  gravity_fraction: 0.3       # the paper's 30%
-  # m/s: fast enough that the velocity-aligned attitude stays within ~23 deg of
-  # level (impact speed 1.1 m/s), which the 35 deg rotor tilts can hold.
-  forward_speed_mps: 2.5
-  release_height_m: 0.38      # m, hover height of the release: a 0.2 m drop
-  # m: the hub height at which the level vehicle's tips touch the ground
-  # (hover tip depth 0.163 m + pad radius 0.015 m), so ball and legs land together.
-  ball_radius_m: 0.18
-  # rad/s: close to the legs' own landing frequency (~25 rad/s in the drop), so
-  # the ball asks for a compression (0.06 m) that the arms can give.
-  contact_frequency_radps: 20.0
-  damping_ratio: 0.0          # elastic: every bounce returns to the release height
-  start_time_s: 0.0
   attitude: velocity_level_in_contact
   level_band_m: 0.05          # m: a quarter of the 0.2 m drop (0.10 and 0.15 m were tried: worse conditioned)
-  start_xy_m: [0.0, 0.0]      # m, the ball starts above the origin, at release_height_m
-  arm_tip_depth_m: []         # held at the rest shape's tip depth

@@ -14,17 +14,34 @@ contribute metrics, figures and a report section (``ControllerVariant``,
 any Drake object is built; errors name the file, the key and the allowed range.
 """
 
-import abc
 import copy
 import dataclasses
+import os
 import typing
 from pathlib import Path
 
 from pydrake.systems.analysis import SimulatorConfig
 
-from smors_drake.model.plant import ARM_MODELS, PlantSettings
-from smors_drake.params import VehicleParams, load_vehicle
+import smors_drake.variants  # noqa: F401 (registers the built-in kinds: they live below this loader)
+from smors_drake.evaluation.series import RunLimits
+from smors_drake.model.plant import ARM_MODELS, DEFAULT_TIME_STEP_S, ChainSettings
+from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams, load_vehicle
 from smors_drake.systems.disturbance import WindGust
+from smors_drake.variants.base import (  # noqa: F401 (the plugin API: a plugin file imports these from here)
+    CONTROLLERS,
+    PLANTS,
+    REFERENCES,
+    ControllerVariant,
+    PlantKind,
+    ReferenceVariant,
+    Variant,
+    on_register,
+    register_controller,
+    register_plant,
+    register_reference,
+    registered,
+)
+from smors_drake.variants.multibody_chain import MultibodyChain
 from smors_drake.yaml_io import (
     Checker,
     ParameterError,
@@ -35,6 +52,7 @@ from smors_drake.yaml_io import (
     parse_text,
     read_document,
     spec,
+    untagged_variants,
 )
 
 NoneType = type(None)
@@ -59,116 +77,23 @@ class InitialState:
 
 
 @dataclasses.dataclass
-class RunLimits:
-    """When a run has failed (the scenario's ``limits`` section; sweeps may override it).
+class PlantSection:
+    """How the vehicle is simulated (the scenario's ``plant`` section): the keys every kind has, and the kind."""
 
-    A run that meets one of these ends with that status (``stop``: at once, keeping what it
-    logged so far; else it runs on and is judged at the end).
-    """
+    time_step_s: float = spec(DEFAULT_TIME_STEP_S, lo=1e-5, hi=0.01)  # plant step h [s]: inputs, logs, judgement
+    gravity_mps2: float = spec(STANDARD_GRAVITY_MPS2, lo=0.0, hi=100.0)  # along -z_W [m/s^2]
+    # Which plant is simulated, with its own keys: !MultibodyChain {...} (variants/multibody_chain.py, the
+    # augmented-chain MultibodyPlant: the model) or !ReducedCoordinates {substeps} (variants/reduced_coordinates.py).
+    kind: typing.Any = dataclasses.field(default_factory=MultibodyChain)
 
-    max_position_error_m: float = spec(1.0, lo=0.001, hi=1000.0)  # m: beyond, the vehicle is lost (lost_tracking)
-    max_attitude_error_deg: float = spec(45.0, lo=0.1, hi=180.0)  # deg: beyond, lost_tracking
-    ground_strike: bool = True  # the hub or a rotor disc touching the ground is a failure (ground_strike)
-    stop: bool = True  # stop the run at the first failure
+    @property
+    def integration_step_s(self) -> float:
+        """The step [s] the dynamics are integrated with (the kind's: e.g. a substep of the plant step)."""
+        return self.kind.integration_step_s(self.time_step_s)
 
-
-class Variant:
-    """Common base of the scenario's variant parts (a dataclass per kind, its tag its class name).
-
-    The abstract methods of ``ControllerVariant`` and ``ReferenceVariant`` are what a kind must
-    define; ``register_controller`` and ``register_reference`` refuse a class that leaves one
-    undefined, when it is registered (a plugin file: a one-line error naming the file)."""
-
-    def validate(self, check: Checker, key: str, loaded: "LoadedScenario") -> None:
-        """Add range errors of this part to ``check`` (``key``: where it sits, e.g. 'controller')."""
-
-    def metrics(self, result) -> dict:
-        """Metrics this part adds to a run's metrics.json (computed from ``result``)."""
-        return {}
-
-    def figures(self, result, metrics: dict, out: Path) -> list[tuple[Path, str]]:
-        """Figures this part writes into ``out``: (path, caption) pairs."""
-        return []
-
-    @classmethod
-    def report_section(cls, metrics: dict, run_dir: Path) -> str:
-        """HTML this part adds to a run's report (from the run directory alone)."""
-        return ""
-
-    @classmethod
-    def kind(cls) -> str:
-        return cls.__name__
-
-
-class ControllerVariant(Variant, abc.ABC):
-    """A controller kind: ``add_to_builder`` returns the 9-vector command port (or None)."""
-
-    needs_reference = True
-
-    @abc.abstractmethod
-    def add_to_builder(self, builder, ctx, reference_port):
-        """Add the controller to ``builder``; return its (held) control output port
-        u = [f_1..f_6 (N), tau_1..tau_3 (N m)], or None for an unactuated vehicle."""
-
-
-class ReferenceVariant(Variant, abc.ABC):
-    """A reference kind: ``add_to_builder`` returns a port of the 33-vector ``layout.REFERENCE``."""
-
-    @abc.abstractmethod
-    def initial_reference(self, ctx):
-        """The reference at t = 0 (a ``control.references.Reference``): where the vehicle is
-        trimmed and what the arms hold."""
-
-    @abc.abstractmethod
-    def add_to_builder(self, builder, ctx):
-        """Add the reference to ``builder``; return its output port (the 33-vector ``layout.REFERENCE``)."""
-
-    def replay_marker_radius_m(self) -> float:
-        """Radius [m] of the sphere that marks the reference point in the replay."""
-        return 0.02
-
-
-CONTROLLERS: list[type] = []
-REFERENCES: list[type] = []
-
-
-def _update_union(field_name: str, kinds: list[type], optional: bool) -> None:
-    members = tuple(kinds) + ((NoneType,) if optional else ())
-    Scenario.__dataclass_fields__[field_name].type = typing.Union[members]  # noqa: UP007 (built at runtime)
-
-
-def _require_complete(cls, base: type) -> None:
-    """Refuse a variant class that is not a ``base`` or leaves one of its abstract methods undefined."""
-    if not (isinstance(cls, type) and issubclass(cls, base)):
-        raise TypeError(f"{getattr(cls, '__name__', cls)!r} must be a subclass of {base.__name__}")
-    if cls.__abstractmethods__:
-        raise TypeError(f"{base.__name__} {cls.__name__} must define {', '.join(sorted(cls.__abstractmethods__))}")
-
-
-def register_controller(cls):
-    """Class decorator: make ``cls`` (a dataclass, ControllerVariant) a ``controller:`` kind."""
-    _require_complete(cls, ControllerVariant)
-    if cls.__name__ in {c.__name__ for c in CONTROLLERS}:
-        CONTROLLERS[:] = [c for c in CONTROLLERS if c.__name__ != cls.__name__]
-    CONTROLLERS.append(cls)
-    _update_union("controller", CONTROLLERS, optional=False)
-    return cls
-
-
-def register_reference(cls):
-    """Class decorator: make ``cls`` (a dataclass, ReferenceVariant) a ``reference:`` kind."""
-    _require_complete(cls, ReferenceVariant)
-    if cls.__name__ in {c.__name__ for c in REFERENCES}:
-        REFERENCES[:] = [c for c in REFERENCES if c.__name__ != cls.__name__]
-    REFERENCES.append(cls)
-    _update_union("reference", REFERENCES, optional=True)
-    return cls
-
-
-def variant_class(name: str) -> type | None:
-    """The registered variant class called ``name`` (controllers and references)."""
-    _builtin_variants()
-    return next((c for c in CONTROLLERS + REFERENCES if c.__name__ == name), None)
+    def settings(self):
+        """The ``model.plant.PlantSettings`` the vehicle's MultibodyPlant is built with."""
+        return self.kind.plant_settings(self.time_step_s, self.gravity_mps2)
 
 
 @dataclasses.dataclass
@@ -177,6 +102,10 @@ class Scenario:
 
     name: str = "unnamed"
     description: str = ""
+    # A scenario file this one is written on, relative to this file: its keys are the defaults of this one's
+    # (Drake's layering: sections merge, a variant with the same tag merges, lists replace). Empty in a run's
+    # effective scenario.yaml, which holds every key.
+    base_scenario: str = ""
     # Python files (relative to this file) that register variants of their own (control/README.md);
     # imported before the rest of the file is read.
     plugins: list[str] = dataclasses.field(default_factory=list)
@@ -192,7 +121,7 @@ class Scenario:
     # number of plant steps and never below one: every plant step at h >= 1 ms; at h = 0.5 ms every
     # second (the metrics are taken at every plant step whatever this period: evaluation.series).
     log_period_s: float = spec(0.001, lo=1e-5, hi=0.1)
-    plant: PlantSettings = dataclasses.field(default_factory=PlantSettings)
+    plant: PlantSection = dataclasses.field(default_factory=PlantSection)
     # Drake's simulator settings; the integrator matters only for continuous states (every state of
     # today's diagrams is discrete: plant, motor lag, controller hold).
     simulator: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
@@ -241,14 +170,26 @@ class LoadedScenario:
         return [p for p in (self.scenario.controller, self.scenario.reference) if p is not None]
 
 
-def _builtin_variants() -> None:
-    """Register the built-in variants (plugin discovery: they live above this module)."""
-    import smors_drake.variants  # noqa: F401
+def _update_unions() -> None:
+    """Each variant field's type: the Union of the kinds registered for it (``variants.base``)."""
+    for cls, field_name, kinds, optional in ((Scenario, "controller", CONTROLLERS, False),
+                                              (Scenario, "reference", REFERENCES, True),
+                                              (PlantSection, "kind", PLANTS, False)):
+        members = tuple(kinds) + ((NoneType,) if optional else ())
+        cls.__dataclass_fields__[field_name].type = typing.Union[members]  # noqa: UP007 (built at runtime)
+
+
+on_register(_update_unions)
+
+
+def variant_class(name: str) -> type | None:
+    """The registered variant class called ``name`` (plant kinds, controllers and references)."""
+    return registered(name)
 
 
 # The overrides that put a scenario on the MultibodyPlant (the jump scenarios run on the reduced plant;
 # drop, hover and step on the MultibodyPlant). As --set arguments, or overrides= of load_scenario.
-MULTIBODY_PLANT = ("plant.kind=multibody", "plant.reduced_substeps=1")
+MULTIBODY_PLANT = ("plant.kind=!MultibodyChain {}",)
 
 
 # omega h of the stiffest arm mode the plant step may reach: the discrete plant applies the bending
@@ -306,21 +247,7 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
         c.require(omega * step <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
                   f"<= {limit:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "
                   f"needs omega h <= {STEP_STABILITY} (the plant's springs are explicit: omega h > 2 is unstable)")
-    c.require(p.reduced_substeps == 1 or p.kind != "multibody", "plant.reduced_substeps", p.reduced_substeps,
-              "1 with plant.kind: multibody (the substeps are the reduced plant's)")
-    if p.kind == "reduced":  # what the reduced-coordinate plant does not model
-        why = "with plant.kind: reduced"
-        c.require(s.arm_model == "pcc", "arm_model", s.arm_model, f"pcc {why} (it is the PCC model)")
-        c.require(p.body_ground_contact != "always", "plant.body_ground_contact", p.body_ground_contact,
-                  f"auto {why}: only its tips touch the ground")
-        defaults = PlantSettings()
-        for key in ("contact_model", "discrete_contact_approximation", "chord_stiffness_N_per_m",
-                    "chord_damping_Ns_per_m"):
-            c.require(getattr(p, key) == getattr(defaults, key), f"plant.{key}", getattr(p, key),
-                      f"{getattr(defaults, key)!r} (the default) {why}: it sets the MultibodyPlant only")
-        c.require(s.limits.ground_strike and s.limits.stop, "limits.stop", s.limits.stop,
-                  f"true, with limits.ground_strike true, {why}: the hub and rotor discs are not in contact, so a "
-                  "run must stop when they touch the ground")
+    p.kind.validate(c, "plant.kind", loaded)  # what the kind does not model
     c.require(s.controller is not None, "controller", s.controller,
               "a controller kind: " + ", ".join(f"!{k.__name__}" for k in CONTROLLERS))
     if s.controller is not None:
@@ -371,6 +298,13 @@ def apply_overrides(root, overrides, filename: str, prefix: str = "") -> None:
         key = key.strip()
         parts = key.split(".")
         key = prefix + key
+        if not prefix:
+            moved = _moved_key(key, parse_text(f"value: {text}", f"{filename}: --set {key}")["value"])
+            if moved:
+                raise ParameterError(f"{filename}: --set {key}: {moved}")
+            if key == "base_scenario":
+                raise ParameterError(f"{filename}: --set: key 'base_scenario' is read from the file only; write "
+                                     "a scenario file that names its base")
         target = root
         for name in parts[:-1]:
             fields = _fields(type(target))
@@ -397,18 +331,10 @@ def _vehicle_path(scenario: Scenario, path: Path) -> Path | None:
 
 def load_scenario(path, duration_s: float | None = None, time_step_s: float | None = None,
                   overrides=None) -> LoadedScenario:
-    """Load, override (command line: duration, step, ``key=value`` pairs) and validate a scenario."""
-    _builtin_variants()
+    """Load (on its ``base_scenario``, if it names one), override (command line: duration, step, ``key=value``
+    pairs) and validate a scenario."""
     path = Path(path)
-    text, raw = read_document(path)
-    if isinstance(raw, dict):
-        _import_plugins(raw.get("plugins"), path)
-        _check_moved_keys(raw, path)
-        if "controller" not in raw and "_tag" not in raw:
-            raise ParameterError(
-                f"{path}: key 'controller' is required: a controller kind such as !PaperController {{...}}, or "
-                "!Passive {} for an unactuated vehicle")
-    scenario = load_text(text, raw, Scenario, str(path))
+    scenario = _load_layered(path, ())
     scenario_overrides, vehicle_overrides, true_overrides = split_overrides(overrides)
     apply_overrides(scenario, scenario_overrides, str(path))
     scenario.true_vehicle_overrides = list(scenario.true_vehicle_overrides) + true_overrides
@@ -434,6 +360,60 @@ def load_scenario(path, duration_s: float | None = None, time_step_s: float | No
     loaded = LoadedScenario(scenario, params, path, vehicle_path, true_params)
     validate_scenario(loaded, str(path))
     return loaded
+
+
+def _load_layered(path: Path, chain: tuple[Path, ...]) -> Scenario:
+    """The scenario of ``path`` on its base (recursively): the base's keys are the defaults of this file's.
+
+    ``chain``: the files that named this one as their base (a cycle is refused). The base's relative paths
+    (``vehicle_file``, ``plugins``) are rebased onto this file's folder; ``base_scenario`` is emptied."""
+    resolved = path.resolve()
+    if resolved in chain:
+        loop = " -> ".join(str(p) for p in (*chain, resolved))
+        raise ParameterError(f"{path}: key 'base_scenario': the bases form a cycle ({loop})")
+    text, raw = read_document(path)
+    defaults = None
+    if isinstance(raw, dict):
+        _import_plugins(raw.get("plugins"), path)
+        _check_moved_keys(raw, path)
+        base = raw.get("base_scenario")
+        if base:
+            if not isinstance(base, str):
+                raise ParameterError(f"{path}: key 'base_scenario' = {base!r}: expected a scenario file name")
+            base_path = path.parent / base
+            if not base_path.is_file():
+                raise ParameterError(f"{path}: key 'base_scenario' = {base!r}: no such file ({base_path})")
+            defaults = _rebased(_load_layered(base_path, (*chain, resolved)), base_path.parent, path.parent)
+            untagged = untagged_variants(raw, Scenario)
+            if untagged:
+                raise ParameterError(
+                    f"{path}: key '{untagged[0]}' must name its kind (a tag such as !{_kind_at(defaults, untagged[0])}"
+                    " {...}) in a scenario with a base_scenario: untagged, the loader would reset the base's section "
+                    "to the first kind's defaults")
+        elif "controller" not in raw and "_tag" not in raw:
+            raise ParameterError(
+                f"{path}: key 'controller' is required: a controller kind such as !PaperController {{...}}, or "
+                "!Passive {} for an unactuated vehicle")
+    scenario = load_text(text, raw, Scenario, str(path), defaults)
+    scenario.base_scenario = ""
+    return scenario
+
+
+def _kind_at(scenario: Scenario, key: str) -> str:
+    obj = scenario
+    for name in key.split("."):
+        obj = getattr(obj, name, None)
+    return type(obj).__name__ if obj is not None else "Kind"
+
+
+def _rebased(scenario: Scenario, base_dir: Path, child_dir: Path) -> Scenario:
+    """``scenario`` (loaded from ``base_dir``) with its relative file names relative to ``child_dir``."""
+    def rebase(name: str) -> str:
+        return os.path.relpath(base_dir / name, child_dir) if name and not os.path.isabs(name) else name
+
+    scenario.vehicle_file = rebase(scenario.vehicle_file)
+    scenario.plugins = [rebase(name) for name in scenario.plugins]
+    return scenario
 
 
 def _import_plugins(plugins, path: Path) -> None:
@@ -462,29 +442,39 @@ def _import_plugins(plugins, path: Path) -> None:
             raise ParameterError(f"{path}: key 'plugins': importing {file} failed: {type(e).__name__}: {e}") from None
 
 
+# The plant's keys before the plant kind was a variant (issue #22): where each went.
+_CHAIN_KEYS = tuple(f.name for f in dataclasses.fields(ChainSettings))
+
+
+def _moved_key(key: str, value) -> str:
+    """What to write instead of the earlier format's ``key: value`` ('' when it is not one)."""
+    if key == "time_step_s":
+        return "key 'time_step_s' moved to 'plant.time_step_s'"
+    if key == "plant.kind" and isinstance(value, str):
+        kinds = {"reduced": "!ReducedCoordinates {substeps: N}", "multibody": "!MultibodyChain {}"}
+        return (f"key 'plant.kind' = {value!r} is the earlier format; write 'kind: "
+                f"{kinds.get(value, ' or '.join(kinds.values()))}' in the plant section")
+    if key == "plant.reduced_substeps":
+        return "key 'plant.reduced_substeps' moved into the kind: write 'kind: !ReducedCoordinates {substeps: N}'"
+    leaf = key.removeprefix("plant.")
+    if key.startswith("plant.") and leaf in _CHAIN_KEYS:
+        return (f"key '{key}' moved into the kind: write 'kind: !MultibodyChain {{{leaf}: ...}}' in the plant "
+                "section (it sets the MultibodyPlant only)")
+    return ""
+
+
 def _check_moved_keys(raw: dict, path: Path) -> None:
     """Clear errors for the keys of the earlier scenario format."""
-    moved = {"time_step_s": "plant.time_step_s"}
-    for key, new in moved.items():
-        if key in raw:
-            raise ParameterError(f"{path}: key '{key}' moved to '{new}'")
+    plant = raw.get("plant")
+    keys = [(k, v) for k, v in raw.items()] + ([(f"plant.{k}", v) for k, v in plant.items()]
+                                             if isinstance(plant, dict) else [])
+    for key, value in keys:
+        moved = _moved_key(key, value)
+        if moved:
+            raise ParameterError(f"{path}: {moved}")
     ctrl = raw.get("controller")
     if isinstance(ctrl, dict) and "_tag" not in ctrl and ("enabled" in ctrl or "reference" in ctrl):
         raise ParameterError(
             f"{path}: key 'controller' uses the earlier format (enabled/reference/setpoint/bouncing_ball); write "
             "'controller: !PaperController {allocation, period_s, gains}' and a top-level "
             "'reference: !Setpoint {...}' or '!BouncingBall {...}' (see diagrams/*.yaml)")
-
-
-def scenario_yaml(scenario: Scenario) -> str:
-    """The scenario as YAML (every key, variant tags included): loads back to an equal scenario."""
-    from pydrake.common.yaml import yaml_dump_typed
-
-    return yaml_dump_typed(scenario)
-
-
-def vehicle_yaml(params: VehicleParams) -> str:
-    """Every vehicle parameter as YAML (loads back to equal parameters)."""
-    from pydrake.common.yaml import yaml_dump_typed
-
-    return yaml_dump_typed(params)

@@ -344,3 +344,36 @@ def schema_leaves(schema, prefix: str = ""):
             continue
         f = next(f for f in dataclasses.fields(schema) if f.name == name)
         yield key, typ, field_spec(f)
+
+
+def scenario_yaml(scenario) -> str:
+    """A scenario (``scenario.Scenario``) as YAML, every key, variant tags included: loads back to an equal one."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return yaml_dump_typed(scenario)
+
+
+def vehicle_yaml(params) -> str:
+    """Every vehicle parameter (``params.VehicleParams``) as YAML (loads back to equal parameters)."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return yaml_dump_typed(params)
+
+
+def untagged_variants(raw: Any, schema, prefix: str = "") -> list[str]:
+    """The keys of ``raw`` whose schema is a Union of variant kinds but whose section names no kind (tag)."""
+    out = []
+    if not isinstance(raw, dict):
+        return out
+    if union_args(schema):
+        if "_tag" not in raw:
+            return [prefix]
+        chosen = next((m for m in union_args(schema) if tag_of(m) == raw["_tag"]), None)
+        return untagged_variants({k: v for k, v in raw.items() if k != "_tag"}, chosen, prefix) if chosen else out
+    if not is_section(schema):
+        return out
+    fields = _fields(schema)
+    for name, value in raw.items():
+        if name in fields:
+            out += untagged_variants(value, fields[name], f"{prefix}.{name}" if prefix else str(name))
+    return out

@@ -31,22 +31,20 @@ BASES = {
     "passive": ("drop.yaml", 0.3),  # the passive drop: the tips land at about 0.21 s
     "jump": ("jump_efficient.yaml", 0.8),  # the gait: release, landing, push-off; 0.5 ms, bounded QP, reduced plant
 }
-# Options the reduced-coordinate plant refuses (the MultibodyPlant's own keys, and the hub's and discs'
-# contact, which it does not model): in a base on the reduced plant
-# they are run on the MultibodyPlant (scenario.MULTIBODY_PLANT); the refusal itself is tested in
-# tests/test_reduced_plant.py.
-MULTIBODY_ONLY = ("plant.contact_model", "plant.discrete_contact_approximation", "plant.chord_",
-                  "plant.body_ground_contact", "limits.stop", "limits.ground_strike")
-ON_MULTIBODY = {"plant.kind": "multibody", "plant.reduced_substeps": 1}
+# The variant parts whose kind a case may swap in: a field of a plant kind other than the base's runs on
+# that base with the kind swapped in first (e.g. the MultibodyPlant's contact model on the gait's base).
+SWAPPABLE = ("plant.kind",)
 
 # Where each option acts (first matching key prefix wins).
 PLACES = (
     ("vehicle.contact.", ("passive", "jump")),
     ("vehicle.", ("closed", "passive")),
-    ("plant.contact_model", ("passive", "jump")),
-    ("plant.discrete_contact_approximation", ("passive", "jump")),
-    ("plant.kind", ("closed", "passive", "jump")),
-    ("plant.reduced_substeps", ("closed", "passive", "jump")),
+    ("plant.kind.contact_model", ("passive", "jump")),
+    ("plant.kind.discrete_contact_approximation", ("passive", "jump")),
+    ("plant.kind.substeps", ("closed", "passive", "jump")),
+    ("plant.kind.chord_", ("closed", "passive")),
+    ("plant.kind.body_ground_contact", ("closed", "passive")),
+    ("plant.kind", ("closed", "passive", "jump")),  # the kind itself: every other plant kind on each base
     ("plant.", ("closed", "passive")),
     ("initial.", ("closed", "passive")),
     ("limits.", ("closed", "jump")),
@@ -64,6 +62,7 @@ NOT_IN_MATRIX = {
     "name": "a label", "description": "a label", "vehicle_file": "a path (the second vehicle is tested apart)",
     "plugins": "paths of plugin files (tests/test_extensions.py)",
     "controller": "the variant kind itself (each base uses one)", "reference": "the variant kind itself",
+    "base_scenario": "a path (the layering is tested in tests/test_scenario.py); the bases of the matrix use it",
     "true_vehicle_overrides": "model error, KEY=VALUE vehicle overrides: tests/test_study.py (and every vehicle "
                               "key is in the matrix itself)",
     "simulator": "Drake's SimulatorConfig: every diagram is discrete (plant, motor lag, controller), so the "
@@ -82,9 +81,6 @@ CONTEXT = {
     ("plant.time_step_s", "lo"): {"duration_s": 0.01, "controller.period_s": 1e-5},
     ("plant.time_step_s", "hi", "passive"): {"arm_model": "rigid"},  # the PCC arms need h <= 4 ms (step rule)
     ("duration_s", "lo"): {"plant.time_step_s": 0.001, "controller.period_s": 0.001},  # one plant step
-    ("plant.reduced_substeps", "hi"): {"plant.kind": "reduced"},  # the reduced plant's own option
-    ("plant.reduced_substeps", "lo", "jump"): {},  # one substep on the reduced plant
-    ("plant.kind", "multibody", "jump"): {"plant.reduced_substeps": 1},  # the substeps are the reduced plant's
     ("controller.period_s", "lo"): {"plant.time_step_s": 1e-5, "duration_s": 0.01},
     ("controller.contact_sensor.period_s", "lo"): {"plant.time_step_s": 1e-5, "duration_s": 0.02},
     ("controller.contact_sensor.force_on_N", "lo"): {"controller.contact_sensor.force_off_N": 0.0},
@@ -146,6 +142,9 @@ EXPECTED: dict[str, tuple[str, str]] = (
               "vehicle.rotor.propeller_radius_m=hi@closed", "vehicle.rotor.propeller_radius_m=hi@passive")
     | _expect("refused:needs tendon torques", "0.01 N m cannot hold the arms",
               "vehicle.soft_arm.tendon_torque_max_Nm=lo@closed")
+    | _expect("refused:with plant.kind: !ReducedCoordinates", "its hub and discs are not in contact: a run must "
+              "stop at a ground strike (on the MultibodyPlant: the closed base)", "limits.stop=False@jump",
+              "limits.ground_strike=False@jump")
     | _expect("lost_tracking", "50 m/s leaves the 1 m limit within 20 ms", "initial.hub_velocity_mps=lo@closed",
               "initial.hub_velocity_mps=hi@closed")
     | _expect("lost_tracking", "100 rad/s turns the hub beyond 45 deg within 5 ms",
@@ -212,12 +211,13 @@ def _builtin(classes) -> list[type]:
 def _leaves():
     """(key, type, spec, owner) of every option: the scenario's, the built-in variants' and the vehicle's."""
     from smors_drake.params import VehicleParams
-    from smors_drake.scenario import CONTROLLERS, REFERENCES, Scenario
+    from smors_drake.scenario import CONTROLLERS, PLANTS, REFERENCES, Scenario
     from smors_drake.yaml_io import schema_leaves
 
     for key, typ, spec in schema_leaves(Scenario):
-        yield key, typ, spec, None
-    for part, classes in (("controller", CONTROLLERS), ("reference", REFERENCES)):
+        if key not in SWAPPABLE:  # the kind itself: cases() swaps in every other kind
+            yield key, typ, spec, None
+    for part, classes in (("plant.kind", PLANTS), ("controller", CONTROLLERS), ("reference", REFERENCES)):
         for cls in _builtin(classes):
             for key, typ, spec in schema_leaves(cls, part + "."):
                 yield key, typ, spec, cls
@@ -265,30 +265,47 @@ def _base_value(loaded, key: str):
     return obj
 
 
+def _part_of(key: str) -> str:
+    """The variant part a key of a variant's field sits in ('plant.kind', 'controller', 'reference')."""
+    return next((p for p in SWAPPABLE if key.startswith(p + ".")), key.split(".", 1)[0])
+
+
+def _kind_swaps(loaded, part: str) -> list[tuple[str, str]]:
+    """(end, value) of every other built-in kind of a swappable part: the kind itself as an option."""
+    from smors_drake.scenario import PLANTS
+
+    used = type(_base_value(loaded, part))
+    return [(f"!{cls.__name__}", f"!{cls.__name__} {{}}") for cls in _builtin(PLANTS) if cls is not used]
+
+
 def cases(only: str = "") -> list[Case]:
     """Every case of the matrix (those of keys starting with ``only``), the bases' own runs first."""
     from smors_drake.scenario import load_scenario
 
     bases = {name: load_scenario(DIAGRAMS / path, duration_s=T) for name, (path, T) in BASES.items()}
     out = [Case("base", name, name, {}, T) for name, (_, T) in BASES.items()] if not only else []
-    for key, typ, spec, owner in _leaves():
+    leaves = [(part, None, None, None) for part in SWAPPABLE] + list(_leaves())
+    for key, typ, spec, owner in leaves:
         if key in NOT_IN_MATRIX or not key.startswith(only):
             continue
         for base in _places(key):
             loaded = bases[base]
-            part = key.split(".", 1)[0]
-            if owner is not None and type(getattr(loaded.scenario, part)) is not owner:
-                continue  # the variant's fields run where the base uses the variant
-            for end, value in _values(typ, spec, _base_value(loaded, key)):
+            swap = {}
+            part = _part_of(key)
+            if owner is not None and type(_base_value(loaded, part)) is not owner:
+                if part not in SWAPPABLE:
+                    continue  # a controller's or reference's fields run where the base uses the variant
+                swap = {part: f"!{owner.__name__} {{}}"}  # a plant kind's fields: on that kind
+            ends = _kind_swaps(loaded, key) if key in SWAPPABLE else _values(
+                typ, spec, getattr(owner(), key.removeprefix(part + ".")) if swap else _base_value(loaded, key))
+            for end, value in ends:
                 if (key, end) in SKIPPED_ENDS:
                     continue
                 extra = CONTEXT.get((key, end), {}) | CONTEXT.get((key, end, base), {})
-                if key.startswith(MULTIBODY_ONLY) and loaded.scenario.plant.kind == "reduced":
-                    extra = ON_MULTIBODY | extra
                 duration = extra.pop("duration_s", BASES[base][1])
                 if loaded.scenario.controller.needs_reference is False:
                     extra = {k: v for k, v in extra.items() if not k.startswith("controller.")}
-                out.append(Case(key, end, base, {key: value} | extra, duration))
+                out.append(Case(key, end, base, swap | {key: value} | extra, duration))
     return out
 
 

@@ -1,4 +1,4 @@
-"""Which geometries may touch the ground (``plant.body_ground_contact``), and that the left-out pairs
+"""Which geometries may touch the ground (``!MultibodyChain {body_ground_contact}``), and that the left-out pairs
 cannot change a run that stops at a ground strike."""
 
 from pathlib import Path
@@ -38,7 +38,7 @@ def test_tips_only_when_a_ground_strike_stops_the_run_else_every_body():
     assert partners() == TIPS  # limits: strike stops (the default)
     assert partners("limits.stop=false") == TIPS | BODIES
     assert partners("limits.ground_strike=false") == TIPS | BODIES
-    assert partners("plant.body_ground_contact=always") == TIPS | BODIES
+    assert partners("plant.kind.body_ground_contact=always") == TIPS | BODIES
 
 
 def test_left_out_pairs_change_nothing_up_to_the_strike_and_the_kept_pairs_hold_the_hub_up():
@@ -48,7 +48,7 @@ def test_left_out_pairs_change_nothing_up_to_the_strike_and_the_kept_pairs_hold_
     common = ["arm_model=rigid", "initial.hub_position_m=[0.0, 0.0, 0.12]", "initial.hub_rpy_deg=[180.0, 0.0, 0.0]"]
     drop = ROOT / "diagrams/drop.yaml"
     auto = run(load_scenario(drop, duration_s=0.6, overrides=common))
-    kept = run(load_scenario(drop, duration_s=0.6, overrides=common + ["plant.body_ground_contact=always"]))
+    kept = run(load_scenario(drop, duration_s=0.6, overrides=common + ["plant.kind.body_ground_contact=always"]))
     assert auto.status == kept.status == "ground_strike"
     assert auto.failure_time_s == kept.failure_time_s
     assert np.array_equal(auto.states, kept.states)

@@ -1,6 +1,7 @@
 """Actuation, allocation and the paper's controller in closed loop."""
 
 import copy
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -240,8 +241,8 @@ def test_motor_lag_runs_in_closed_loop(tmp_path):
     follows, a little later, and the thrust lags the command."""
     vehicle = tmp_path / "lag.yaml"
     vehicle.write_text("rotor: {motor_time_constant_s: 0.03}\n")
-    scenario = tmp_path / "step.yaml"
-    scenario.write_text(open(STEP).read().replace('vehicle_file: ""', f"vehicle_file: {vehicle}"))
+    scenario = tmp_path / "step.yaml"  # the step on a base: only the vehicle differs
+    scenario.write_text(f"base_scenario: {Path(STEP).resolve()}\nvehicle_file: {vehicle}\n")
     r = run(load_scenario(scenario, duration_s=3.0))
     assert r.status == "ok", r.error
     m = closed_loop_metrics(r)

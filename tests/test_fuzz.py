@@ -140,6 +140,8 @@ def test_mutated_scenarios(data, tmp_path_factory, capsys, earlier_run):
     source = ROOT / "diagrams" / data.draw(st.sampled_from(SCENARIOS))
     doc, invalid, target, kind = _case(data, source)
     folder = tmp_path_factory.mktemp("scenario")
+    for other in (ROOT / "diagrams").glob("*.yaml"):  # the bases a scenario names
+        (folder / other.name).write_text(other.read_text())
     (folder / "vehicles").mkdir()
     (folder / "vehicles" / "skids.yaml").write_text((ROOT / "diagrams/vehicles/skids.yaml").read_text())
     f = folder / source.name

@@ -20,7 +20,12 @@ from smors_drake.model.reduced import ReducedState, augmented_positions, velocit
 from smors_drake.model.trim import solve_hover_trim
 from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
 from smors_drake.simulate import run
-from smors_drake.systems.contact_sensor import ContactSensorConfig, TipContactSensor, tip_normal_forces
+from smors_drake.systems.contact_sensor import (
+    ContactSensorConfig,
+    TipContactForces,
+    TipContactSensor,
+    tip_normal_forces,
+)
 from smors_drake.systems.rotors import hover_power_W
 
 EFFICIENT = "diagrams/jump_efficient.yaml"
@@ -107,7 +112,9 @@ def _drop_with_sensor(params, config, seed=0, duration=2.5):
 
     connect_generalized_forces(builder, handles, [add_chord_reference(builder, handles).get_output_port()])
     sensor = builder.AddSystem(TipContactSensor(handles, config, seed))
-    builder.Connect(handles.plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
+    tips = builder.AddSystem(TipContactForces(handles))  # the MultibodyChain kind's tip_contact port
+    builder.Connect(handles.plant.get_contact_results_output_port(), tips.get_input_port())
+    builder.Connect(tips.GetOutputPort("tip_contact"), sensor.GetInputPort("tip_contact"))
     force_log = LogVectorOutput(sensor.GetOutputPort("tip_normal_force"), builder, publish_period=config.period_s)
     phase_log = LogVectorOutput(sensor.GetOutputPort("contact_phase"), builder, publish_period=config.period_s)
     diagram = builder.Build()
@@ -185,7 +192,7 @@ def test_efficient_gait_meets_the_convergence_rule():
     from smors_drake.evaluation.convergence import against_quarter_step
 
     default = load_scenario(EFFICIENT)
-    assert default.time_step_s == 0.0005 and default.scenario.plant.kind == "reduced"
+    assert default.time_step_s == 0.0005 and default.scenario.plant.kind.name == "reduced"
     coarse, fine, failed = against_quarter_step(default)
     assert not failed, (failed, coarse, fine)
 

@@ -9,7 +9,7 @@ import pytest
 from smors_drake.cli import main
 from smors_drake.control.trajectories import BouncingBallConfig, DeformableBall, bouncing_ball_reference
 from smors_drake.layout import REFERENCE
-from smors_drake.scenario import MULTIBODY_PLANT, load_scenario, scenario_yaml
+from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
 from smors_drake.simulate import run
 
 JUMP = "diagrams/jump.yaml"
@@ -209,7 +209,7 @@ def test_default_jump_meets_the_convergence_rule(jump_run):
     (its log.npz)."""
     default = load_scenario(JUMP)
     plant = default.scenario.plant
-    assert (plant.kind, plant.time_step_s, plant.reduced_substeps) == ("reduced", 0.0005, 2)
+    assert (plant.kind.name, plant.time_step_s, plant.kind.substeps) == ("reduced", 0.0005, 2)
     _passes_the_convergence_rule(default, jump_run)
 
 
@@ -231,22 +231,6 @@ def test_multibody_plant_meets_the_convergence_rule_at_the_same_step(multibody_r
     loaded = load_scenario(JUMP, overrides=list(MULTIBODY_PLANT))
     assert loaded.time_step_s == 0.0005
     _passes_the_convergence_rule(loaded, multibody_run)
-
-
-def test_level_variant_differs_from_the_main_job_only_in_its_attitude():
-    """jump_level.yaml is a copy of jump.yaml but for its attitude and its substeps (each scenario's own
-    by the convergence rule: four, where two fail on the peak errors); this keeps the copy from drifting."""
-    import dataclasses
-
-    main_job = load_scenario(JUMP).scenario
-    variant = load_scenario("diagrams/jump_level.yaml").scenario
-    assert variant.reference.attitude == "velocity_level_in_contact"
-    variant = dataclasses.replace(variant, name=main_job.name, description=main_job.description)
-    variant.reference.attitude = main_job.reference.attitude
-    variant.reference.level_band_m = main_job.reference.level_band_m
-    assert variant.plant.reduced_substeps == 4
-    variant.plant.reduced_substeps = main_job.plant.reduced_substeps
-    assert scenario_yaml(variant) == scenario_yaml(main_job)
 
 
 def test_the_main_job_on_both_plants_agrees(jump_run, multibody_run):

@@ -2,6 +2,8 @@
 pressure integral of the hydroelastic sphere, Drake's meshed hydroelastic contact, and statics."""
 
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from helpers import integrate_reduced, random_state, undamped
@@ -18,6 +20,7 @@ from smors_drake.params import STANDARD_GRAVITY_MPS2
 
 U = np.array([4.0, 3.0, 2.0, 3.5, 2.5, 3.0, 0.8, -0.5, 1.2])  # N x 6, N m x 3 (as test_plant_vs_reduced)
 T_COMPARE = 0.01
+ON_REDUCED = "plant.kind=!ReducedCoordinates {}"  # --set: a scenario on the reduced-coordinate plant
 
 
 def _run_kernel(params, x, u, h, T, gravity=STANDARD_GRAVITY_MPS2):
@@ -316,7 +319,7 @@ def test_a_gust_on_the_hub_gives_the_vehicle_its_impulse():
               "plant.time_step_s=0.0005", f"wind_gust.force_N={force.tolist()}", "wind_gust.start_s=0.05",
               "wind_gust.duration_s=0.3"]
     runs = {kind: run(load_scenario("diagrams/drop.yaml", duration_s=0.5, overrides=common + plant))
-            for kind, plant in (("reduced", ["plant.kind=reduced"]), ("multibody", list(MULTIBODY_PLANT)))}
+            for kind, plant in (("reduced", [ON_REDUCED]), ("multibody", list(MULTIBODY_PLANT)))}
     for kind, r in runs.items():
         assert r.status == "ok", (kind, r.error)
         handles = r.built.handles
@@ -354,7 +357,7 @@ def test_its_scene_graph_draws_the_state_it_simulates():
     handles = built.handles
     scene_graph = handles.scene_graph
     query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
-    x = built.reduced_plant.GetOutputPort("plant_state").Eval(built.reduced_plant.GetMyContextFromRoot(context))
+    x = built.plant.system.GetOutputPort("plant_state").Eval(built.plant.system.GetMyContextFromRoot(context))
     assert x[6] < 0.3  # m: the hub has come down from its 0.38 m release
     plant_context = handles.plant.CreateDefaultContext()
     handles.plant.SetPositionsAndVelocities(plant_context, x)
@@ -373,9 +376,9 @@ def test_its_scene_graph_draws_the_state_it_simulates():
     # MultibodyPlant's state map) put the spheres whose contact it computes
     from smors_drake.model.compiled import body_kinematics
 
-    ints, floats, tips, _ = built.reduced_plant._vehicle
-    x_reduced = built.reduced_plant.GetOutputPort("reduced_state").Eval(
-        built.reduced_plant.GetMyContextFromRoot(context))
+    ints, floats, tips, _ = built.plant.system._vehicle
+    x_reduced = built.plant.system.GetOutputPort("reduced_state").Eval(
+        built.plant.system.GetMyContextFromRoot(context))
     centres = body_kinematics(ints, floats, np.array(x_reduced), tips)[3]
     drawn = {inspector.GetName(g).rsplit("::", 1)[-1]: query.GetPoseInWorld(g).translation()
              for g in inspector.GetAllGeometryIds(Role.kProximity)}
@@ -383,22 +386,37 @@ def test_its_scene_graph_draws_the_state_it_simulates():
         np.testing.assert_allclose(drawn[f"tip{arm}_collision"], centres[k], atol=1e-12)
 
 
-@pytest.mark.parametrize("override, key", [
-    (["plant.body_ground_contact=always"], "'plant.body_ground_contact'"),
-    (["limits.stop=false"], "'limits.stop'"),
-    (["limits.ground_strike=false"], "'limits.stop'"),
-])
-def test_reduced_plant_kind_refuses_what_it_does_not_model(override, key):
-    """Options the reduced plant does not model are refused in one line naming the file and key, before
-    anything runs (the hub and discs are not in contact, so a run must stop at a ground strike)."""
+@pytest.mark.parametrize("override", [["limits.stop=false"], ["limits.ground_strike=false"]])
+def test_reduced_plant_kind_refuses_what_it_does_not_model(override):
+    """What the reduced plant does not model is refused in one line naming the file, the key and the kind,
+    before anything runs (the hub and discs are not in contact, so a run must stop at a ground strike)."""
     from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
     from smors_drake.yaml_io import ParameterError
 
-    assert load_scenario("diagrams/jump.yaml").scenario.plant.kind == "reduced"  # the main job's plant
-    with pytest.raises(ParameterError, match=key) as error:
+    assert load_scenario("diagrams/jump.yaml").scenario.plant.kind.name == "reduced"  # the main job's plant
+    with pytest.raises(ParameterError, match="'limits.stop'") as error:
         load_scenario("diagrams/jump.yaml", overrides=override)
-    assert "plant.kind: reduced" in str(error.value) and "diagrams/jump.yaml" in str(error.value)
+    message = str(error.value)
+    assert "plant.kind: !ReducedCoordinates" in message and "diagrams/jump.yaml" in message
+    assert "\n" not in message.strip()
     load_scenario("diagrams/jump.yaml", overrides=[*MULTIBODY_PLANT, *override])  # the MultibodyPlant takes it
+
+
+def test_a_key_of_the_other_plant_kind_does_not_exist():
+    """The MultibodyPlant's own keys are not keys of the reduced plant's section, and the reduced plant's
+    substeps not of the MultibodyPlant's: unknown keys, named with the kind's allowed keys."""
+    from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
+    from smors_drake.yaml_io import ParameterError
+
+    with pytest.raises(ParameterError, match="unknown key 'plant.kind.body_ground_contact'; allowed here: substeps"):
+        load_scenario("diagrams/jump.yaml", overrides=["plant.kind.body_ground_contact=always"])
+    with pytest.raises(ParameterError, match="unknown key 'plant.kind.substeps'; allowed here: contact_model"):
+        load_scenario("diagrams/drop.yaml", overrides=["plant.kind.substeps=2"])
+    on_multibody = load_scenario("diagrams/jump.yaml",
+                                 overrides=[*MULTIBODY_PLANT, "plant.kind.body_ground_contact=always"])
+    assert on_multibody.scenario.plant.kind.body_ground_contact == "always"
+    assert on_multibody.scenario.plant.integration_step_s == 0.0005  # no substeps on the MultibodyPlant
+    assert load_scenario("diagrams/jump.yaml").scenario.plant.integration_step_s == 0.00025
 
 
 def test_substeps_are_steps_of_a_fraction_of_h(params):
@@ -422,17 +440,30 @@ def test_substeps_are_steps_of_a_fraction_of_h(params):
     assert np.abs(one - x_sub).max() > 1e-9  # and the substeps change the step
 
 
-def test_substeps_belong_to_the_reduced_plant():
+@pytest.mark.parametrize("override, written", [
+    ("plant.kind=reduced", "kind: !ReducedCoordinates {substeps: N}"),
+    ("plant.kind=multibody", "kind: !MultibodyChain {}"),
+    ("plant.reduced_substeps=2", "!ReducedCoordinates {substeps: N}"),
+    ("plant.contact_model=point", "!MultibodyChain {contact_model: ...}"),
+    ("plant.body_ground_contact=always", "!MultibodyChain {body_ground_contact: ...}"),
+])
+def test_the_earlier_plant_keys_say_what_to_write_instead(tmp_path, override, written):
+    """The plant kind was a string (``kind: reduced``, ``reduced_substeps``, the chain's keys beside them):
+    on the command line and in a file, one line that says what to write instead."""
     from smors_drake.scenario import load_scenario
     from smors_drake.yaml_io import ParameterError
 
-    with pytest.raises(ParameterError, match="'plant.reduced_substeps'.*plant.kind: multibody"):
-        load_scenario("diagrams/drop.yaml", overrides=["plant.reduced_substeps=2"])
-    with pytest.raises(ParameterError, match="'plant.reduced_substeps'.*plant.kind: multibody"):
-        load_scenario("diagrams/jump.yaml", overrides=["plant.kind=multibody"])  # its 2 substeps too
-    with pytest.raises(ParameterError) as error:  # an unknown kind: that error alone, not the substeps' too
-        load_scenario("diagrams/jump.yaml", overrides=["plant.kind=bogus"])
-    assert "'plant.kind' = 'bogus'" in str(error.value) and "reduced_substeps" not in str(error.value)
+    with pytest.raises(ParameterError) as error:
+        load_scenario("diagrams/drop.yaml", overrides=[override])
+    assert written in str(error.value) and "\n" not in str(error.value)
+    key, value = override.split("=")
+    old = tmp_path / "old.yaml"
+    old.write_text(f"base_scenario: {Path('diagrams/drop.yaml').resolve()}\nplant: {{{key.split('.')[1]}: {value}}}\n")
+    with pytest.raises(ParameterError) as error:
+        load_scenario(old)
+    assert written in str(error.value) and str(old) in str(error.value)
+    with pytest.raises(ParameterError, match="unknown kind !Bogus; allowed: !MultibodyChain, !ReducedCoordinates"):
+        load_scenario("diagrams/drop.yaml", overrides=["plant.kind=!Bogus {}"])
 
 
 def test_a_hard_impact_is_retried_in_finer_substeps_and_judged():
@@ -443,9 +474,9 @@ def test_a_hard_impact_is_retried_in_finer_substeps_and_judged():
     from smors_drake.scenario import load_scenario
     from smors_drake.simulate import run
 
-    loaded = load_scenario("diagrams/drop.yaml", overrides=["plant.kind=reduced", "initial.hub_position_m=[0, 0, 3]"])
+    loaded = load_scenario("diagrams/drop.yaml", overrides=[ON_REDUCED, "initial.hub_position_m=[0, 0, 3]"])
     built = build_diagram(loaded)
     result = run(loaded, built)
     assert result.status == "ground_strike", (result.status, result.error)
     assert 0.76 < result.failure_time_s < 0.79
-    assert built.reduced_plant.retried_steps > 0
+    assert built.plant.system.retried_steps > 0

@@ -162,17 +162,17 @@ def test_sweep_overrides_apply_to_every_point(tmp_path):
     scenario, and the report's vehicle is the overridden one (25 deg tilt, 2.735 kg: not the default's
     35 deg and 1.935 kg)."""
     second = Path("diagrams/vehicles/second.yaml").resolve()
-    f = _sweep_file(tmp_path, [0.0, 0.5], limits=f"overrides: [plant.kind=multibody, plant.reduced_substeps=1, "
+    f = _sweep_file(tmp_path, [0.0, 0.5], limits=f"overrides: ['plant.kind=!MultibodyChain {{}}', "
                                                   f"vehicle_file={second}]\n")
     assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "out"), "--workers", "1"]) == 0
     for key in ("gamma_0.000", "gamma_0.500"):
         point = tmp_path / "out" / "points" / "jump" / key
         assert json.loads((point / "metrics.json").read_text())["plant_kind"] == "multibody"
-        assert "reduced_substeps: 1" in (point / "scenario.yaml").read_text()
+        assert "body_ground_contact: auto" in (point / "scenario.yaml").read_text()  # the chain's own key
     vehicle = json.loads((tmp_path / "out" / "metrics.json").read_text())["vehicle"]
     assert vehicle["tilt_deg"] == pytest.approx(24.98, abs=0.01) and vehicle["total_mass_kg"] == pytest.approx(2.735)
     bad = _sweep_file(tmp_path, [0.0], name="bad.yaml",
-                      limits="overrides: [plant.kind=reduced, plant.body_ground_contact=always]\n")
+                      limits="overrides: [plant.kind.body_ground_contact=always]\n")
     assert main(["sweep", "energy", "--sweep", str(bad), "--out", str(tmp_path / "bad")]) == 2
     assert not (tmp_path / "bad").exists()
 
@@ -183,15 +183,15 @@ def test_sweep_takes_set_on_the_command_line(tmp_path, capsys):
     f = _sweep_file(tmp_path, [0.0])
     out = tmp_path / "out"
     args = ["sweep", "energy", "--sweep", str(f), "--out", str(out), "--workers", "1"]
-    on_multibody = ["--set", "plant.kind=multibody", "--set", "plant.reduced_substeps=1"]
+    on_multibody = ["--set", "plant.kind=!MultibodyChain {}"]
     assert main(args + on_multibody) == 0
     point = out / "points" / "jump" / "gamma_0.000"
     assert json.loads((point / "metrics.json").read_text())["plant_kind"] == "multibody"
-    assert "--set plant.kind=multibody" in (out / "sweep.yaml").read_text()
+    assert "--set plant.kind=!MultibodyChain {}" in (out / "sweep.yaml").read_text()
     capsys.readouterr()
     assert main(args + on_multibody) == 0  # the same command: resumes, nothing to run
     assert "1 of 1 points already done" in capsys.readouterr().err
     assert main(args) == 2  # the file without the --set: other results
     assert "holds other results" in capsys.readouterr().err
-    assert main(args[:-4] + ["--out", str(tmp_path / "bad"), "--set", "plant.kind=bogus"]) == 2  # checked first
+    assert main(args[:-4] + ["--out", str(tmp_path / "bad"), "--set", "plant.kind=!Bogus {}"]) == 2  # checked first
     assert "plant.kind" in capsys.readouterr().err and not (tmp_path / "bad").exists()

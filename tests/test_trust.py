@@ -198,7 +198,7 @@ def test_a_limit_met_before_a_divergence_is_what_ends_the_run(monkeypatch):
 
     monkeypatch.setattr(ReducedPlant, "_update", failing)
     loaded = load_scenario("diagrams/drop.yaml", time_step_s=0.0005,
-                           overrides=["plant.kind=reduced", "initial.hub_position_m=[0, 0, 3]"])
+                           overrides=["plant.kind=!ReducedCoordinates {}", "initial.hub_position_m=[0, 0, 3]"])
     result = run(loaded)
     assert result.status == "ground_strike", (result.status, result.error)
     assert 0.76 < result.failure_time_s < 0.785

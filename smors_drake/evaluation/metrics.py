@@ -78,7 +78,7 @@ def passive_metrics(result) -> dict:
         "arm_model": handles.arm_model,
         "sim_time_s": result.sim_time_s,
         "time_step_s": result.built.time_step_s,
-        "plant_kind": result.loaded.scenario.plant.kind,
+        "plant_kind": result.loaded.scenario.plant.kind.name,
         "integration_step_s": result.loaded.scenario.plant.integration_step_s,
         "log_period_s": result.loaded.log_period_s,
         "wall_time_s": result.wall_time_s,
@@ -92,7 +92,7 @@ def passive_metrics(result) -> dict:
     last = t >= t[-1] - 0.5
     m["hub_height_range_last_0p5s_m"] = float(np.ptp(p[last, 2]))
     if handles.is_soft:
-        if result.built.reduced_plant is None:  # the reduced plant is on the manifold by construction: no residual
+        if result.built.plant.has_manifold_residual:  # a plant on the manifold by construction has none
             m["pcc_residual_max_m"] = float(s["chord_residual_m"].max())
             m["coupler_residual_max_rad"] = float(s["coupler_residual_rad"].max())
         m["curvature_final_rad"] = s["curvature_rad"][-1].tolist()
@@ -172,7 +172,7 @@ def parameter_hash(loaded) -> str:
     import copy
     import hashlib
 
-    from smors_drake.scenario import scenario_yaml, vehicle_yaml
+    from smors_drake.yaml_io import scenario_yaml, vehicle_yaml
 
     scenario = copy.deepcopy(loaded.scenario)
     scenario.vehicle_file, scenario.plugins = "", []
@@ -183,7 +183,7 @@ def scenario_definition(scenario) -> dict:
     """The scenario as plain data (variant kinds as ``_tag``), for metrics.json."""
     from pydrake.common.yaml import yaml_load_data
 
-    from smors_drake.scenario import scenario_yaml
+    from smors_drake.yaml_io import scenario_yaml
 
     return yaml_load_data(scenario_yaml(scenario))
 

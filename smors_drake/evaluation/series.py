@@ -5,8 +5,10 @@ The simulation logs the plant state and the actuator signals at every plant step
 is computed from (so no metric depends on how often the written logs are sampled):
 tracking errors, clearances of the hub, rotor discs and tips, rotor power and force,
 ground force, command limits and the PCC residuals. ``first_failure`` finds where a chunk
-meets one of the scenario's limits (lost tracking, ground strike).
+meets one of the scenario's limits (``RunLimits``: lost tracking, ground strike).
 """
+
+import dataclasses
 
 import numpy as np
 
@@ -14,11 +16,25 @@ from smors_drake import pcc
 from smors_drake.evaluation.energy import power_series
 from smors_drake.layout import REFERENCE
 from smors_drake.model.kinematics import clearances, rotor_force_W, world_points
-from smors_drake.scenario import RunLimits
 from smors_drake.so3 import rotation_angle_deg
+from smors_drake.yaml_io import spec
 
 STATUSES = ("ok", "lost_tracking", "ground_strike", "diverged", "interrupted")
 FAILURE_STATUSES = STATUSES[1:]
+
+
+@dataclasses.dataclass
+class RunLimits:
+    """When a run has failed (the scenario's ``limits`` section; sweeps may override it).
+
+    A run that meets one of these ends with that status (``stop``: at once, keeping what it
+    logged so far; else it runs on and is judged at the end).
+    """
+
+    max_position_error_m: float = spec(1.0, lo=0.001, hi=1000.0)  # m: beyond, the vehicle is lost (lost_tracking)
+    max_attitude_error_deg: float = spec(45.0, lo=0.1, hi=180.0)  # deg: beyond, lost_tracking
+    ground_strike: bool = True  # the hub or a rotor disc touching the ground is a failure (ground_strike)
+    stop: bool = True  # stop the run at the first failure
 
 
 def segment_residuals(handles, states: np.ndarray) -> dict:

@@ -171,9 +171,11 @@ def warm_up_by_a_run() -> None:
     root = logging.getLogger()
     handlers = list(root.handlers)
     with tempfile.TemporaryDirectory() as tmp:
-        for kind in ("multibody", "reduced"):  # both plant kinds (the reduced one loads its compiled step)
+        from smors_drake.variants.base import PLANTS
+
+        for kind in (cls.__name__ for cls in PLANTS):  # every plant kind (the reduced one loads its compiled step)
             scenario = Path(tmp) / f"warm_up_{kind}.yaml"
-            scenario.write_text(WARM_UP_SCENARIO + f"plant: {{kind: {kind}}}\n")
+            scenario.write_text(WARM_UP_SCENARIO + f"plant: {{kind: !{kind} {{}}}}\n")
             run_point(Point(f"warm_up_{kind}", str(scenario), replay=True), tmp)
     for handler in root.handlers[:]:  # pydrake's first log line configures the root logger: undo it here
         if handler not in handlers:

@@ -69,7 +69,7 @@ def input_hashes(loaded) -> dict:
     """What a point's result depends on: its effective scenario, its vehicle and the package version."""
     import hashlib
 
-    from smors_drake.scenario import scenario_yaml, vehicle_yaml
+    from smors_drake.yaml_io import scenario_yaml, vehicle_yaml
 
     return {"scenario_hash": hashlib.sha256(scenario_yaml(loaded.scenario).encode()).hexdigest(),
             "vehicle_hash": hashlib.sha256(vehicle_yaml(loaded.params).encode()).hexdigest(),

@@ -26,7 +26,7 @@ from smors_drake.jobs.rundir import (
 
 def write_effective_scenario(out: Path, loaded, source_text: str | None = None) -> None:
     """scenario.yaml (effective), vehicle.yaml, the plugin files and scenario_source.yaml in ``out``."""
-    from smors_drake.scenario import scenario_yaml, vehicle_yaml
+    from smors_drake.yaml_io import scenario_yaml, vehicle_yaml
 
     scenario = copy.deepcopy(loaded.scenario)
     scenario.vehicle_file = "vehicle.yaml"
@@ -106,7 +106,7 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
             write_effective_scenario(stage, loaded, scenario_text)
             s = loaded.scenario
             log.info("scenario %s (%s): %s arms, %s plant, %.3f s at h = %.4g s", s.name, loaded.path, s.arm_model,
-                     s.plant.kind, s.duration_s, loaded.time_step_s)
+                     s.plant.kind.name, s.duration_s, loaded.time_step_s)
             built = build_diagram(loaded)
             log.info("diagram built; simulating")
             if s.meshcat:

@@ -13,9 +13,9 @@ import csv
 import dataclasses
 from pathlib import Path
 
+from smors_drake.evaluation.series import RunLimits
 from smors_drake.jobs.points import Point, finished_pairs, point_dir, run_points
 from smors_drake.paper import ENERGY_NORMALIZED_AT_FULL_GRAVITY
-from smors_drake.scenario import RunLimits
 from smors_drake.yaml_io import Checker, ParameterError, load_typed
 
 
@@ -39,7 +39,7 @@ class EnergySweepConfig:
     # How every point is judged (lost_tracking, ground_strike); absent = each base scenario's own.
     limits: RunLimits | None = None
     write_replays: bool = False  # Meshcat replays per point (2.5 MB each)
-    # Scenario or vehicle overrides for every point, KEY=VALUE as --set (e.g. "plant.kind=reduced")
+    # Scenario or vehicle overrides for every point, KEY=VALUE as --set (e.g. "plant.kind=!MultibodyChain {}")
     overrides: list[str] = dataclasses.field(default_factory=list)
 
 

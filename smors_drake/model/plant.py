@@ -68,18 +68,18 @@ logging.getLogger("drake").addFilter(_DropDeformableHalfSpaceWarning())
 ARM_MODELS = ("pcc", "rigid")
 CONTACT_MODELS = ("hydroelastic_with_fallback", "hydroelastic", "point")
 BODY_GROUND_CONTACT = ("auto", "always")
-PLANT_KINDS = ("multibody", "reduced")
 # SAP-family approximations: the couplers and the chord PD are SAP constraints
 DISCRETE_CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
 
 
-@dataclasses.dataclass
-class PlantSettings:
-    """How the plant is simulated (the scenario's ``plant`` section): a typed subset of Drake's
-    ``MultibodyPlantConfig`` plus the numerics of the PCC chord constraint."""
+DEFAULT_TIME_STEP_S = 0.002  # s: the paper's Simscape step
 
-    time_step_s: float = spec(0.002, lo=1e-5, hi=0.01)  # discrete plant step h [s] (the paper's Simscape step)
-    gravity_mps2: float = spec(STANDARD_GRAVITY_MPS2, lo=0.0, hi=100.0)  # along -z_W [m/s^2]
+
+@dataclasses.dataclass
+class ChainSettings:
+    """The augmented chain's own numerics: a typed subset of Drake's ``MultibodyPlantConfig`` plus the PCC
+    chord constraint's gains (a scenario's ``plant.kind: !MultibodyChain {...}``)."""
+
     # Every collision geometry has hydroelastic properties, so strict "hydroelastic" needs no fallback;
     # strict makes a geometry without them an error instead of a silent point contact (measured with
     # analysis/benchmark_jump.py: bit-identical to "hydroelastic_with_fallback" in the jump, same cost).
@@ -97,19 +97,15 @@ class PlantSettings:
     # no later than their inscribed contact meshes could touch, so the pairs can never act before the
     # run stops (measured: the jump bit-identical, 5% less CPU per step); kept otherwise; "always" keeps them.
     body_ground_contact: str = spec("auto", choices=BODY_GROUND_CONTACT)
-    # Which plant is simulated. "multibody": this module's augmented chain (SAP, hydroelastic meshes).
-    # "reduced": ``model.reduced_plant``, the same vehicle stepped in its 12 PCC coordinates with the tips'
-    # hydroelastic spheres in closed form (the main job ~5x faster; the contact, chord and body-contact keys
-    # above do not apply to it and are refused if set, and only the tips touch the ground).
-    kind: str = spec("multibody", choices=PLANT_KINDS)
-    # "reduced" only: integration steps per plant step (each time_step_s / reduced_substeps, the inputs
-    # held); the controller, the loggers and the run's judgement stay at time_step_s.
-    reduced_substeps: int = spec(1, lo=1, hi=16)
 
-    @property
-    def integration_step_s(self) -> float:
-        """The step the dynamics are integrated with [s]: the plant step, or the reduced plant's substep."""
-        return self.time_step_s / (self.reduced_substeps if self.kind == "reduced" else 1)
+
+@dataclasses.dataclass
+class PlantSettings:
+    """How ``build_plant`` builds the MultibodyPlant: its step, gravity and the chain's numerics."""
+
+    time_step_s: float = DEFAULT_TIME_STEP_S  # discrete plant step h [s]
+    gravity_mps2: float = STANDARD_GRAVITY_MPS2  # along -z_W [m/s^2]
+    chain: ChainSettings = dataclasses.field(default_factory=ChainSettings)
 
 
 @dataclasses.dataclass
@@ -197,14 +193,14 @@ def add_smors(plant, params: VehicleParams, arm_model: str = "pcc", name: str = 
             bodies welded at the rest curvature: the cost-of-softness baseline).
         name: model instance name.
         chord_stiffness_N_per_m, chord_damping_Ns_per_m: gains of the chord PD actuators
-            (default: ``PlantSettings``'s); only a discrete plant uses them.
+            (default: ``ChainSettings``'s); only a discrete plant uses them.
 
     Returns:
         SmorsPlantHandles (frames and indices are completed by ``finalize``).
     """
     if arm_model not in ARM_MODELS:
         raise ValueError(f"arm_model must be one of {ARM_MODELS}, got {arm_model!r}")
-    defaults = PlantSettings()
+    defaults = ChainSettings()
     kp = defaults.chord_stiffness_N_per_m if chord_stiffness_N_per_m is None else chord_stiffness_N_per_m
     kd = defaults.chord_damping_Ns_per_m if chord_damping_Ns_per_m is None else chord_damping_Ns_per_m
     soft = arm_model == "pcc"
@@ -339,8 +335,8 @@ def make_plant_config(settings: PlantSettings) -> MultibodyPlantConfig:
     h = settings.time_step_s
     return MultibodyPlantConfig(
         time_step=h,
-        contact_model=settings.contact_model,
-        discrete_contact_approximation=settings.discrete_contact_approximation if h > 0 else "",
+        contact_model=settings.chain.contact_model,
+        discrete_contact_approximation=settings.chain.discrete_contact_approximation if h > 0 else "",
         use_sampled_output_ports=False,
     )
 
@@ -356,7 +352,7 @@ def build_plant(builder, params: VehicleParams, arm_model: str = "pcc", settings
     With ``arm_model="pcc"`` the plant must be discrete (time_step_s > 0) since
     coupler constraints and PD actuators are SAP constraints; call
     ``model.manifold.add_chord_reference`` to connect the chord PD reference and its reaction.
-    ``body_ground_contact`` False: only the tips touch the ground (``PlantSettings.body_ground_contact``).
+    ``body_ground_contact`` False: only the tips touch the ground (``ChainSettings.body_ground_contact``).
     """
     from smors_drake.model.geometry import add_ground, exclude_body_ground_contact, register_vehicle_geometry
 
@@ -376,8 +372,8 @@ def build_plant(builder, params: VehicleParams, arm_model: str = "pcc", settings
     plant.mutable_gravity_field().set_gravity_vector([0, 0, -settings.gravity_mps2])
     if ground:
         add_ground(plant, params)
-    handles = add_smors(plant, params, arm_model, chord_stiffness_N_per_m=settings.chord_stiffness_N_per_m,
-                        chord_damping_Ns_per_m=settings.chord_damping_Ns_per_m)
+    handles = add_smors(plant, params, arm_model, chord_stiffness_N_per_m=settings.chain.chord_stiffness_N_per_m,
+                        chord_damping_Ns_per_m=settings.chain.chord_damping_Ns_per_m)
     handles.scene_graph = scene_graph
     handles.settings = settings
     register_vehicle_geometry(handles, chord_visuals)

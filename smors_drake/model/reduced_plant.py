@@ -381,7 +381,7 @@ class ReducedPlant(LeafSystem):
         if not converged:  # the Simulator reports it as a failed step (a run: "diverged", its log kept)
             raise RuntimeError(f"reduced plant: the implicit step at t = {context.get_time():.6f} s did not converge "
                                f"in {substeps} substeps ({iterations} Newton iterations); a smaller "
-                               "plant.time_step_s or a larger plant.reduced_substeps may resolve the impact")
+                               "plant.time_step_s or more plant.kind.substeps may resolve the impact")
         discrete_state.get_mutable_vector(self._x).SetFromVector(x_next)
         discrete_state.get_mutable_vector(self._contact).SetFromVector(tip_contact)
         discrete_state.get_mutable_vector(self._plant_state).SetFromVector(plant_x)
@@ -397,10 +397,11 @@ class ReducedPlant(LeafSystem):
         context.SetDiscreteState(int(self._contact), np.zeros(6 * N_TIPS))
 
 
-def bare_reduced_plant(params, settings, x0, u=None):
+def bare_reduced_plant(params, settings, x0, u=None, substeps: int = 1):
     """(diagram, context, plant): the reduced-coordinate plant alone on constant inputs ``u`` (9: thrusts,
     tendon torques; None: zero, passive), at reduced state ``x0`` (25), with ``settings`` (a
-    ``PlantSettings``: step, gravity, substeps). What the benchmarks time beside a scenario's diagram."""
+    ``model.plant.PlantSettings``: step, gravity) in ``substeps`` integration steps per plant step. What the
+    benchmarks time beside a scenario's diagram."""
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource
 
@@ -409,7 +410,7 @@ def bare_reduced_plant(params, settings, x0, u=None):
     handles = build_plant(None, params, settings=settings)  # the plant-state layout
     builder = DiagramBuilder()
     plant = builder.AddSystem(ReducedPlant(params, handles, settings.time_step_s, settings.gravity_mps2,
-                                           substeps=settings.reduced_substeps))
+                                           substeps=substeps))
     inputs = builder.AddSystem(ConstantVectorSource(np.zeros(9) if u is None else np.asarray(u, float)))
     builder.Connect(inputs.get_output_port(), plant.GetInputPort("u"))
     diagram = builder.Build()

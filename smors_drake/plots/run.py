@@ -14,7 +14,7 @@ def passive_run_figure(result, path) -> None:
     handles = result.built.handles
     t, x = result.times, result.states
     p = hub_position(handles, x)
-    residuals = handles.is_soft and result.built.reduced_plant is None  # the reduced plant has none
+    residuals = result.built.plant.has_manifold_residual
     n = (3 if residuals else 2) if handles.is_soft else 1
     fig, axes = plt.subplots(n, 1, figsize=(8, 2.6 * n), sharex=True, squeeze=False)
     axes = axes[:, 0]

@@ -135,13 +135,13 @@ def points_judgement(metrics: dict) -> str:
 
 def write_run_report(run_dir) -> Path:
     """The report of a simulation run: each of its variant parts adds its section."""
-    from smors_drake.scenario import variant_class
+    from smors_drake.variants.base import registered
 
     run_dir = Path(run_dir)
     metrics = json.loads((run_dir / "metrics.json").read_text())
     sections = []
     for key in ("controller_kind", "reference_kind"):
-        cls = variant_class(metrics.get(key) or "")
+        cls = registered(metrics.get(key) or "")
         if cls is not None:
             sections.append(cls.report_section(metrics, run_dir))
     return write_report(run_dir, f"SMORS run: {metrics.get('scenario', run_dir.name)}", sections, "scenario.yaml")

@@ -79,7 +79,7 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     builder = DiagramBuilder()
     soft = loaded.scenario.arm_model == "pcc"
     params = loaded.true_params
-    handles = build_plant(builder, params, loaded.scenario.arm_model, settings=loaded.scenario.plant,
+    handles = build_plant(builder, params, loaded.scenario.arm_model, settings=loaded.scenario.plant.settings(),
                           chord_visuals=not soft)
     meshcat = _quiet_meshcat()
     vis_params = MeshcatVisualizerParams()

@@ -74,30 +74,24 @@ class TipContactSensor(LeafSystem):
     """Sensed tip contact (module docstring).
 
     Input ports:
-        contact_results (abstract, Drake ``ContactResults``): the plant's contact results; or, with
-            ``tip_forces_input``, tip_contact (18, N and m): the ground's force on each tip in W, then
-            where it acts (the reduced-coordinate plant's ``tip_contact``).
+        tip_contact (18, N and m): the ground's force on each tip in W, then where it acts (a plant kind's
+            ``PlantPart.tip_contact``; on the MultibodyPlant ``TipContactForces`` of its contact results).
     Output ports:
         tip_normal_force (3, N): the sensed (delayed, noisy) normal force of each soft-arm tip.
         contact_phase (1, dimensionless in [0, 1]): 0 in the air, 1 on the ground, ramped.
     """
 
-    def __init__(self, handles, config: ContactSensorConfig, seed: int = 0, tip_forces_input: bool = False):
+    def __init__(self, handles, config: ContactSensorConfig, seed: int = 0):
         super().__init__()
         from smors_drake.systems.sample_hold import SampleGrid
 
         self._config = config
         # sampled every period_s on the plant's own event grid (SampleGrid: bit-equal event times)
         self._grid = SampleGrid(config.period_s, handles.plant.time_step(), "the tip-contact sensor")
-        self._tips = tip_geometry_ids(handles)
         self._delay = max(0, round(config.latency_s / config.period_s))
         self._rng = np.random.default_rng(seed)
         self._step = config.period_s / config.blend_time_s if config.blend_time_s > 0 else np.inf
-        if tip_forces_input:
-            self._results = self.DeclareVectorInputPort("tip_contact", 18)
-        else:
-            self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
-        self._from_forces = tip_forces_input
+        self._tip_contact = self.DeclareVectorInputPort("tip_contact", 18)
         n = 3 * (self._delay + 1) + 5  # true force history (newest first), sensed force (3), indicator, phase
         self._state = self.DeclareDiscreteState(BasicVector(np.zeros(n)))
         self.DeclarePeriodicDiscreteUpdateEvent(self._grid.step_s, 0.0, self._update)
@@ -110,10 +104,7 @@ class TipContactSensor(LeafSystem):
             return  # between samples: the state stays
         x = context.get_discrete_state(self._state).get_value().copy()
         c = self._config
-        if self._from_forces:
-            forces = self._results.Eval(context)[2:9:3]
-        else:
-            forces = tip_normal_forces(self._results.Eval(context), self._tips)
+        forces = self._tip_contact.Eval(context)[2:9:3]  # the z components of the three forces
         history = np.concatenate([forces, x[:3 * self._delay]])
         sensed = history[3 * self._delay:3 * self._delay + 3]
         if c.noise_std_N > 0:

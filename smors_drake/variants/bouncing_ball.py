@@ -13,7 +13,7 @@ import numpy as np
 
 from smors_drake import paper
 from smors_drake.control.trajectories import BouncingBallConfig
-from smors_drake.scenario import ReferenceVariant, register_reference
+from smors_drake.variants.base import ReferenceVariant, register_reference
 from smors_drake.yaml_io import spec
 
 # Ryll & Katzschmann, ICRA 2022, section Experiments (Fig. 3)

@@ -10,9 +10,9 @@ inputs over a step already.
 import dataclasses
 
 from smors_drake.control.gains import ALLOCATIONS, ContactLaw, ControllerGains
-from smors_drake.scenario import ControllerVariant, register_controller
 from smors_drake.systems.contact_sensor import ContactSensorConfig
 from smors_drake.systems.disturbance import StateNoise
+from smors_drake.variants.base import ControllerVariant, register_controller
 from smors_drake.yaml_io import spec
 
 
@@ -113,14 +113,9 @@ class PaperController(ControllerVariant):
         if self.contact_law.enabled:
             from smors_drake.systems.contact_sensor import TipContactSensor
 
-            from_forces = ctx.tip_contact_port is not None  # the reduced-coordinate plant
-            sensor = builder.AddSystem(TipContactSensor(ctx.handles, self.contact_sensor,
-                                                        ctx.loaded.scenario.random_seed, tip_forces_input=from_forces))
-            sensor.set_name("tip_contact_sensor")
-            if from_forces:
-                builder.Connect(ctx.tip_contact_port, sensor.GetInputPort("tip_contact"))
-            else:
-                builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
+            sensor = builder.AddNamedSystem("tip_contact_sensor", TipContactSensor(
+                ctx.handles, self.contact_sensor, ctx.loaded.scenario.random_seed))
+            builder.Connect(ctx.tip_contact_port, sensor.GetInputPort("tip_contact"))
             builder.Connect(sensor.GetOutputPort("contact_phase"), controller.GetInputPort("contact_phase"))
             ctx.systems["tip_contact_sensor"] = sensor
             ctx.logged["contact_phase"] = sensor.GetOutputPort("contact_phase")

@@ -2,7 +2,7 @@
 
 import dataclasses
 
-from smors_drake.scenario import ControllerVariant, register_controller
+from smors_drake.variants.base import ControllerVariant, register_controller
 
 
 @register_controller

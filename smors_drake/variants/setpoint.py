@@ -4,7 +4,7 @@ import dataclasses
 
 import numpy as np
 
-from smors_drake.scenario import ReferenceVariant, register_reference
+from smors_drake.variants.base import ReferenceVariant, register_reference
 from smors_drake.yaml_io import spec
 
 
