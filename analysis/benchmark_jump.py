@@ -46,9 +46,9 @@ def main():
     import matplotlib
 
     matplotlib.use("Agg")
-    from smors_drake.control import compiled_law
+    from smors_drake.compiled import cache
 
-    compiled_law.warm_up()
+    cache.warm_up()
     rtf = {name: [] for name in CONFIGS}
     build = {name: [] for name in CONFIGS}
     us_per_step = {name: [] for name in CONFIGS}  # CPU time of the process per plant step (less load-sensitive)

@@ -57,9 +57,9 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     import smors_drake.jobs.simulate  # noqa: F401  (what the pool's parent imports once)
-    from smors_drake.control import compiled_law
+    from smors_drake.compiled import cache
 
-    compiled_law.warm_up()
+    cache.warm_up()
     names = ("pool1", "pool2", "dask2")
     walls = {n: [] for n in names}
     overheads = {n: [] for n in names + ("dask2 once started",)}

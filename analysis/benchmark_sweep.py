@@ -25,9 +25,9 @@ def main():
     args = parser.parse_args()
     # what the sweep imports and compiles once per parent process, before any timing
     import smors_drake.jobs.simulate  # noqa: F401
-    from smors_drake.control import compiled_law
+    from smors_drake.compiled import cache
 
-    compiled_law.warm_up()
+    cache.warm_up()
     ratios = []
     for k in range(args.repeats):
         with tempfile.TemporaryDirectory() as tmp:

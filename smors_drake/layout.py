@@ -3,7 +3,7 @@
 One source for every offset: the reduced state, the reference and the compiled law's
 configuration are each a list of named fields; Python code reads them by name
 (``REFERENCE.get(x, "p_d")``), the compiled kernels through integer constants taken from
-the same lists (``control.compiled_law``), never by hand-written offsets.
+the same lists (``compiled.dynamics``, ``compiled.law``, ``compiled.step``), never by hand-written offsets.
 """
 
 import zlib

@@ -32,9 +32,9 @@ RIGID_ARMS = (2, 4, 6)
 SERIES_THRESHOLD = 0.1
 
 # Taylor coefficients in powers of x^2 (Horner order, lowest first).
-_SINC = (1.0, -1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880)
-_SINC_D1 = (-1.0 / 3, 1.0 / 30, -1.0 / 840, 1.0 / 45360, -1.0 / 3991680)  # times x
-_SINC_D2 = (-1.0 / 3, 1.0 / 10, -1.0 / 168, 1.0 / 6480, -1.0 / 443520)
+SINC_SERIES = (1.0, -1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880)
+SINC_D1_SERIES = (-1.0 / 3, 1.0 / 30, -1.0 / 840, 1.0 / 45360, -1.0 / 3991680)  # times x
+SINC_D2_SERIES = (-1.0 / 3, 1.0 / 10, -1.0 / 168, 1.0 / 6480, -1.0 / 443520)
 
 
 def _horner(coeffs, x2):
@@ -59,10 +59,10 @@ def _sinc_d2_closed(x, sin, cos):
 def _series(kind, x):
     x2 = x * x
     if kind is _sinc_closed:
-        return _horner(_SINC, x2)
+        return _horner(SINC_SERIES, x2)
     if kind is _sinc_d1_closed:
-        return x * _horner(_SINC_D1, x2)
-    return _horner(_SINC_D2, x2)
+        return x * _horner(SINC_D1_SERIES, x2)
+    return _horner(SINC_D2_SERIES, x2)
 
 
 def _scalar(kind, x):

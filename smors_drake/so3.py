@@ -3,7 +3,7 @@
 Python paths (the Drake-evaluated model, metrics, figures, linearisation) use these; they
 wrap Drake's ``RotationMatrix``, ``Quaternion`` and ``RollPitchYaw`` for any scalar type
 (float, AutoDiffXd, symbolic Expression). The compiled controller has its own numba copy
-of the quaternion formula (``model.compiled``), tested equal to this one.
+of the quaternion formula (``compiled.dynamics``), tested equal to this one.
 """
 
 import numpy as np

@@ -1,6 +1,6 @@
 """The compiled reduced model and control law against the Drake-evaluated ones.
 
-``model.compiled`` is a second implementation (a Newton-Euler pass over the tree
+``compiled.dynamics`` is a second implementation (a Newton-Euler pass over the tree
 read from the plant) of what ``ReducedPccModel`` gets from Drake's multibody
 algorithms, so each checks the other. Both evaluate the same quantities in
 double precision by different operation orders: measured agreement is ~1e-16
@@ -13,12 +13,12 @@ import pytest
 from helpers import random_state
 from pydrake.solvers import MathematicalProgram, Solve
 
-from smors_drake.control import compiled_law
+from smors_drake.compiled import dynamics as compiled
+from smors_drake.compiled import law as compiled_law
+from smors_drake.compiled.tree import CompiledTree
 from smors_drake.control.gains import ControllerGains
 from smors_drake.control.law import SmorsControlLaw, reduced_state_to_vector
 from smors_drake.control.references import Reference, setpoint
-from smors_drake.model import compiled
-from smors_drake.model.compiled_tree import CompiledTree
 from smors_drake.model.reduced import ReducedPccModel, ReducedState
 from smors_drake.model.trim import solve_hover_trim
 
@@ -132,7 +132,7 @@ def test_compiled_bounded_allocation_is_the_qp_optimum(params, trim, arm_control
         if not used_compiled:
             continue
         used += 1
-        A, c, target, _ = compiled_law.allocation(*law._compiled, x, ref, 0.0)
+        A, c, target, _ = law.compiled.allocation(x, ref, 0.0)
         n = len(target)
         w, lo, hi = law._weights[:n], law.u_min[:n], law.u_max[:n]
         u_mp = law._bounded(A, c, target, w, lo, hi)
@@ -243,41 +243,52 @@ def test_small_solve_matches_numpy_and_rejects_singular_matrices():
         compiled_law.small_solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.array([1.0, 1.0]))
 
 
+def _record_recompiles(monkeypatch) -> list:
+    """Every kernel's ``recompile`` replaced by a record of its call (the recompiles recorded, not run)."""
+    from smors_drake.compiled import cache
+
+    recompiled = []
+    for module, name in cache.KERNELS:
+        monkeypatch.setattr(getattr(module, name), "recompile", lambda name=name: recompiled.append(name))
+    return recompiled
+
+
+def _all_kernels() -> set:
+    from smors_drake.compiled import cache
+
+    names = {name for _, name in cache.KERNELS}
+    # the list is found, not written: it holds each kernel module's kernels and the signature
+    assert {"model_terms", "body_kinematics", "reduced_from_plant", "control_law", "box_qp", "small_solve",
+            "reduced_plant_step", "step_residual", "plant_step", "compiled_layout_signature"} <= names
+    return names
+
+
 def test_stale_compiled_layout_is_recompiled(monkeypatch):
-    """numba freezes the layout offsets into its cached machine code; warm_up compares the
-    signature the machine code was built with against the current one and recompiles on a
-    mismatch (here simulated: the recompile calls are recorded, not run)."""
-    from smors_drake.control import compiled_law
+    """numba freezes the layout offsets (and the code of other files) into its cached machine code; the
+    controller's warm-up compares the signature the machine code was built with against the current one
+    and recompiles every kernel on a mismatch (here simulated)."""
+    from smors_drake.compiled import cache
 
     # the cache in use was built for the current layouts
-    assert compiled.compiled_layout_signature() == compiled.LAYOUT_SIGNATURE
-    assert compiled_law.compiled_layout_signature() == compiled_law.LAYOUT_SIGNATURE
-    recompiled = []
-    for module, names in ((compiled, compiled.KERNELS), (compiled_law, compiled_law._KERNELS)):
-        for name in names:
-            monkeypatch.setattr(getattr(module, name), "recompile", lambda name=name: recompiled.append(name))
-    compiled_law.warm_up()
+    assert cache.compiled_layout_signature() == cache.LAYOUT_SIGNATURE
+    recompiled = _record_recompiles(monkeypatch)
+    cache.warm_up()
     assert recompiled == []
-    monkeypatch.setattr(compiled, "LAYOUT_SIGNATURE", compiled.LAYOUT_SIGNATURE + 1)
-    monkeypatch.setattr(compiled_law, "LAYOUT_SIGNATURE", compiled_law.LAYOUT_SIGNATURE + 1)
-    compiled_law.warm_up()
-    assert set(recompiled) == set(compiled.KERNELS) | set(compiled_law._KERNELS)
+    monkeypatch.setattr(cache, "LAYOUT_SIGNATURE", cache.LAYOUT_SIGNATURE + 1)
+    cache.warm_up()
+    assert set(recompiled) == _all_kernels()
 
 
 def test_stale_reduced_plant_kernels_are_recompiled(monkeypatch, params):
-    """The reduced plant's kernels carry the compiled model's code: building the plant's vehicle checks both
-    signatures (the compiled model's too, as there may be no controller to warm up) and recompiles a
-    stale cache (the recompile calls recorded, not run)."""
-    from smors_drake.model import reduced_plant
+    """The reduced plant's kernels carry the compiled model's code: building the plant's vehicle checks the
+    one signature too (there may be no controller to warm up) and recompiles every kernel of a stale cache
+    (the recompile calls recorded, not run)."""
+    from smors_drake.compiled import cache
+    from smors_drake.compiled.vehicle import compiled_vehicle
 
-    assert reduced_plant.compiled_layout_signature() == reduced_plant.LAYOUT_SIGNATURE
-    recompiled = []
-    for module in (compiled, reduced_plant):
-        for name in module.KERNELS:
-            monkeypatch.setattr(getattr(module, name), "recompile", lambda name=name: recompiled.append(name))
-    reduced_plant._compiled_vehicle(params, 9.81, 1e-4)
+    recompiled = _record_recompiles(monkeypatch)
+    compiled_vehicle(params, 9.81, 1e-4)
     assert recompiled == []
-    monkeypatch.setattr(compiled, "LAYOUT_SIGNATURE", compiled.LAYOUT_SIGNATURE + 1)
-    monkeypatch.setattr(reduced_plant, "LAYOUT_SIGNATURE", reduced_plant.LAYOUT_SIGNATURE + 1)
-    reduced_plant._compiled_vehicle(params, 9.81, 1e-4)
-    assert set(recompiled) == set(compiled.KERNELS) | set(reduced_plant.KERNELS)
+    monkeypatch.setattr(cache, "LAYOUT_SIGNATURE", cache.LAYOUT_SIGNATURE + 1)
+    compiled_vehicle(params, 9.81, 1e-4)
+    assert set(recompiled) == _all_kernels()

@@ -10,10 +10,12 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from smors_drake.compiled.step import reduced_plant_step, sphere_plane_force_N
+from smors_drake.compiled.vehicle import compiled_vehicle
 from smors_drake.control.law import reduced_state_to_vector
 from smors_drake.layout import REDUCED_STATE
 from smors_drake.model.reduced import ReducedPccModel, ReducedState
-from smors_drake.model.reduced_plant import ReducedPlant, _compiled_vehicle, reduced_plant_step, sphere_plane_force_N
+from smors_drake.model.reduced_plant import ReducedPlant
 from smors_drake.params import STANDARD_GRAVITY_MPS2
 
 U = np.array([4.0, 3.0, 2.0, 3.5, 2.5, 3.0, 0.8, -0.5, 1.2])  # N x 6, N m x 3 (as test_plant_vs_reduced)
@@ -21,7 +23,7 @@ T_COMPARE = 0.01
 
 
 def _run_kernel(params, x, u, h, T, gravity=STANDARD_GRAVITY_MPS2):
-    ints, floats, tips, contact = _compiled_vehicle(params, gravity, 1e-4)
+    ints, floats, tips, contact = compiled_vehicle(params, gravity, 1e-4)
     for _ in range(round(T / h)):
         x, forces, _, converged, _ = reduced_plant_step(ints, floats, tips, contact, x, u, h)
         assert converged
@@ -133,7 +135,7 @@ def test_passive_undamped_flight_keeps_its_energy(params):
     state.q_arms = state.q_arms + np.array(p.per_segment("rest_curvature_rad"))
     state.nu[:6] = 0.2 * rng.normal(size=6)  # the hub moves and turns too
     state.p_WB = np.array([0.0, 0.0, 5.0])
-    ints, floats, tips, contact = _compiled_vehicle(p, 0.0, 1e-4)
+    ints, floats, tips, contact = compiled_vehicle(p, 0.0, 1e-4)
 
     def energy(x):
         model.set_state(ReducedState(x[0:3], x[3:7], x[7:13], x[13:25]))
@@ -186,9 +188,9 @@ def test_resting_vehicle_carries_its_weight_on_the_tips(params):
     assert np.abs(x[REDUCED_STATE.start("v_WB"):]).max() < 1e-3
     # m over the last second: at rest but for the creep of regularised friction, ~v_s f_t / (mu F_n) ~ 1e-5 m/s
     assert np.abs(x[:3] - p_before).max() < 5e-5
-    from smors_drake.model.compiled import body_kinematics
+    from smors_drake.compiled.dynamics import body_kinematics
 
-    ints, floats, tips, _ = _compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
+    ints, floats, tips, _ = compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
     _, _, _, p_tip, _, _ = body_kinematics(ints, floats, x, tips)
     R, E = params.soft_arm.tip_radius_m, params.contact.tip_hydroelastic_modulus_Pa
     for k in range(3):
@@ -205,8 +207,8 @@ def _sliding_contact_state(params):
     x = reduced_state_to_vector(state)
     rng = np.random.default_rng(3)
     x[REDUCED_STATE.start("v_WB"):] = np.concatenate([[0.3, -0.2, -0.4], [0.5, -0.3, 0.8], rng.normal(size=6)])
-    ints, floats, tips, contact = _compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
-    from smors_drake.model.compiled import body_kinematics
+    ints, floats, tips, contact = compiled_vehicle(params, STANDARD_GRAVITY_MPS2, 1e-4)
+    from smors_drake.compiled.dynamics import body_kinematics
 
     x[2] -= body_kinematics(ints, floats, x, tips)[3][:, 2].min() - contact[0] + 0.003  # deepest tip 3 mm in
     return x, (ints, floats, tips, contact)
@@ -216,8 +218,8 @@ def test_residual_jacobian_is_its_derivative(params):
     """The Newton matrix against central differences of the residual, with the tips in contact and
     sliding (an inconsistent term, e.g. an approximate friction or depth derivative, shows here even
     where the solution still converges)."""
-    from smors_drake.model.compiled import _unpack, body_kinematics
-    from smors_drake.model.reduced_plant import _residual
+    from smors_drake.compiled.dynamics import body_kinematics, unpack_tree
+    from smors_drake.compiled.step import step_residual
 
     x, (ints, floats, tips, contact) = _sliding_contact_state(params)
     h = 5e-4
@@ -226,19 +228,19 @@ def test_residual_jacobian_is_its_derivative(params):
     assert (depth0 > 1e-3).all()
     nu0 = x[REDUCED_STATE.start("v_WB"):].copy()
     rhs = G @ U - hh
-    damping = _unpack(ints, floats)[20]
+    damping = unpack_tree(ints, floats)[20]
     forces, jac = np.zeros((3, 3)), np.empty((12, 12))
     nu = nu0 + 0.01 * np.random.default_rng(4).normal(size=12)
-    _residual(nu, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, forces, jac)
+    step_residual(nu, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, forces, jac)
     assert np.linalg.norm(forces[:, :2], axis=1).min() > 0.1  # N: friction acts
     numeric = np.empty((12, 12))
     eps = 1e-7
     for k in range(12):
         d = np.zeros(12)
         d[k] = eps
-        rp = _residual(nu + d, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, np.zeros((3, 3)),
+        rp = step_residual(nu + d, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, np.zeros((3, 3)),
                        np.empty((12, 12)))
-        rm = _residual(nu - d, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, np.zeros((3, 3)),
+        rm = step_residual(nu - d, nu0, B, rhs, damping, h, p_tip, Jv, Jw, depth0, contact, np.zeros((3, 3)),
                        np.empty((12, 12)))
         numeric[:, k] = (rp - rm) / (2 * eps)
     np.testing.assert_allclose(jac, numeric, rtol=0, atol=1e-6 * np.abs(jac).max())
@@ -248,7 +250,7 @@ def test_contact_force_law_and_where_it_acts(params):
     """Each tip's force: the sphere's elastic force at the end-of-step depth, times Hunt-Crossley's
     (1 - d v_z), at the disc's centre below the sphere; friction mu F_n against the velocity of that
     point (computed here from the hub and arm rates by a cross product), not of the sphere's centre."""
-    from smors_drake.model.compiled import body_kinematics
+    from smors_drake.compiled.dynamics import body_kinematics
 
     x, (ints, floats, tips, contact) = _sliding_contact_state(params)
     R, E, d, mu, v_s = contact
@@ -371,7 +373,7 @@ def test_its_scene_graph_draws_the_state_it_simulates():
     assert checked >= 10 and inspector.NumGeometriesWithRole(Role.kIllustration) > 0
     # and the tips are drawn where the reduced plant's own kinematics (the compiled tree, not the
     # MultibodyPlant's state map) put the spheres whose contact it computes
-    from smors_drake.model.compiled import body_kinematics
+    from smors_drake.compiled.dynamics import body_kinematics
 
     ints, floats, tips, _ = built.reduced_plant._vehicle
     x_reduced = built.reduced_plant.GetOutputPort("reduced_state").Eval(
@@ -404,8 +406,8 @@ def test_reduced_plant_kind_refuses_what_it_does_not_model(override, key):
 def test_substeps_are_steps_of_a_fraction_of_h(params):
     """``plant_step`` with n substeps is n kernel steps of h / n with the inputs held (bit-equal), and its
     tip forces are their mean (the impulse over h divided by h)."""
+    from smors_drake.compiled.step import plant_state_index, plant_step
     from smors_drake.model.plant import PlantSettings, build_plant
-    from smors_drake.model.reduced_plant import plant_state_index, plant_step
 
     x, (ints, floats, tips, contact) = _sliding_contact_state(params)
     handles = build_plant(DiagramBuilder(), params, settings=PlantSettings())

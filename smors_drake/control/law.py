@@ -30,7 +30,7 @@ limits. When no limit is active it returns the pseudo-inverse solution itself.
 Two implementations of one law: ``SmorsControlLaw.__call__`` evaluates the model
 through Drake (``ReducedPccModel``, any scalar: AutoDiffXd for linearisation), the
 reference implementation; ``evaluate`` runs the same law compiled
-(``control.compiled_law``), the hot path of the controller system.
+(``compiled.law``, called through ``compiled.vehicle.CompiledLaw``), the hot path of the controller system.
 """
 
 import numpy as np
@@ -38,7 +38,7 @@ from pydrake.solvers import MathematicalProgram, Solve
 
 from smors_drake.control.gains import ALLOCATIONS, ARM_CONTROLS, ContactLaw, ControllerGains
 from smors_drake.control.references import Reference
-from smors_drake.layout import CONTROL_CONFIG, REDUCED_STATE
+from smors_drake.layout import REDUCED_STATE
 from smors_drake.model.reduced import N_BODY, N_INPUTS, ReducedPccModel, ReducedState, generic_solve
 from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams
 from smors_drake.so3 import attitude_error
@@ -83,28 +83,19 @@ class SmorsControlLaw:
         wp, wr, wa = g.bounded_task_weights
         self._weights = np.array([wp] * 3 + [wr] * 3 + [wa] * 3)
         self.last_qp_used = False
-        self._compiled = None
+        self.compiled = None  # the compiled law (``compiled.vehicle.CompiledLaw``), for float only
         if scalar is float:
-            from smors_drake.control import compiled_law
-            from smors_drake.model.compiled_tree import CompiledTree
+            from smors_drake.compiled.vehicle import CompiledLaw
 
-            self._compiled = CompiledTree(self.model).packed() + (self.config_vector(),)
-            # compile (first use on a machine, ~30 s) or load the compiled law (~0.5 s) now,
-            # not inside the first simulation step where it would count as simulation time
-            compiled_law.warm_up()
+            # compiles (first use on a machine) or loads the compiled law now, not inside the first step
+            self.compiled = CompiledLaw(self.model, self.config_vector())
 
     def config_vector(self) -> np.ndarray:
         """The compiled law's configuration (``layout.CONTROL_CONFIG``)."""
-        g = self.gains
-        return CONTROL_CONFIG.pack(
-            k_p=self._kp, k_v=self._kv, k_R=self._kR, k_w=self._kw, k_p_arm=g.k_p_arm, k_d_arm=g.k_d_arm,
-            k_imp_arm=g.k_imp_arm_Nm_per_m, d_imp_arm=g.d_imp_arm_Nms_per_m, tendon_hover=self.tendon_hover,
-            u_min=self.u_min, u_max=self.u_max, weights=self._weights,
-            impedance=float(g.arm_control == "impedance"), bounded=float(self.allocation == "bounded"),
-            contact_position_scale=self.contact_law.position_feedback_scale,
-            contact_acceleration_scale=self.contact_law.acceleration_scale,
-            contact_attitude_scale=self.contact_law.attitude_feedback_scale,
-            contact_hold_weight=self.contact_law.hold_weight_fraction, gravity=self.gravity_mps2)
+        from smors_drake.compiled.vehicle import control_config
+
+        return control_config(self.gains, self.contact_law, self.u_min, self.u_max, self._weights, self.tendon_hover,
+                              self.allocation == "bounded", self.gravity_mps2)
 
     def task_accelerations(self, state: ReducedState, ref: Reference, w, w_dot, phase=0.0):
         """The paper's nu = [nu_p, nu_R, nu_arm] (9), blended with the contact law (``ContactLaw``)
@@ -192,28 +183,29 @@ class SmorsControlLaw:
         With ``layout`` (``systems.state.plant_state_layout``) x is the plant state instead,
         converted to the reduced state inside the same compiled call.
 
-        ``model.compiled.control_law`` computes what ``__call__`` computes (tested equal);
+        ``compiled.law.control_law`` computes what ``__call__`` computes (tested equal);
         where its active-set QP does not converge this falls back to MathematicalProgram,
         and where the allocation is singular to the pseudo-inverse of ``__call__``.
         """
-        from smors_drake.control import compiled_law as compiled
+        from smors_drake.compiled.vehicle import QP_EXACT, QP_FAILED
 
+        compiled = self.compiled
         if layout is not None:
             try:
-                u, status = compiled.control_law_from_plant(*self._compiled, layout, x, ref, phase)
+                u, status = compiled.at_plant_state(layout, x, ref, phase)
             except np.linalg.LinAlgError:
                 u, status = None, None
-            if status is None or status == compiled.QP_FAILED:  # rare: redo on the reduced state
-                return self.evaluate(compiled.reduced_from_plant(layout, x), ref, phase=phase)
-            self.last_qp_used = status != compiled.QP_EXACT
+            if status is None or status == QP_FAILED:  # rare: redo on the reduced state
+                return self.evaluate(compiled.reduced_state(layout, x), ref, phase=phase)
+            self.last_qp_used = status != QP_EXACT
             return u
         try:
-            u, status = compiled.control_law(*self._compiled, x, ref, phase)
+            u, status = compiled(x, ref, phase)
         except np.linalg.LinAlgError:  # singular allocation: the pseudo-inverse of __call__
             return self(reduced_state_from_vector(x), Reference.from_vector(ref), phase)
-        self.last_qp_used = status != compiled.QP_EXACT
-        if status == compiled.QP_FAILED:
-            A, c, target, _ = compiled.allocation(*self._compiled, x, ref, phase)
+        self.last_qp_used = status != QP_EXACT
+        if status == QP_FAILED:
+            A, c, target, _ = compiled.allocation(x, ref, phase)
             n = len(target)
             u[:n] = self._bounded(A, c, target, self._weights[:n], self.u_min[:n], self.u_max[:n])
         return u

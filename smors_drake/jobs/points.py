@@ -155,9 +155,9 @@ def warm_up_workers() -> None:
     import smors_drake.jobs.simulate  # noqa: F401
     import smors_drake.plots.jump  # noqa: F401
     import smors_drake.plots.run  # noqa: F401
-    from smors_drake.control import compiled_law
+    from smors_drake.compiled import cache
 
-    compiled_law.warm_up()
+    cache.warm_up()
 
 
 def run_points(points: list[Point], out, workers: int | None = None, progress=None,

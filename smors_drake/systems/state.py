@@ -26,7 +26,7 @@ def reduced_from_plant(layout, plant_x) -> np.ndarray:
     """The reduced state (``layout.REDUCED_STATE``) of a plant state [q; v], any scalar type.
 
     [p_WB, quat_WB, q_arms = theta_1 + theta_4, v_WB, w_B = R_WB^T w_WB, qdot_arms = theta_1' + theta_4'].
-    ``model.compiled.reduced_from_plant`` is the compiled copy (tested equal).
+    ``compiled.dynamics.reduced_from_plant`` is the compiled copy (tested equal).
     """
     nq, _, fq, fv = (int(k) for k in layout[:4])
     seg = np.asarray(layout[4:], dtype=int).reshape(4, 6)

@@ -1,26 +1,22 @@
-"""The paper's control law, compiled (numba): tasks, allocation and the bounded QP.
+"""The paper's control law, compiled (numba): the law kernels (tasks, allocation and the bounded QP).
 
 Computes what ``control.law.SmorsControlLaw.__call__`` computes (tests hold the two equal
-to 1e-9) on the compiled reduced model (``model.compiled.model_terms``), one call per
+to 1e-9) on the compiled reduced model (``compiled.dynamics.model_terms``), one call per
 control step. The bounded allocation is a box-constrained QP solved by a primal
 active-set method (exact and finite for the strictly convex QPs of a fully actuated
 vehicle); where it reaches no KKT point the caller falls back to Drake's
-MathematicalProgram.
+MathematicalProgram (``compiled.vehicle.CompiledLaw`` packs the inputs and calls these).
 
 Vectors are read through ``layout.CONTROL_CONFIG``, ``layout.REFERENCE`` and
-``layout.REDUCED_STATE`` (integer constants below); ``warm_up`` recompiles the cached
+``layout.REDUCED_STATE`` (integer constants below); ``compiled.cache`` recompiles the cached
 machine code if any of them changed since it was compiled.
 """
-
-import zlib
-from pathlib import Path
 
 import numpy as np
 from numba import njit
 
+from smors_drake.compiled.dynamics import model_terms, reduced_from_plant
 from smors_drake.layout import CONTROL_CONFIG, REDUCED_STATE, REFERENCE
-from smors_drake.model import compiled as model
-from smors_drake.model.compiled import model_terms, reduced_from_plant
 
 QP_EXACT, QP_SOLVED, QP_FAILED = 0, 1, 2
 CONFIG_SIZE = CONTROL_CONFIG.size
@@ -39,16 +35,6 @@ _IMPEDANCE, _BOUNDED = CONTROL_CONFIG.start("impedance"), CONTROL_CONFIG.start("
 _C_POS, _C_ACC = CONTROL_CONFIG.start("contact_position_scale"), CONTROL_CONFIG.start("contact_acceleration_scale")
 _C_ATT, _C_HOLD = CONTROL_CONFIG.start("contact_attitude_scale"), CONTROL_CONFIG.start("contact_hold_weight")
 _GRAVITY = CONTROL_CONFIG.start("gravity")
-# ... and the compiled model's source: these kernels carry their own copy of the model's machine code, and
-# numba's cache does not see a change in another file
-LAYOUT_SIGNATURE = zlib.crc32(repr((CONTROL_CONFIG.signature(), REFERENCE.signature(), REDUCED_STATE.signature(),
-                                    model.LAYOUT_SIGNATURE, Path(model.__file__).read_text())).encode())
-
-
-@njit(cache=True)
-def compiled_layout_signature():
-    """LAYOUT_SIGNATURE as it was when this machine code was compiled."""
-    return LAYOUT_SIGNATURE
 
 
 @njit(cache=True)
@@ -273,32 +259,3 @@ def control_law_from_plant(ints, floats, config, layout, plant_x, ref, phase):
     """``control_law`` at the reduced state of a plant state (one compiled call per step)."""
     return control_law(ints, floats, config, reduced_from_plant(layout, plant_x), ref, phase)
 
-
-_KERNELS = ("compiled_layout_signature", "task_accelerations", "_solve_free", "box_qp", "allocation", "control_law",
-            "control_law_from_plant", "small_solve")
-
-
-def warm_up() -> None:
-    """Compile, or load from numba's cache, the entry points for the argument types the
-    controller passes (C-contiguous 1-D int64/float64 arrays), without calling them.
-
-    A cache compiled for other layouts or series coefficients (a developer changed
-    ``layout.py`` or ``pcc.py``, whose values numba froze into the machine code) is
-    detected by the signatures and recompiled. A process that forks workers (sweeps) calls
-    this first, so that the workers inherit the machine code.
-    """
-    import sys
-
-    from numba import types
-
-    here = Path(__file__).parent / "__pycache__"
-    if not any(here.glob("compiled_law.control_law-*.nbi")):
-        print("smors: compiling the controller (numba; once per installation, ~30-60 s; cached afterwards)",
-              file=sys.stderr, flush=True)
-    model.recompile_if_stale(model)
-    model.recompile_if_stale(sys.modules[__name__], _KERNELS)
-    f1, i1, f = types.float64[::1], types.int64[::1], types.float64
-    control_law.compile((i1, f1, f1, f1, f1, f))
-    control_law_from_plant.compile((i1, f1, f1, i1, f1, f1, f))
-    allocation.compile((i1, f1, f1, f1, f1, f))
-    reduced_from_plant.compile((i1, f1))

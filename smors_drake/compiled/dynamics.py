@@ -1,4 +1,4 @@
-"""The reduced SMORS model, compiled (numba): the controller's hot path.
+"""The reduced SMORS model, compiled (numba): the model kernels of the controller's and the reduced plant's hot path.
 
 Why a second implementation: the controller runs once per 2 ms plant step, and
 the Drake-evaluated ``ReducedPccModel`` costs ~0.2 ms per call in numpy and
@@ -8,7 +8,7 @@ compiled function (~10 us).
 
 What is computed is exactly ``ReducedPccModel``'s projection, built from the
 same Drake plant: the tree (parents, joint frames and axes, body inertias,
-propeller frames) is read once from that plant by ``CompiledTree``, and per
+propeller frames) is read once from that plant by ``compiled.tree.CompiledTree``, and per
 call a forward pass over its 25 bodies gives each body's pose, its spatial
 Jacobian with respect to nu and its velocity-product acceleration (nu' = 0), and
 
@@ -21,51 +21,33 @@ Jacobian with respect to nu and its velocity-product acceleration (nu' = 0), and
 reduced model). Tests compare every term with ``ReducedPccModel`` (Drake's
 multibody algorithms) on random states, so the two implementations check
 each other. AutoDiffXd (linearisation) keeps using ``ReducedPccModel``.
-The control law built on these terms is ``control.compiled_law``.
+The control law built on these terms is ``compiled.law``, the reduced plant's step ``compiled.step``.
 
 Offsets into the reduced state come from ``layout.REDUCED_STATE`` and the
 sinc series from ``pcc``: numba freezes such globals into its cached machine code,
-so ``LAYOUT_SIGNATURE`` records them and ``control.compiled_law.warm_up`` recompiles
-a cache built for another layout.
+so ``compiled.cache.LAYOUT_SIGNATURE`` records them and ``compiled.cache.recompile_if_stale``
+recompiles a cache built for another layout.
 """
-
-import zlib
 
 import numpy as np
 from numba import njit
 
+from smors_drake.compiled.tree import REVOLUTE
 from smors_drake.layout import REDUCED_STATE
-from smors_drake.model.compiled_tree import REVOLUTE
-from smors_drake.pcc import _SINC, _SINC_D1, _SINC_D2, SERIES_THRESHOLD
+from smors_drake.pcc import SERIES_THRESHOLD, SINC_D1_SERIES, SINC_D2_SERIES, SINC_SERIES
 
 _P, _QUAT, _Q_ARMS = REDUCED_STATE.start("p_WB"), REDUCED_STATE.start("quat_WB"), REDUCED_STATE.start("q_arms")
 _V, _W, _QDOT = REDUCED_STATE.start("v_WB"), REDUCED_STATE.start("w_B"), REDUCED_STATE.start("qdot_arms")
 _NU = _V  # nu = [v_WB, w_B, qdot_arms], contiguous
 _STATE_SIZE = REDUCED_STATE.size
 assert (_W, _QDOT, _STATE_SIZE) == (_NU + 3, _NU + 6, _NU + 12), "nu must be the contiguous tail of the state"
-# what the compiled model bakes in besides its own source (checked before use)
-LAYOUT_SIGNATURE = zlib.crc32(repr((REDUCED_STATE.signature(), _SINC, _SINC_D1, _SINC_D2, SERIES_THRESHOLD))
-                              .encode())
 
 
 @njit(cache=True)
-def compiled_layout_signature():
-    """LAYOUT_SIGNATURE as it was when this machine code was compiled."""
-    return LAYOUT_SIGNATURE
-
-
-def recompile_if_stale(module, kernels=None) -> None:
-    """Recompile ``module``'s kernels (``kernels``, default ``module.KERNELS``) when the machine code in
-    numba's cache was built for another ``module.LAYOUT_SIGNATURE`` (its ``compiled_layout_signature()``
-    returns the one it was built with): numba freezes globals and the code of other files into its cache
-    and does not see them change."""
-    if module.compiled_layout_signature() != module.LAYOUT_SIGNATURE:
-        for name in kernels if kernels is not None else module.KERNELS:
-            getattr(module, name).recompile()
-
-
-@njit(cache=True)
-def _unpack(ints, floats):
+def unpack_tree(ints, floats):
+    """The 22 arrays of a packed tree (``CompiledTree.packed``), as views: parent, jtype, segment, slot, axis,
+    R_PF, p_PF, R_MB, p_MB, mass, com, inertia_com, prop_body, z_BP, p_BP, spin, drag_ratio, gravity, lengths,
+    stiffness, damping (index 20), rest."""
     nb = ints[0]
     parent, jtype, segment, slot = ints[1:1 + nb], ints[1 + nb:1 + 2 * nb], ints[1 + 2 * nb:1 + 3 * nb], \
         ints[1 + 3 * nb:1 + 4 * nb]
@@ -111,11 +93,11 @@ def _horner(coeffs, x2):
 
 
 @njit(cache=True)
-def _sinc_family(x):
+def sinc_family(x):
     """(sinc, sinc', sinc'') at a scalar x; ``pcc``'s Taylor series below its threshold."""
     if abs(x) < SERIES_THRESHOLD:
         x2 = x * x
-        return _horner(_SINC, x2), x * _horner(_SINC_D1, x2), _horner(_SINC_D2, x2)
+        return _horner(SINC_SERIES, x2), x * _horner(SINC_D1_SERIES, x2), _horner(SINC_D2_SERIES, x2)
     s, c = np.sin(x), np.cos(x)
     x2 = x * x
     return s / x, (x * c - s) / x2, (2.0 * s - 2.0 * x * c - x2 * s) / (x2 * x)
@@ -195,7 +177,7 @@ def _terms_and_kinematics(ints, floats, x):
     """``model_terms``' seven terms, then every body's origin position P (nb, 3), its local Jacobian
     blocks Jv, Jw (nb, 3, N_LOCAL) and their columns in nu (nb, N_LOCAL)."""
     (parent, jtype, segment, slot, axis, R_PF, p_PF, R_MB, p_MB, mass, com, inertia_com, prop_body, z_BP, p_BP,
-     spin, drag_ratio, gravity, lengths, stiffness, damping, rest) = _unpack(ints, floats)
+     spin, drag_ratio, gravity, lengths, stiffness, damping, rest) = unpack_tree(ints, floats)
     nb = parent.shape[0]
     R_WB = quaternion_rotation(x[_QUAT:_QUAT + 4])
     q = x[_Q_ARMS:_Q_ARMS + 6]
@@ -211,7 +193,7 @@ def _terms_and_kinematics(ints, floats, x):
     bias_rate = np.zeros((6, 4))
     for s in range(6):
         half[s] = 0.5 * q[s]
-        s0[s], s1[s], s2[s] = _sinc_family(half[s])
+        s0[s], s1[s], s2[s] = sinc_family(half[s])
         L = lengths[s]
         val[s, 0] = val[s, 3] = half[s]
         val[s, 1] = val[s, 2] = 0.5 * L * s0[s]
@@ -452,7 +434,3 @@ def reduced_from_plant(layout, plant_x):
         x[_W + k] = R[0, k] * v[fv] + R[1, k] * v[fv + 1] + R[2, k] * v[fv + 2]
     return x
 
-
-KERNELS = ("compiled_layout_signature", "_unpack", "_horner", "_sinc_family", "quaternion_rotation", "_mm", "_mv",
-           "_cx", "model_terms", "body_kinematics", "_terms_and_kinematics", "_tip_depth_task",
-           "reduced_from_plant")

@@ -1,14 +1,14 @@
-"""The reduced model's multibody tree as flat arrays, read once from its Drake plant.
+"""The tree converter: the reduced model's multibody tree as flat arrays, read once from its Drake plant.
 
-``CompiledTree.packed()`` gives the two arrays that ``model.compiled.model_terms`` reads
-(its ``_unpack`` is the inverse of ``packed``: keep the two in step).
+``CompiledTree.packed()`` gives the two arrays that every kernel of ``compiled.dynamics`` reads
+(its ``unpack_tree`` is the inverse of ``packed``: keep the two in step).
 """
 
 import numpy as np
 
 from smors_drake.pcc import SOFT_ARMS, propeller_spin_sign
 
-REVOLUTE, PRISMATIC = 1, 2  # joint types, as model.compiled reads them
+REVOLUTE, PRISMATIC = 1, 2  # joint types, as compiled.dynamics reads them
 
 
 class CompiledTree:
@@ -80,7 +80,7 @@ class CompiledTree:
             raise ValueError("the compiled model assumes three soft arms of two segments each")
 
     def packed(self):
-        """(ints, floats): the tree as two flat arrays (``_unpack`` reads them back as views).
+        """(ints, floats): the tree as two flat arrays (``unpack_tree`` reads them back as views).
 
         Two arguments instead of twenty-two: numba unboxes every array argument on
         every call (~0.3 us each), which at one call per plant step is worth saving.
