@@ -1,4 +1,4 @@
-"""The MuJoCo anchor model (analysis/mujoco_anchor.py) is the Drake plant's vehicle (skipped without MuJoCo).
+"""The MuJoCo anchor model (analysis/mujoco_anchor/) is the Drake plant's vehicle (skipped without MuJoCo).
 
 Two cheap physics facts, < 5 s together:
 
@@ -12,30 +12,24 @@ Two cheap physics facts, < 5 s together:
   (2k on each revolute, rest q0/2), a wrong mass or lever arm, or a chord relation off by 0.1%.
 """
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 pytest.importorskip("mujoco")
 
-_PATH = Path(__file__).resolve().parents[1] / "analysis" / "mujoco_anchor.py"
-_spec = importlib.util.spec_from_file_location("mujoco_anchor", _PATH)
-anchor = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(anchor)
+from analysis.mujoco_anchor.comparison import mass_matrix_check, mujoco_static_sag, reduced_static_sag  # noqa: E402
 
 
 def test_mass_and_mass_matrix_equal_drake(params):
-    m_mj, m_drake, relative = anchor.mass_matrix_check(params)
+    m_mj, m_drake, relative = mass_matrix_check(params)
     assert abs(m_mj - m_drake) < 1e-9
     assert abs(m_mj - params.total_mass_kg()) < 1e-9
     assert relative < 1e-12, relative
 
 
 def test_static_sag_matches_reduced_model(params):
-    q_mj = anchor.mujoco_static_sag(params)
-    q_red = anchor.reduced_static_sag(params)
+    q_mj = mujoco_static_sag(params)
+    q_red = reduced_static_sag(params)
     rest = np.array(params.per_segment("rest_curvature_rad"))
     assert np.abs(q_red - rest).max() > 0.02  # the sag is real: 27.5 mrad on segment 1
     assert np.abs(q_mj - q_red).max() < 2e-5, q_mj - q_red
