@@ -3,13 +3,15 @@
 Every public function and class of the package has a docstring, and every Drake system the
 package defines documents each of its ports in its class docstring as ``name (size...)``
 with the size it really has and a unit (``[unit]``, a unit in the parentheses, or the
-``layout`` whose fields carry their units).
+``layout`` whose fields carry their units). Every repository path that a README (any ``*.md``) or a
+comment of a file under ``diagrams/`` cites exists.
 """
 
 import importlib
 import inspect
 import pkgutil
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -95,3 +97,75 @@ def test_every_system_documents_its_ports(params):
             if not UNIT.search(units):
                 problems.append(f"{type(system).__name__}.{port.get_name()}: no unit in '({head})'")
     assert not problems, "\n".join(problems)
+
+
+# --- every repository path a README or a scenario comment cites exists ---------------------------------
+
+REPO = Path(__file__).resolve().parents[1]
+# a token naming a file of the repository: a path with at least one slash, ending in a known extension
+CITED = re.compile(r"(?<![\w./-])((?:\.\.?/)*[\w.-]+(?:/[\w.-]+)+\.(?:py|yaml|md|json|html|png|npz))(?![\w/])")
+# what runs write, not files of the repository: run directories, placeholders (DIR/, OUT/, POINT/, ...)
+RUN_OUTPUT_DIRS = ("runs/", "test-artifacts/")
+RUN_OUTPUT_FILES = {"metrics.json", "report.html", "replay.html", "log.npz", "linearization.npz",
+                    "scenario.yaml", "vehicle.yaml", "sweep.yaml", "study.yaml", "done.json"}
+SKIP_DIRS = {"runs", "test-artifacts", "build", "node_modules"}
+
+
+def _is_run_output(token: str) -> bool:
+    first = token.split("/", 1)[0]
+    return (token.startswith(RUN_OUTPUT_DIRS) or first.isupper() or "<" in token
+            or token.rsplit("/", 1)[-1] in RUN_OUTPUT_FILES)
+
+
+def _documents():
+    """Every README (*.md) of the repository, and every scenario file under diagrams/ (its comments)."""
+    for path in sorted(REPO.rglob("*")):
+        parts = path.relative_to(REPO).parts
+        if any(p.startswith(".") or p in SKIP_DIRS or p.endswith(".egg-info") for p in parts[:-1]):
+            continue
+        if path.suffix == ".md" or (path.suffix == ".yaml" and parts[0] == "diagrams"):
+            yield path
+
+
+def _cited_text(path: Path) -> str:
+    """A README whole; of a YAML file only its comments (values are checked by the loader)."""
+    text = path.read_text()
+    if path.suffix == ".md":
+        return text
+    return "\n".join(m.group(1) for line in text.splitlines() if (m := re.search(r"(?:^|\s)#(.*)$", line)))
+
+
+def _exists(token: str, citing: Path, repo: Path) -> bool:
+    """Relative to the citing file's folder, the repository, the package, or diagrams/ (scenario paths)."""
+    return any((base / token).exists() for base in (citing.parent, repo, repo / "smors_drake", repo / "diagrams"))
+
+
+def cited_paths_missing(paths, repo: Path = REPO) -> list[str]:
+    """'citing file: missing path' for every cited repository path that does not exist."""
+    missing = []
+    for path in paths:
+        for token in dict.fromkeys(CITED.findall(_cited_text(path))):
+            if not _is_run_output(token) and not _exists(token, path, repo):
+                missing.append(f"{path.relative_to(repo)}: {token}")
+    return missing
+
+
+def test_every_path_cited_in_a_readme_or_scenario_comment_exists():
+    documents = list(_documents())
+    assert REPO / "README.md" in documents and REPO / "diagrams" / "jump.yaml" in documents
+    missing = cited_paths_missing(documents)
+    assert not missing, "cited paths that do not exist:\n" + "\n".join(missing)
+
+
+def test_a_stale_cited_path_is_caught(tmp_path):
+    """The check can fail: a README citing a missing file, a comment citing one, and what is not a citation."""
+    readme = tmp_path / "README.md"
+    readme.write_text("See `smors_drake/model/plant.py` and `analysis/gone.py`; runs/jump/report.html and "
+                      "DIR/metrics.json are outputs.\n")
+    (tmp_path / "smors_drake" / "model").mkdir(parents=True)
+    (tmp_path / "smors_drake" / "model" / "plant.py").write_text("")
+    scenario = tmp_path / "diagrams" / "x.yaml"
+    scenario.parent.mkdir()
+    scenario.write_text("vehicle_file: vehicles/absent.yaml   # see model/plant.py and model/old.py\n")
+    assert cited_paths_missing([readme, scenario], tmp_path) == ["README.md: analysis/gone.py",
+                                                                 "diagrams/x.yaml: model/old.py"]
