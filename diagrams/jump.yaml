@@ -11,7 +11,7 @@ plant:
   # the tips' hydroelastic spheres in closed form. The MultibodyPlant (the augmented chain with
   # Drake's meshed hydroelastic contact, `--set plant.kind=multibody --set plant.reduced_substeps=1`)
   # gives the same run within 5.5% (tests/test_jump.py) at a fifth of the speed: its SAP step
-  # costs more than a 4x-real-time budget allows at any converged step (README, modelling).
+  # costs more than a 4x-real-time budget allows at any converged step (smors_drake/model/README.md).
   kind: reduced
   # s: 0.5 ms with two integration substeps (the dynamics at 0.25 ms; controller inputs, logs and
   # judgement every 0.5 ms), by the convergence rule (analysis/step_size_study.py): every metric

@@ -2,8 +2,8 @@
 # attitude follows the velocity in flight, as in the paper, but levels out over the
 # last 5 cm before touch-down and stays level in contact, so the legs land and push
 # off level instead of the body swinging its pitch through ~46 deg within each 0.16 s
-# contact. With the paper's attitude that swing keeps a command at a limit ~73% of the
-# time and the peak position error in contact is 0.41 m; here ~30% and 0.084 m.
+# contact. With the paper's attitude that swing keeps a command at a limit 72% of the
+# time and the peak position error in contact is 0.39 m; here 31% and 0.084 m.
 name: jump_level
 description: "Forward jumping at 30% gravity, attitude level in contact (variant of jump.yaml)"
 vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file)

@@ -1,6 +1,6 @@
 # A second vehicle, so that nothing is tuned to the default parameter set: a heavier hub,
 # less tilted rotors, longer and stiffer arms, and the skids' low-friction tips. Every
-# command is run on it too (README, "Second vehicle"). Only these keys differ from
+# command is run on it too (diagrams/README.md, "The second vehicle"). Only these keys differ from
 # smors_drake/data/default_vehicle.yaml.
 hub:
   mass_kg: 2.0        # kg, a larger battery (1.2 on the default)
