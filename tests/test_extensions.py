@@ -9,13 +9,15 @@ import numpy as np
 
 from smors_drake.cli import main
 
-README = Path(__file__).resolve().parents[1] / "smors_drake" / "control" / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "smors_drake" / "control" / "README.md"
+MODEL_README = ROOT / "smors_drake" / "model" / "README.md"
 
 
-def _blocks(tmp_path) -> dict:
-    """Write every ```lang file=NAME block of the README to tmp_path; name -> path."""
+def _blocks(tmp_path, readme=README) -> dict:
+    """Write every ```lang file=NAME block of ``readme`` to tmp_path; name -> path."""
     out = {}
-    for name, body in re.findall(r"```\w+ file=(\S+)\n(.*?)```", README.read_text(), flags=re.S):
+    for name, body in re.findall(r"```\w+ file=(\S+)\n(.*?)```", readme.read_text(), flags=re.S):
         (tmp_path / name).write_text(body)
         out[name] = tmp_path / name
     return out
@@ -65,3 +67,36 @@ def test_a_plugin_kind_without_its_required_method_is_refused_by_name(tmp_path, 
     err = capsys.readouterr().err
     assert "bad.py" in err and "must define add_to_builder" in err and "Traceback" not in err
     assert not (tmp_path / "run").exists()
+
+
+def test_readme_plant_kind_flies_the_step_as_the_multibody_plant_does(tmp_path):
+    """model/README.md's third plant kind, !FreeFlight (the exact reduced dynamics in continuous time, one
+    file), runs the step of diagrams/step.yaml from its own scenario file written on that base, and flies it
+    as the MultibodyPlant does over the first 0.6 s: the hub within 1.5 mm and the segment curvatures within
+    5e-3 rad, three times what was measured (0.44 mm and 1.6e-3 rad: the MultibodyPlant's 2 ms step against
+    an error-controlled integrator), while the hub moves 0.11 m and the curvatures up to 0.028 rad."""
+    files = _blocks(tmp_path, MODEL_README)
+    assert {"free_flight.py", "free_flight_step.yaml"} <= set(files)
+    for name in ("step.yaml", "hover.yaml"):  # the base and its base, beside the scenario
+        (tmp_path / name).write_text((ROOT / "diagrams" / name).read_text())
+    out = tmp_path / "run"
+    assert main(["simulate", str(files["free_flight_step.yaml"]), "--out", str(out), "--duration", "0.6"]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["status"] == "ok" and m["plant_kind"] == "free_flight" and "pcc_residual_max_m" not in m
+    reference = tmp_path / "multibody"
+    assert main(["simulate", str(ROOT / "diagrams" / "step.yaml"), "--out", str(reference), "--duration", "0.6"]) == 0
+    free, chain = np.load(out / "log.npz"), np.load(reference / "log.npz")
+    names = list(free["state_names"])
+    assert names == list(chain["state_names"])  # the same plant-state layout on both kinds
+    hub = [names.index(f"hub_floating_{axis}") for axis in "xyz"]
+    np.testing.assert_allclose(free["state"][:, hub], chain["state"][:, hub], atol=1.5e-3)
+    assert np.ptp(chain["state"][:, hub[0]]) > 0.1  # m: the step is under way
+    theta1 = [k for k, n in enumerate(names) if n.endswith("_revolute1_q")]
+    theta4 = [k for k, n in enumerate(names) if n.endswith("_revolute4_q")]
+    assert len(theta1) == len(theta4) == 6
+
+    def curvatures(log):
+        return log["state"][:, theta1] + log["state"][:, theta4]
+
+    np.testing.assert_allclose(curvatures(free), curvatures(chain), atol=5e-3)
+    assert np.ptp(curvatures(chain), axis=0).max() > 0.02  # rad: the arms move

@@ -52,8 +52,7 @@ def setpoint(p_d, R_d, w_end_d) -> Reference:
 
 def add_setpoint_source(builder, reference: Reference, name: str = "setpoint_reference"):
     """A ``ConstantVectorSource`` of ``reference`` (33) in ``builder``."""
-    source = builder.AddSystem(ConstantVectorSource(reference.to_vector()))
-    source.set_name(name)
+    source = builder.AddNamedSystem(name, ConstantVectorSource(reference.to_vector()))
     return source
 
 

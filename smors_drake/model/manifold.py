@@ -62,19 +62,16 @@ def add_chord_reference(builder, handles: SmorsPlantHandles):
         pos.append(half_L * pcc.sinc(theta_next))
         vel.append(half_L * pcc.sinc_d1(theta_next) * theta_dot)
         reaction[s.v_indices[0]] = -slope * lam[instance_actuators.index(int(act.index()))]
-    reference = builder.AddSystem(SymbolicVectorSystem(input=x, output=pos + vel))
-    reference.set_name("pcc_chord_reference")
+    reference = builder.AddNamedSystem("pcc_chord_reference", SymbolicVectorSystem(input=x, output=pos + vel))
     builder.Connect(plant.get_state_output_port(), reference.get_input_port())
     builder.Connect(reference.get_output_port(), plant.get_desired_state_input_port(handles.model_instance))
 
-    delay = builder.AddSystem(DiscreteTimeDelay(plant.time_step(), 1, n_act))
-    delay.set_name("pcc_chord_force_delay")
+    delay = builder.AddNamedSystem("pcc_chord_force_delay", DiscreteTimeDelay(plant.time_step(), 1, n_act))
     builder.Connect(plant.get_net_actuation_output_port(handles.model_instance), delay.get_input_port())
     mux = builder.AddSystem(Multiplexer([n, n_act]))
     builder.Connect(plant.get_state_output_port(), mux.get_input_port(0))
     builder.Connect(delay.get_output_port(), mux.get_input_port(1))
-    react = builder.AddSystem(SymbolicVectorSystem(input=x + lam, output=reaction))
-    react.set_name("pcc_chord_reaction")
+    react = builder.AddNamedSystem("pcc_chord_reaction", SymbolicVectorSystem(input=x + lam, output=reaction))
     builder.Connect(mux.get_output_port(), react.get_input_port())
     return react
 
@@ -85,8 +82,7 @@ def connect_generalized_forces(builder, handles: SmorsPlantHandles, ports) -> No
     if len(ports) == 1:
         builder.Connect(ports[0], target)
         return
-    adder = builder.AddSystem(Adder(len(ports), handles.plant.num_velocities()))
-    adder.set_name("generalized_force_sum")
+    adder = builder.AddNamedSystem("generalized_force_sum", Adder(len(ports), handles.plant.num_velocities()))
     for k, port in enumerate(ports):
         builder.Connect(port, adder.get_input_port(k))
     builder.Connect(adder.get_output_port(), target)

@@ -37,8 +37,7 @@ def add_propellers(builder, handles: SmorsPlantHandles, connect_forces: bool = T
         )
         for i in range(1, 7)
     ]
-    propeller = builder.AddSystem(Propeller(infos))
-    propeller.set_name("propellers")
+    propeller = builder.AddNamedSystem("propellers", Propeller(infos))
     if connect_forces:
         builder.Connect(propeller.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
     builder.Connect(plant.get_body_poses_output_port(), propeller.get_body_poses_input_port())
@@ -62,6 +61,5 @@ def add_tendons(builder, handles: SmorsPlantHandles) -> MatrixGain:
     Not connected: its output is one of the terms that ``connect_generalized_forces``
     sums into the plant's applied generalized force input.
     """
-    gain = builder.AddSystem(MatrixGain(tendon_force_matrix(handles)))
-    gain.set_name("tendons")
+    gain = builder.AddNamedSystem("tendons", MatrixGain(tendon_force_matrix(handles)))
     return gain

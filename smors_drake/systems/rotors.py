@@ -72,17 +72,16 @@ class Actuators:
 def add_actuators(builder, params: VehicleParams, time_step_s: float) -> Actuators:
     """Rotor saturation (and lag) and tendon saturation in ``builder`` (module docstring)."""
     r, tau_max = params.rotor, params.soft_arm.tendon_torque_max_Nm
-    rotor_limits = builder.AddSystem(Saturation(np.full(N_ROTORS, r.thrust_min_N), np.full(N_ROTORS, r.thrust_max_N)))
-    rotor_limits.set_name("rotor_saturation")
+    rotor_limits = builder.AddNamedSystem("rotor_saturation", Saturation(np.full(N_ROTORS, r.thrust_min_N),
+                                                                         np.full(N_ROTORS, r.thrust_max_N)))
     thrust, lag = rotor_limits.get_output_port(), None
     if r.motor_time_constant_s > 0:
         a, c = lag_factor(params, time_step_s), lag_mean_factor(params, time_step_s)
         eye = np.eye(N_ROTORS)
-        lag = builder.AddSystem(LinearSystem(a * eye, (1.0 - a) * eye, c * eye, (1.0 - c) * eye, time_step_s))
-        lag.set_name("motor_lag")
+        lag = builder.AddNamedSystem("motor_lag", LinearSystem(a * eye, (1.0 - a) * eye, c * eye, (1.0 - c) * eye,
+                                                               time_step_s))
         builder.Connect(thrust, lag.get_input_port())
         thrust = lag.get_output_port()
-    tendon_limits = builder.AddSystem(Saturation(np.full(3, -tau_max), np.full(3, tau_max)))
-    tendon_limits.set_name("tendon_saturation")
+    tendon_limits = builder.AddNamedSystem("tendon_saturation", Saturation(np.full(3, -tau_max), np.full(3, tau_max)))
     return Actuators(rotor_limits.get_input_port(), tendon_limits.get_input_port(), thrust,
                      tendon_limits.get_output_port(), lag)

@@ -47,7 +47,6 @@ def add_reduced_state(builder, handles: SmorsPlantHandles):
     x = [Variable(f"x{k}") for k in range(plant.num_multibody_states())]
     with np.errstate(invalid="ignore"):  # numpy's object loops check FP flags that symbolic arithmetic sets
         out = reduced_from_plant(plant_state_layout(handles), np.array([Expression(v) for v in x], dtype=object))
-    system = builder.AddSystem(SymbolicVectorSystem(input=x, output=list(out)))
-    system.set_name("reduced_state")
+    system = builder.AddNamedSystem("reduced_state", SymbolicVectorSystem(input=x, output=list(out)))
     builder.Connect(plant.get_state_output_port(), system.get_input_port())
     return system

@@ -92,8 +92,7 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
 
         ball = self.ball(ctx)
         trajectory = bouncing_ball_reference(ball, self._start(), ctx.duration_s + 0.01, self._tip_depth(ctx))
-        source = builder.AddSystem(TrajectorySource(trajectory))
-        source.set_name("bouncing_ball_reference")
+        source = builder.AddNamedSystem("bouncing_ball_reference", TrajectorySource(trajectory))
         ctx.systems["ball"] = ball
         return source.get_output_port()
 

@@ -91,19 +91,17 @@ class PaperController(ControllerVariant):
         tendon_hover = None
         if self.gains.arm_control == "impedance":
             tendon_hover = ctx.trim_at(ref0.p_d, ref0.R_d, ref0.w_end_d).u[6:]
-        controller = builder.AddSystem(SmorsController(
+        controller = builder.AddNamedSystem("controller", SmorsController(
             ctx.params, self.gains, ref0, self.allocation, tendon_hover, plant_state_layout(ctx.handles),
             ctx.gravity_mps2, self.contact_law))
-        controller.set_name("controller")
         plant = ctx.handles.plant
         state = ctx.plant_state_port
         if self.state_noise.active:
             from smors_drake.systems.disturbance import StateEstimateNoise
 
-            noise = builder.AddSystem(StateEstimateNoise(plant.num_multibody_states(), plant_state_layout(ctx.handles),
-                                                         self.state_noise, self.period_s, ctx.time_step_s,
-                                                         ctx.loaded.scenario.random_seed))
-            noise.set_name("state_estimate_noise")
+            noise = builder.AddNamedSystem("state_estimate_noise", StateEstimateNoise(
+                plant.num_multibody_states(), plant_state_layout(ctx.handles), self.state_noise, self.period_s,
+                ctx.time_step_s, ctx.loaded.scenario.random_seed))
             builder.Connect(state, noise.get_input_port())
             state = noise.get_output_port()
             ctx.systems["state_estimate_noise"] = noise
@@ -126,8 +124,7 @@ class PaperController(ControllerVariant):
 
             if plant.has_sampled_output_ports():  # the hold's timing needs the plant to read inputs in its step
                 raise RuntimeError("the control hold needs a plant without sampled output ports")
-            hold = builder.AddSystem(SampleHold(self.period_s, ctx.time_step_s, 9))
-            hold.set_name("control_hold")
+            hold = builder.AddNamedSystem("control_hold", SampleHold(self.period_s, ctx.time_step_s, 9))
             builder.Connect(control, hold.get_input_port())
             ctx.systems["control_hold"] = hold
             ctx.holds.append(hold)

@@ -1,0 +1,124 @@
+"""Scenarios written on a base (``base_scenario:``): Drake's layering, rebased paths, what is refused."""
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from smors_drake.cli import main
+from smors_drake.scenario import load_scenario
+from smors_drake.yaml_io import ParameterError, scenario_yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+JUMP = ROOT / "diagrams" / "jump.yaml"
+
+
+def _same_but(child, base, **fields):
+    """``child``'s scenario YAML with ``fields`` (dotted keys) set from ``base``: equal to ``base``'s?"""
+    child = dataclasses.replace(child)
+    for key in fields:
+        *path, leaf = key.split(".")
+        target, source = child, base
+        for name in path:
+            target, source = getattr(target, name), getattr(source, name)
+        setattr(target, leaf, getattr(source, leaf))
+    return scenario_yaml(child) == scenario_yaml(base)
+
+
+def test_the_variants_are_their_base_but_for_the_lines_they_write():
+    """jump_level.yaml and jump_efficient.yaml are the main job but for the keys they give (a same-tag variant
+    merges key by key: the gains, the ball and the vehicle come from jump.yaml), and step.yaml is hover.yaml
+    but for its reference and duration."""
+    jump = load_scenario(JUMP).scenario
+    level = load_scenario(ROOT / "diagrams/jump_level.yaml").scenario
+    assert level.reference.attitude == "velocity_level_in_contact" and level.plant.kind.substeps == 4
+    assert _same_but(level, jump, name=0, description=0, **{"reference.attitude": 0, "reference.level_band_m": 0,
+                                                            "plant.kind": 0})
+    efficient = load_scenario(ROOT / "diagrams/jump_efficient.yaml").scenario
+    assert efficient.controller.contact_law.enabled and efficient.controller.gains.k_p == jump.controller.gains.k_p
+    assert _same_but(efficient, jump, name=0, description=0, **{"reference.attitude": 0, "controller.contact_law": 0,
+                                                                "controller.contact_sensor": 0})
+    hover = load_scenario(ROOT / "diagrams/hover.yaml").scenario
+    step = load_scenario(ROOT / "diagrams/step.yaml").scenario
+    assert step.reference.position_m == [0.5, 0.0, 1.0] and step.duration_s == 6.0
+    assert _same_but(step, hover, name=0, description=0, duration_s=0, reference=0)
+    for name in ("jump_level", "jump_efficient", "step"):  # a few lines each, not copies
+        assert len((ROOT / "diagrams" / f"{name}.yaml").read_text().splitlines()) < 40, name
+
+
+def test_lists_replace_and_another_tag_replaces_the_section(tmp_path):
+    child = tmp_path / "child.yaml"
+    child.write_text(f"base_scenario: {JUMP}\ninitial: {{hub_position_m: [1.0, 2.0, 0.38]}}\n"
+                     "reference: !Setpoint {position_m: [1.0, 2.0, 1.0]}\n")
+    s = load_scenario(child).scenario
+    jump = load_scenario(JUMP).scenario
+    assert s.initial.hub_position_m == [1.0, 2.0, 0.38]  # the list replaced, not merged
+    assert s.initial.hub_velocity_mps == jump.initial.hub_velocity_mps  # the rest of the section kept
+    assert type(s.reference).__name__ == "Setpoint" and s.reference.rpy_deg == [0.0, 0.0, 0.0]  # its defaults
+    assert s.controller == jump.controller and s.plant == jump.plant and s.base_scenario == ""
+
+
+def test_an_untagged_variant_section_over_a_base_is_refused(tmp_path):
+    """Untagged, Drake's loader would read the section as the Union's first kind and reset the base's."""
+    child = tmp_path / "child.yaml"
+    child.write_text(f"base_scenario: {JUMP}\nreference: {{gravity_fraction: 0.5}}\n")
+    with pytest.raises(ParameterError, match="key 'reference' must name its kind .*!BouncingBall") as error:
+        load_scenario(child)
+    assert str(child) in str(error.value)
+    child.write_text(f"base_scenario: {JUMP}\nplant: {{kind: {{substeps: 4}}}}\n")
+    with pytest.raises(ParameterError, match="key 'plant.kind' must name its kind .*!ReducedCoordinates"):
+        load_scenario(child)
+    child.write_text(f"base_scenario: {JUMP}\nreference: !BouncingBall {{gravity_fraction: 0.5}}\n")
+    assert load_scenario(child).scenario.reference.forward_speed_mps == 2.5  # tagged: merged on the base's
+
+
+def test_a_cycle_of_bases_and_a_missing_base_are_refused(tmp_path):
+    a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    a.write_text("base_scenario: b.yaml\n")
+    b.write_text("base_scenario: a.yaml\ncontroller: !Passive {}\n")
+    with pytest.raises(ParameterError, match="the bases form a cycle"):
+        load_scenario(a)
+    a.write_text("base_scenario: a.yaml\n")
+    with pytest.raises(ParameterError, match="cycle"):
+        load_scenario(a)
+    a.write_text("base_scenario: missing.yaml\n")
+    with pytest.raises(ParameterError, match="key 'base_scenario' = 'missing.yaml': no such file"):
+        load_scenario(a)
+    with pytest.raises(ParameterError, match="'base_scenario' is read from the file only"):
+        load_scenario(JUMP, overrides=[f"base_scenario={b}"])
+
+
+def test_relative_paths_of_a_base_are_rebased_onto_the_child(tmp_path):
+    """A base in another folder names its vehicle and plugin files relative to itself; a child two folders
+    away gets the same vehicle and the plugin's variant."""
+    base_dir, child_dir = tmp_path / "bases", tmp_path / "here" / "deeper"
+    (base_dir / "vehicles").mkdir(parents=True)
+    child_dir.mkdir(parents=True)
+    (base_dir / "vehicles" / "heavy.yaml").write_text("hub: {mass_kg: 1.5}\n")
+    (base_dir / "marker.py").write_text(
+        "import dataclasses\nfrom smors_drake.variants.base import ControllerVariant, register_controller\n\n\n"
+        "@register_controller\n@dataclasses.dataclass\nclass RebasedMarker(ControllerVariant):\n"
+        "    needs_reference = False\n\n    def add_to_builder(self, builder, ctx, reference_port):\n"
+        "        return None\n")
+    (base_dir / "base.yaml").write_text("vehicle_file: vehicles/heavy.yaml\nplugins: [marker.py]\n"
+                                        "controller: !RebasedMarker {}\n")
+    child = child_dir / "child.yaml"
+    child.write_text("base_scenario: ../../bases/base.yaml\nduration_s: 0.5\n")
+    loaded = load_scenario(child)
+    assert loaded.params.hub.mass_kg == 1.5
+    assert loaded.vehicle_path.resolve() == (base_dir / "vehicles" / "heavy.yaml").resolve()
+    assert loaded.scenario.plugins == ["../../bases/marker.py"]
+    assert type(loaded.scenario.controller).__name__ == "RebasedMarker"
+
+
+def test_a_runs_scenario_yaml_is_the_whole_effective_scenario(tmp_path):
+    """The run directory of a child holds every key, on no base: it reruns as the same scenario."""
+    child = tmp_path / "child.yaml"
+    child.write_text(f"base_scenario: {ROOT / 'diagrams' / 'step.yaml'}\nname: child\nduration_s: 0.02\n")
+    out = tmp_path / "run"
+    assert main(["simulate", str(child), "--out", str(out)]) == 0
+    written = (out / "scenario.yaml").read_text()
+    assert "base_scenario: ''" in written and "!Setpoint" in written and "k_R" in written
+    rerun = load_scenario(out / "scenario.yaml").scenario
+    original = load_scenario(child).scenario
+    assert _same_but(rerun, original, vehicle_file=0)
