@@ -474,17 +474,3 @@ def _check_moved_keys(raw: dict, path: Path) -> None:
             f"{path}: key 'controller' uses the earlier format (enabled/reference/setpoint/bouncing_ball); write "
             "'controller: !PaperController {allocation, period_s, gains}' and a top-level "
             "'reference: !Setpoint {...}' or '!BouncingBall {...}' (see diagrams/*.yaml)")
-
-
-def scenario_yaml(scenario: Scenario) -> str:
-    """The scenario as YAML (every key, variant tags included): loads back to an equal scenario."""
-    from pydrake.common.yaml import yaml_dump_typed
-
-    return yaml_dump_typed(scenario)
-
-
-def vehicle_yaml(params: VehicleParams) -> str:
-    """Every vehicle parameter as YAML (loads back to equal parameters)."""
-    from pydrake.common.yaml import yaml_dump_typed
-
-    return yaml_dump_typed(params)

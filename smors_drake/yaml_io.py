@@ -344,3 +344,44 @@ def schema_leaves(schema, prefix: str = ""):
             continue
         f = next(f for f in dataclasses.fields(schema) if f.name == name)
         yield key, typ, field_spec(f)
+
+
+def scenario_yaml(scenario) -> str:
+    """A scenario as YAML (every key, variant tags included): loads back to an equal scenario."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return yaml_dump_typed(scenario)
+
+
+def vehicle_yaml(params) -> str:
+    """Every vehicle parameter as YAML (loads back to equal parameters)."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return yaml_dump_typed(params)
+
+
+def fingerprint_texts(loaded) -> tuple[str, str]:
+    """What a loaded scenario's fingerprint hashes: (the effective scenario's YAML without where its
+    vehicle and plugin files sit, the vehicle's YAML). What the files hold counts (the vehicle's
+    parameters are in the second text; a plugin's variant is in the first as its tag and fields)."""
+    import copy
+
+    scenario = copy.deepcopy(loaded.scenario)
+    scenario.vehicle_file, scenario.plugins = "", []
+    return scenario_yaml(scenario), vehicle_yaml(loaded.params)
+
+
+def fingerprint_digest(scenario_text: str, vehicle_text: str) -> str:
+    """sha256 of the two texts of ``fingerprint_texts``, concatenated."""
+    import hashlib
+
+    return hashlib.sha256((scenario_text + vehicle_text).encode()).hexdigest()
+
+
+def scenario_fingerprint(loaded) -> str:
+    """The fingerprint of a loaded scenario (a ``scenario.LoadedScenario``, overrides applied): equal for
+    two loads that simulate the same run. A run's metrics.json records it as ``parameter_hash``; a
+    study's or sweep's finished point is kept on resume only while its inputs have the same one.
+
+    It sits here, beside the YAML dumps it hashes, on the floor every other one can import."""
+    return fingerprint_digest(*fingerprint_texts(loaded))

@@ -9,8 +9,9 @@ import pytest
 from smors_drake.cli import main
 from smors_drake.control.trajectories import BouncingBallConfig, DeformableBall, bouncing_ball_reference
 from smors_drake.layout import REFERENCE
-from smors_drake.scenario import MULTIBODY_PLANT, load_scenario, scenario_yaml
+from smors_drake.scenario import MULTIBODY_PLANT, load_scenario
 from smors_drake.simulate import run
+from smors_drake.yaml_io import scenario_yaml
 
 JUMP = "diagrams/jump.yaml"
 DOCUMENTED_KEYS = (

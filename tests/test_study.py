@@ -292,7 +292,7 @@ def test_robustness_points_know_the_nominal_vehicle_and_simulate_the_true_one(tm
     loaded = load_point(point)
     assert loaded.params.hub.mass_kg == 1.2 and loaded.true_params.hub.mass_kg != 1.2
     assert loaded.true_params.hub.com_offset_m != [0.0, 0.0, 0.0] and loaded.params.hub.com_offset_m == [0.0] * 3
-    from smors_drake.scenario import scenario_yaml
+    from smors_drake.yaml_io import scenario_yaml
 
     text = scenario_yaml(loaded.scenario)
     assert "true_vehicle_overrides" in text and "hub.mass_kg=" in text

@@ -13,6 +13,7 @@ import numpy as np
 from smors_drake.evaluation.series import segment_residuals
 from smors_drake.model.plant import SmorsPlantHandles
 from smors_drake.so3 import rotations_from_quaternions
+from smors_drake.yaml_io import scenario_fingerprint, scenario_yaml
 
 
 def hub_position(handles: SmorsPlantHandles, states: np.ndarray) -> np.ndarray:
@@ -166,24 +167,9 @@ def closed_loop_metrics(result) -> dict:
     return m
 
 
-def parameter_hash(loaded) -> str:
-    """sha256 of the effective scenario and vehicle (their YAML, overrides applied; where the vehicle and
-    plugin files sit does not count, what they hold does: the vehicle's parameters are hashed)."""
-    import copy
-    import hashlib
-
-    from smors_drake.scenario import scenario_yaml, vehicle_yaml
-
-    scenario = copy.deepcopy(loaded.scenario)
-    scenario.vehicle_file, scenario.plugins = "", []
-    return hashlib.sha256((scenario_yaml(scenario) + vehicle_yaml(loaded.params)).encode()).hexdigest()
-
-
 def scenario_definition(scenario) -> dict:
     """The scenario as plain data (variant kinds as ``_tag``), for metrics.json."""
     from pydrake.common.yaml import yaml_load_data
-
-    from smors_drake.scenario import scenario_yaml
 
     return yaml_load_data(scenario_yaml(scenario))
 
@@ -203,6 +189,6 @@ def run_metrics(result) -> dict:
     m["duration_s"] = loaded.scenario.duration_s  # asked; sim_time_s is what was reached
     m["controller_kind"] = loaded.scenario.controller.kind()
     m["reference_kind"] = loaded.scenario.reference.kind() if loaded.scenario.reference is not None else ""
-    m["parameter_hash"] = parameter_hash(loaded)
+    m["parameter_hash"] = scenario_fingerprint(loaded)
     m["scenario_definition"] = scenario_definition(loaded.scenario)
     return m

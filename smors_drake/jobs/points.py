@@ -7,9 +7,10 @@ the parent imported pydrake and loaded the compiled controller, so each point pa
 imports), longest first, and returns one row of metrics per point.
 
 * **Done** means the point's ``done.json`` exists: written atomically (rename) after every
-  other file, with the hashes of the point's effective scenario and vehicle and the package
-  version. A rerun keeps done points and runs the rest; a done point whose inputs changed
-  is refused, naming what changed (or recomputed with ``recompute_changed``).
+  other file, with the point's metrics (``parameter_hash`` among them: the fingerprint of its
+  loaded scenario, ``yaml_io.scenario_fingerprint``) and the package version. A rerun keeps
+  done points and runs the rest; a done point whose inputs changed is refused, naming what
+  changed (or recomputed with ``recompute_changed``).
 * **Ctrl-C**: the first SIGINT cancels the queued points, stops the workers and returns the
   finished rows with ``interrupted`` set; a second one exits at once. Workers ignore SIGINT
   (the parent decides) and die with the parent (PR_SET_PDEATHSIG), so none outlives it.
@@ -65,15 +66,30 @@ def load_point(point: Point):
     return load_scenario(point.scenario, overrides=point.overrides)
 
 
-def input_hashes(loaded) -> dict:
-    """What a point's result depends on: its effective scenario, its vehicle and the package version."""
-    import hashlib
+FINGERPRINT_KEY = "parameter_hash"  # the point's metrics hold the fingerprint of its loaded scenario
 
-    from smors_drake.scenario import scenario_yaml, vehicle_yaml
 
-    return {"scenario_hash": hashlib.sha256(scenario_yaml(loaded.scenario).encode()).hexdigest(),
-            "vehicle_hash": hashlib.sha256(vehicle_yaml(loaded.params).encode()).hexdigest(),
-            VERSION_KEY: package_version()}
+def changed_inputs(done: dict, loaded, directory: Path) -> list[str]:
+    """What differs between a finished point (its done.json row ``done``, its run directory) and the same
+    point loaded now: "scenario", "vehicle" (told apart by the directory's vehicle.yaml) and the package
+    version; [] when the point's result still holds."""
+    from smors_drake.jobs.simulate import stored_vehicle_text
+    from smors_drake.yaml_io import fingerprint_digest, fingerprint_texts
+
+    what = []
+    scenario_text, vehicle_text = fingerprint_texts(loaded)
+    if done.get(FINGERPRINT_KEY) != fingerprint_digest(scenario_text, vehicle_text):
+        stored = stored_vehicle_text(directory)
+        if stored is None:
+            what.append("scenario or vehicle")
+        else:
+            if done.get(FINGERPRINT_KEY) != fingerprint_digest(scenario_text, stored):
+                what.append("scenario")
+            if stored != vehicle_text:
+                what.append("vehicle")
+    if done.get(VERSION_KEY) != package_version():
+        what.append(VERSION_KEY)
+    return what
 
 
 def run_point(point: Point, out: str) -> dict:
@@ -86,7 +102,7 @@ def run_point(point: Point, out: str) -> dict:
         loaded = load_point(point)
         metrics = simulate_to_dir(loaded, target, overwrite=True, replay=point.replay, console=False)
         row = {"name": point.name, **{k: v for k, v in metrics.items() if k != "scenario_definition"},
-               **input_hashes(loaded), "wall_time_s": time.perf_counter() - start}
+               VERSION_KEY: package_version(), "wall_time_s": time.perf_counter() - start}
         tmp = target / "done.json.tmp"  # the completion marker, last and atomic (rename)
         tmp.write_text(json.dumps(row, sort_keys=True))
         tmp.replace(target / "done.json")
@@ -124,8 +140,7 @@ def check_resume(out: Path, points: list[Point], recompute_changed: bool) -> tup
         if done is None:
             todo.append(point)
             continue
-        now = input_hashes(load_point(point))
-        what = [k.replace("_hash", "") for k in now if done.get(k) != now[k]]
+        what = changed_inputs(done, load_point(point), point_dir(out, point))
         if what:
             changed.append(f"{point.name} ({', '.join(what)})")
             todo.append(point)
