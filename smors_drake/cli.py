@@ -110,10 +110,9 @@ def _number(text: str, fmt: str) -> str:
 
 def _sweep_table(csv_path) -> str:
     """A short table of an energy sweep's points, for the end of ``smors sweep energy``."""
-    import csv
+    from smors_drake.table_io import read_table
 
-    with open(csv_path) as f:
-        rows = list(csv.DictReader(f))
+    rows = read_table(csv_path)
     lines = [f"  {'gait':<24} {'gamma':>5}  {'status':<14} {'E / flight':>10} {'peak |e_p| [m]':>14}"]
     for r in rows:
         energy, error = _number(r.get("energy_normalized"), ".3f"), _number(r.get("peak_position_error_m"), ".3f")

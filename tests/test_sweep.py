@@ -13,6 +13,7 @@ from smors_drake.model.trim import solve_hover_trim
 from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
 from smors_drake.systems.rotors import hover_power_W
+from smors_drake.table_io import read_table
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -61,7 +62,7 @@ def test_parallel_sweep_equals_serial_and_resumes(tmp_path, capsys):
     assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "two"), "--workers", "2"]) == 0
     one = (tmp_path / "one" / "energy.csv").read_text()
     assert one == (tmp_path / "two" / "energy.csv").read_text()  # bit-identical
-    rows = S.read_energy_csv(tmp_path / "one" / "energy.csv")
+    rows = read_table(tmp_path / "one" / "energy.csv")
     assert [float(r["gravity_fraction"]) for r in rows] == [0.0, 0.5, 1.0]
     assert float(rows[0]["energy_normalized"]) == 1.0
     # the paper's attitude at full gravity strikes the ground with a rotor disc (judged, not ok, no energy)
@@ -109,7 +110,7 @@ def test_a_lost_point_is_never_ok(tmp_path):
     f = _sweep_file(tmp_path, [0.0, 0.3], limits="limits: {max_position_error_m: 0.05, max_attitude_error_deg: 30.0}\n")
     out = tmp_path / "out"
     assert main(["sweep", "energy", "--sweep", str(f), "--out", str(out), "--workers", "2"]) == 0
-    rows = S.read_energy_csv(out / "energy.csv")
+    rows = read_table(out / "energy.csv")
     lost = rows[1]
     assert lost["status"] == "lost_tracking" and lost["energy_normalized"] == ""
     assert float(lost["peak_position_error_m"]) > 0.05 and float(lost["duration_s"]) < 1.25 / 2.5

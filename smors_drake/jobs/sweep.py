@@ -9,13 +9,13 @@ under three measures, each normalised by the same gait's pure forward flight (ga
 Running and resuming the points is ``jobs.points``.
 """
 
-import csv
 import dataclasses
 from pathlib import Path
 
 from smors_drake.jobs.points import Point, finished_pairs, point_dir, run_points
 from smors_drake.paper import ENERGY_NORMALIZED_AT_FULL_GRAVITY
 from smors_drake.scenario import RunLimits
+from smors_drake.table_io import read_table, write_table
 from smors_drake.yaml_io import Checker, ParameterError, load_typed
 
 
@@ -147,20 +147,13 @@ def energy_rows(points: list[Point], rows: list[dict]) -> list[dict]:
     return out  # in the points' order: gait by gait, gamma ascending
 
 
-def write_energy_csv(out: Path, rows: list[dict]) -> None:
-    """``energy.csv``: one row per point (floats in full precision, '' where there is no value)."""
-    with open(Path(out) / "energy.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(CSV_FIELDS)
-        for r in rows:
-            w.writerow([repr(float(r[k])) if isinstance(r.get(k), float | int) and not isinstance(r.get(k), bool)
-                        and k not in ("n_contacts",) else ("" if r.get(k) is None else r[k]) for k in CSV_FIELDS])
+def write_energy_csv(out: Path, rows: list[dict]) -> Path:
+    """``energy.csv`` (``table_io``): one row per point; every number but the count of contacts as a float."""
+    def number(k, v):
+        return float(v) if isinstance(v, int) and not isinstance(v, bool) and k != "n_contacts" else v
 
-
-def read_energy_csv(path) -> list[dict]:
-    """The rows of an ``energy.csv`` as dicts of strings."""
-    with open(path) as f:
-        return list(csv.DictReader(f))
+    return write_table(Path(out) / "energy.csv", CSV_FIELDS, [{k: number(k, r.get(k)) for k in CSV_FIELDS}
+                                                             for r in rows])
 
 
 def _as_float(value) -> float | None:
@@ -240,7 +233,7 @@ def write_sweep_outputs(out: Path, sweep_file, interrupted: bool = False, overri
 
     out = Path(out)
     cfg, gaits = load_sweep(sweep_file, overrides)
-    rows = read_energy_csv(out / "energy.csv")
+    rows = read_table(out / "energy.csv")
     labels = [label for label, _ in gaits]
     energy_figure(rows, out / "energy.png", labels)
     impulse_figure(rows, out / "impulse.png", labels)

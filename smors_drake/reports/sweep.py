@@ -5,13 +5,13 @@ gaits' summaries, the vehicle's numbers and the forward-acceleration authority a
 paper's landing pitch), never from the default vehicle's.
 """
 
-import csv
 import html
 import json
 from pathlib import Path
 
 from smors_drake.paper import ENERGY_NORMALIZED_AT_FULL_GRAVITY as PAPER_NORMALIZED_AT_100
 from smors_drake.reports.html import write_report
+from smors_drake.table_io import read_table
 
 MONOTONE_TOLERANCE = 0.03  # a rise of the normalised energy between neighbouring points up to this is noise
 
@@ -124,11 +124,8 @@ def _ground_shares(rows: list[dict]) -> dict:
 
 def sweep_section(run_dir: Path, metrics: dict) -> str:
     """The comparison with the paper's Fig. 4 and the table of points."""
-    rows = []
     csv_file = run_dir / "energy.csv"
-    if csv_file.exists():
-        with open(csv_file) as f:
-            rows = list(csv.DictReader(f))
+    rows = read_table(csv_file) if csv_file.exists() else []
     gaits = list(dict.fromkeys(r["gait"] for r in rows))
     links = {}
     for r in rows:
