@@ -27,10 +27,10 @@ import sys
 from pathlib import Path
 
 from smors_drake.evaluation.convergence import RULE, convergence_metrics, failures, relative_change
+from smors_drake.jobs.convergence import run_at_step
 from smors_drake.jobs.rundir import prepare_run_dir, write_metrics
 from smors_drake.reports.html import write_figure_list, write_study_report
 from smors_drake.scenario import load_scenario
-from smors_drake.simulate import run
 
 JUMP = Path(__file__).resolve().parents[1] / "diagrams" / "jump.yaml"
 STEPS = (0.002, 0.001, 0.0005, 0.00025, 0.000125)
@@ -62,10 +62,7 @@ def main() -> None:
 
     def metrics(h, mesh=None, dv=0.0):
         overrides = list(args.set) + ([f"{MESH_KEY}={mesh}"] if mesh is not None else [])
-        loaded = load_scenario(scenario, time_step_s=h, overrides=overrides)
-        v0 = loaded.scenario.initial.hub_velocity_mps
-        loaded.scenario.initial.hub_velocity_mps = [v0[0] + dv, v0[1], v0[2]]
-        result = run(loaded)
+        result = run_at_step(scenario, h, overrides, forward_speed_offset_mps=dv)
         label = f"h = {h * 1e3:g} ms" + (f", tip mesh {mesh * 1e3:g} mm" if mesh is not None else "")
         if result.status != "ok":
             raise SystemExit(f"{scenario}: the run at {label} is {result.status}: {result.error}")

@@ -180,9 +180,9 @@ def test_contact_law_at_zero_gains_is_gravity_compensation(params):
 
 def test_efficient_gait_meets_the_convergence_rule():
     """jump_efficient.yaml's default step (0.5 ms in two substeps on the reduced plant) passes the
-    convergence rule against h/4 = 0.125 ms (evaluation.convergence: each metric within 5%, the energy
-    within 2%; measured 1.6, 0.8, 1.2, 0.7, 1.1 and 0.2%)."""
-    from smors_drake.evaluation.convergence import against_quarter_step
+    convergence rule against h/4 = 0.125 ms (evaluation.convergence, run by jobs.convergence: each metric
+    within 5%, the energy within 2%; measured 1.6, 0.8, 1.2, 0.7, 1.1 and 0.2%)."""
+    from smors_drake.jobs.convergence import against_quarter_step
 
     default = load_scenario(EFFICIENT)
     assert default.time_step_s == 0.0005 and default.scenario.plant.kind == "reduced"

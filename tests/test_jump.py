@@ -216,7 +216,8 @@ def test_default_jump_meets_the_convergence_rule(jump_run):
 
 def _passes_the_convergence_rule(loaded, run_dir):
     """The run in ``run_dir`` (``loaded`` at its step) against ``loaded`` at a quarter of the step."""
-    from smors_drake.evaluation.convergence import against_quarter_step, metrics_from
+    from smors_drake.evaluation.convergence import metrics_from
+    from smors_drake.jobs.convergence import against_quarter_step
 
     log = np.load(run_dir / "log.npz")
     series = {k[len("step_"):]: log[k] for k in log.files if k.startswith("step_")}

@@ -2,8 +2,9 @@
 
 A run is converged at its step h when every metric of ``RULE`` is within its tolerance of the
 same run at h/4: peak and RMS position and attitude errors and the forward speed lost per
-landing within 5%, the propeller energy within 2%. ``analysis/step_size_study.py`` applies it
-over steps and tip meshes; the tests apply it to the scenarios' default steps.
+landing within 5%, the propeller energy within 2%. This module computes on results only; the
+runs it judges are ``jobs.convergence``'s (``analysis/step_size_study.py`` over steps and tip
+meshes, the tests at the scenarios' default steps).
 """
 
 import numpy as np
@@ -63,17 +64,3 @@ def passes(coarse: dict, fine: dict) -> bool:
     """Whether ``coarse`` passes the rule against ``fine``."""
     return not failures(coarse, fine)
 
-
-def against_quarter_step(loaded, coarse: dict | None = None) -> tuple[dict, dict, list[str]]:
-    """(metrics at the scenario's step, at a quarter of it, the rule's failures): the convergence check of a
-    scenario's default step. ``coarse``: the default step's metrics if already computed."""
-    import copy
-
-    from smors_drake.simulate import run
-
-    if coarse is None:
-        coarse = convergence_metrics(run(loaded))
-    fine_loaded = copy.deepcopy(loaded)  # the same scenario, overrides and all, at a quarter of the step
-    fine_loaded.scenario.plant.time_step_s = loaded.time_step_s / 4
-    fine = convergence_metrics(run(fine_loaded))
-    return coarse, fine, failures(coarse, fine)
