@@ -75,7 +75,7 @@ def _sweep(args) -> int:
     points = S.sweep_points(cfg, gaits)  # and every point's scenario is loaded and checked
     out = Path(args.out)
     if args.check:
-        from smors_drake.jobs.points import load_point
+        from smors_drake.jobs.worker import load_point
 
         for p in points:
             load_point(p)
@@ -161,7 +161,7 @@ def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str, ov
 
 
 def _study(args) -> int:
-    from smors_drake.jobs import study as S
+    from smors_drake.jobs import study_definition as S
 
     if not S.is_study_file(args.study):  # an energy-sweep file: the sweep job
         args.sweep = args.study
@@ -179,7 +179,9 @@ def _study(args) -> int:
         return 0
     engine = _engine(args)
     _prepare_out(args.out, args.study, args.overwrite, "study", "study.yaml", args.set)
-    metrics = S.run_study(args.study, args.out, engine, overrides=args.set)
+    from smors_drake.jobs.study import run_study
+
+    metrics = run_study(args.study, args.out, engine, overrides=args.set)
     print(_study_table(metrics), file=sys.stderr)
     print(f"study {metrics['study']}: {metrics['points_finished']} of {metrics['points']} points, "
           f"{', '.join(f'{v} {k}' for k, v in sorted(metrics['statuses'].items()))}; results "
@@ -245,7 +247,7 @@ def _set_argument(parser, where: str = "recorded in the run's scenario.yaml and 
 
 def make_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``smors`` command (each subcommand's ``--help``)."""
-    from smors_drake.jobs.points import package_version
+    from smors_drake.jobs.worker import package_version
 
     parser = _Parser(prog="smors", description="SMORS soft hexarotor toolbox (Drake): simulate scenarios, "
                      "linearise at hover, sweep the energy of jumping, rewrite reports.", epilog=EXIT_HELP)

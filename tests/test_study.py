@@ -12,7 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from smors_drake.jobs import study as S
+from smors_drake.jobs import study_definition as S
+from smors_drake.jobs.engines import Engine
+from smors_drake.jobs.study import run_study
 from smors_drake.yaml_io import ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -124,14 +126,14 @@ def test_process_pool_and_local_dask_cluster_give_identical_results_and_resume(t
     runs = {}
     for name, engine in (("pool1", ProcessPoolEngine(1)), ("pool2", ProcessPoolEngine(2)),
                          ("dask2", DaskEngine(local_workers=2))):
-        S.run_study(path, tmp_path / name, engine)
+        run_study(path, tmp_path / name, engine)
         runs[name] = _results(tmp_path / name / "results.csv")
     assert runs["pool1"] == runs["pool2"] == runs["dask2"]
     assert [r["status"] for r in runs["pool1"]] == ["ok"] * 3
     (tmp_path / "pool2" / "points" / "p0001" / "done.json").unlink()
     log = tmp_path / "progress.txt"
     with open(log, "w") as progress:
-        S.run_study(path, tmp_path / "pool2", ProcessPoolEngine(2), progress=progress)
+        run_study(path, tmp_path / "pool2", ProcessPoolEngine(2), progress=progress)
     text = log.read_text()
     assert "2 of 3 points already done, 1 to run" in text and "p0001" in text
     assert _results(tmp_path / "pool2" / "results.csv") == runs["pool1"]
@@ -141,10 +143,11 @@ def test_process_pool_and_local_dask_cluster_give_identical_results_and_resume(t
     assert (tmp_path / "dask2" / "report.html").is_file() and (tmp_path / "dask2" / "spread.png").is_file()
 
 
-class _QuadraticEngine:
+class _QuadraticEngine(Engine):
     """An engine that evaluates a closed-form objective instead of simulating (for the optimiser)."""
 
     def __init__(self, target, span):
+        super().__init__()
         self.target, self.span, self.calls = np.asarray(target), np.asarray(span), 0
 
     def describe(self, n):
@@ -287,7 +290,7 @@ def test_robustness_points_know_the_nominal_vehicle_and_simulate_the_true_one(tm
     vehicle.yaml is the controller's (nominal) vehicle."""
     study = S.load_study(DIAGRAMS / "studies" / "jump_robustness.yaml")
     point = S.study_points(study)[0]
-    from smors_drake.jobs.points import load_point
+    from smors_drake.jobs.worker import load_point
 
     loaded = load_point(point)
     assert loaded.params.hub.mass_kg == 1.2 and loaded.true_params.hub.mass_kg != 1.2

@@ -123,7 +123,7 @@ def test_refused_and_failed_points_are_reported_and_lose_nothing(tmp_path, monke
     """A point whose input is refused (a ParameterError: here its file is missing) is 'refused' with the
     message; one whose run raises anything else is 'failed' with its traceback in error.txt."""
     import smors_drake.jobs.simulate
-    from smors_drake.jobs.points import Point, run_point
+    from smors_drake.jobs.worker import Point, run_point
 
     row = run_point(Point("jump/gamma_0.300", str(tmp_path / "missing.yaml")), str(tmp_path / "out"))
     assert row["status"] == "refused" and "missing.yaml" in row["error"]
@@ -196,3 +196,29 @@ def test_sweep_takes_set_on_the_command_line(tmp_path, capsys):
     assert "holds other results" in capsys.readouterr().err
     assert main(args[:-4] + ["--out", str(tmp_path / "bad"), "--set", "plant.kind=bogus"]) == 2  # checked first
     assert "plant.kind" in capsys.readouterr().err and not (tmp_path / "bad").exists()
+
+
+def test_a_changed_point_names_what_changed(tmp_path):
+    """The fingerprint of a finished point (its metrics' parameter_hash) decides; the point's own
+    vehicle.yaml tells a changed scenario from a changed vehicle (no simulation here)."""
+    from smors_drake.jobs.points import changed_inputs
+    from smors_drake.jobs.simulate import VEHICLE_HEADER
+    from smors_drake.jobs.worker import VERSION_KEY, package_version
+    from smors_drake.yaml_io import scenario_fingerprint, vehicle_yaml
+
+    hover = ROOT / "diagrams" / "hover.yaml"
+    before = load_scenario(hover)
+    (tmp_path / "vehicle.yaml").write_text(VEHICLE_HEADER + vehicle_yaml(before.params))
+    done = {"parameter_hash": scenario_fingerprint(before), VERSION_KEY: package_version()}
+    assert changed_inputs(done, load_scenario(hover), tmp_path) == []
+    assert changed_inputs(done, load_scenario(hover, overrides=["duration_s=0.5"]), tmp_path) == ["scenario"]
+    assert changed_inputs(done, load_scenario(hover, overrides=["vehicle.hub.mass_kg=1.3"]), tmp_path) == [
+        "vehicle"]
+    assert changed_inputs(done, load_scenario(hover, overrides=["true_vehicle.hub.mass_kg=1.3"]), tmp_path) == [
+        "scenario"]  # the simulated vehicle's overrides are the scenario's
+    heavier = load_scenario(hover)
+    heavier.params.hub.mass_kg = 1.3  # as a changed vehicle file gives it
+    assert changed_inputs(done, heavier, tmp_path) == ["vehicle"]
+    assert changed_inputs(done | {VERSION_KEY: "0.0"}, load_scenario(hover), tmp_path) == [VERSION_KEY]
+    (tmp_path / "vehicle.yaml").unlink()
+    assert changed_inputs(done, heavier, tmp_path) == ["scenario or vehicle"]

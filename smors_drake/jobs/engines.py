@@ -1,9 +1,11 @@
 """Where the points of a study run: a local process pool (the default) or a Dask cluster.
 
-Every engine runs ``jobs.points.run_point`` (a pure function of the point: its results do not
-depend on the engine or the number of workers), hands each finished row to a callback, and
-on Ctrl-C stops its workers and returns ``interrupted``. Workers import pydrake and load the
-compiled controller once, before their first point.
+Every engine is an ``Engine``: it runs ``jobs.worker.run_point`` (a pure function of the point:
+its results do not depend on the engine or the number of workers), hands each finished row to a
+callback, and on Ctrl-C stops its workers and returns ``interrupted``. Workers import pydrake
+and load the compiled controller once, before their first point. An engine counts what it ran
+(``points_run``, ``points_wall_s``: ``jobs.points.run_points`` records every row it hands back),
+for a study's report.
 
 * ``ProcessPoolEngine(workers)``: forked local processes (no service to start).
 * ``DaskEngine(address=...)``: an existing ``distributed`` cluster (``dask scheduler`` and
@@ -13,15 +15,44 @@ compiled controller once, before their first point.
   processes on this machine, for a try.
 """
 
+import abc
 import multiprocessing
 import signal
 import time
 
-from smors_drake.jobs.points import _worker_init, run_point, warm_up_workers
+from smors_drake.jobs.worker import run_point, warm_up_by_a_run, warm_up_workers, worker_init
 from smors_drake.yaml_io import ParameterError
 
 
-class ProcessPoolEngine:
+class Engine(abc.ABC):
+    """Where the points of a study run; it counts the points it ran over its life (a study's generations)."""
+
+    name = "engine"
+
+    def __init__(self):
+        self.points_run = 0  # points finished on this engine (handed to ``done``)
+        self.points_wall_s = 0.0  # the sum of their own wall times [s]
+
+    def record(self, row: dict) -> None:
+        """Count one finished point (its row, as handed to ``done``)."""
+        self.points_run += 1
+        self.points_wall_s += float(row.get("wall_time_s") or 0.0)
+
+    @abc.abstractmethod
+    def describe(self, n_todo: int) -> str:
+        """Where ``n_todo`` points will run, for the progress line and the report."""
+
+    @abc.abstractmethod
+    def run(self, todo, out: str, done) -> bool:
+        """Run the points ``todo`` into ``out``, calling ``done(row)`` for each finished one; returns True when
+        interrupted (Ctrl-C: the workers are stopped, the points not finished are lost)."""
+
+    @abc.abstractmethod
+    def close(self) -> None:
+        """Release what the engine holds (a cluster, a client)."""
+
+
+class ProcessPoolEngine(Engine):
     """A local pool of forked worker processes (they inherit the parent's imports)."""
 
     name = "process pool"
@@ -29,6 +60,7 @@ class ProcessPoolEngine:
     def __init__(self, workers: int | None = None):
         import os
 
+        super().__init__()
         self.workers = max(1, workers or os.cpu_count() or 1)
 
     def describe(self, n_todo: int) -> str:
@@ -43,7 +75,7 @@ class ProcessPoolEngine:
         warm_up_workers()
         if len(todo) > 1:  # the workers fork from a warm parent (a no-op once this process is warm)
             warm_up_by_a_run()
-        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(todo)), initializer=_worker_init,
+        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(todo)), initializer=worker_init,
                                    mp_context=multiprocessing.get_context("fork"))
         pending = {pool.submit(run_point, p, out): p for p in todo}
         try:
@@ -79,7 +111,7 @@ class _PointProcess:
             try:
                 os.close(to_child_w)
                 os.close(to_parent_r)
-                _worker_init()
+                worker_init()
                 with os.fdopen(to_child_r, "rb") as inp, os.fdopen(to_parent_w, "wb") as outp:
                     while True:
                         try:
@@ -144,46 +176,6 @@ def run_point_isolated(point, out: str) -> dict:
     return {"name": point.name, "status": "failed", "error": "the point's process died without a result (twice)"}
 
 
-WARM_UP_SCENARIO = """name: warm_up
-controller: !PaperController {allocation: bounded, gains: {arm_control: pfl}}
-reference: !Setpoint {position_m: [0.0, 0.0, 1.0]}
-initial: {hub_position_m: [0.0, 0.0, 1.0], start_at_hover_trim: true}
-duration_s: 0.02
-"""
-
-
-_WARM = {"done": False}  # this process has run warm_up_by_a_run (a forked worker inherits it)
-
-
-def warm_up_by_a_run() -> None:
-    """One tiny closed-loop run with its report and replay in a temporary directory: what a point does the
-    first time in a process (lazy imports, Meshcat, matplotlib's fonts, the trim's and the QP's first
-    calls) is done once here, so each point forked from this process starts warm (measured: +0.7 s per
-    point without it on a Dask worker)."""
-    import logging
-    import tempfile
-    from pathlib import Path
-
-    from smors_drake.jobs.points import Point
-
-    if _WARM["done"]:
-        return
-    root = logging.getLogger()
-    handlers = list(root.handlers)
-    with tempfile.TemporaryDirectory() as tmp:
-        for kind in ("multibody", "reduced"):  # both plant kinds (the reduced one loads its compiled step)
-            scenario = Path(tmp) / f"warm_up_{kind}.yaml"
-            scenario.write_text(WARM_UP_SCENARIO + f"plant: {{kind: {kind}}}\n")
-            run_point(Point(f"warm_up_{kind}", str(scenario), replay=True), tmp)
-    for handler in root.handlers[:]:  # pydrake's first log line configures the root logger: undo it here
-        if handler not in handlers:
-            root.removeHandler(handler)
-    import gc
-
-    gc.collect()  # the replay's Meshcat must die here, in the thread that made it, not in a forked child
-    _WARM["done"] = True
-
-
 def _dask_worker_setup() -> str:
     """Run once on every Dask worker: ignore Ctrl-C from the terminal (the client decides), import
     pydrake, load the compiled controller and warm up by one tiny run."""
@@ -196,7 +188,7 @@ def _dask_worker_setup() -> str:
     return "ready"
 
 
-class DaskEngine:
+class DaskEngine(Engine):
     """Points as tasks on a Dask ``distributed`` cluster (an address, or a LocalCluster of N workers)."""
 
     name = "dask"
@@ -208,8 +200,10 @@ class DaskEngine:
             raise ParameterError("--scheduler / --dask-local need Dask: pip install -e '.[dask]'") from None
         if (address is None) == (local_workers is None):
             raise ParameterError("DaskEngine: give a scheduler address or a number of local workers")
+        super().__init__()
         self.address, self.local_workers = address, local_workers
         self.client = self.cluster = None
+        self.setup_s = 0.0  # the wall time of connecting (and starting a LocalCluster) [s]
 
     def describe(self, n_todo: int) -> str:
         return (f"a Dask LocalCluster of {self.local_workers} worker(s)" if self.address is None

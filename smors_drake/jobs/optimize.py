@@ -18,7 +18,10 @@ import time
 
 import numpy as np
 
-from smors_drake.jobs.points import Point, finished_pairs, run_points
+from smors_drake.jobs.engines import ProcessPoolEngine
+from smors_drake.jobs.points import finished_pairs, run_points
+from smors_drake.jobs.study_definition import base_value, make_point
+from smors_drake.jobs.worker import Point
 from smors_drake.yaml_io import ParameterError
 
 INFEASIBLE = 1e9  # added to the score of an infeasible design (above any feasible objective)
@@ -50,16 +53,12 @@ def penalized(row: dict, design) -> tuple[float, bool, float]:
 
 def _base_scalar(study, key) -> float:
     """A parameter's base value; for a list key (e.g. the gains' three axes) their mean."""
-    from smors_drake.jobs.study import base_value
-
     value = base_value(study.base_loaded, key)
     return float(np.mean(value)) if isinstance(value, list) else float(value)
 
 
 def assignment_of(study, x) -> dict:
     """key -> value of a design vector x; a list key gets x in every element (one value for all axes)."""
-    from smors_drake.jobs.study import base_value
-
     out = {}
     for p, v in zip(study.design.parameters, x, strict=True):
         base = base_value(study.base_loaded, p.key)
@@ -82,8 +81,6 @@ def _bounds(study):
 def check_optimization(study) -> None:
     """Every parameter at both ends of its box (the others at x0) is a valid scenario: the ranges are
     checked before anything runs."""
-    from smors_drake.jobs.study import make_point
-
     lo, hi, x0 = _bounds(study)
     names = [p.key for p in study.design.parameters]
     for k, key in enumerate(names):
@@ -98,8 +95,6 @@ def check_optimization(study) -> None:
 
 
 def _point_or_refusal(study, name, assignment, index):
-    from smors_drake.jobs.study import make_point
-
     try:
         return make_point(study, name, assignment, index), None
     except ParameterError as e:
@@ -112,8 +107,6 @@ def run_optimization(study, out, engine=None, progress=None, recompute_changed: 
         import cma
     except ImportError:
         raise ParameterError("an optimisation study needs the cma package: pip install -e '.[study]'") from None
-    from smors_drake.jobs.engines import ProcessPoolEngine
-
     d = study.design
     engine = engine or ProcessPoolEngine()
     lo, hi, x0 = _bounds(study)
@@ -216,8 +209,6 @@ def _scalars(row: dict) -> dict:
 
 def _normalize(study, out, extra, engine, progress, recompute_changed) -> dict:
     """The objective of the base and best designs under ``normalize_by``, and each ratio."""
-    from smors_drake.jobs.study import make_point
-
     d = study.design
     overrides = list(d.normalize_by)
     saved = study.config.overrides

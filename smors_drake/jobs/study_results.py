@@ -2,14 +2,16 @@
 metrics) and the study's ``metrics.json`` (what ran, how it ended, percentiles over the ok points, the
 smallest value of a key that works)."""
 
-import csv
 import math
 from pathlib import Path
 
 import numpy as np
 
-from smors_drake.jobs.points import Point, finished_pairs
-from smors_drake.jobs.study import Grid, Study, design_keys, yaml_value
+from smors_drake.jobs.engines import Engine
+from smors_drake.jobs.points import finished_pairs
+from smors_drake.jobs.study_definition import Grid, Study, design_keys, yaml_value
+from smors_drake.jobs.worker import Point
+from smors_drake.table_io import write_table
 
 # The metrics every results.csv starts with (then every other scalar metric, sorted).
 MAIN_METRICS = ("status", "error", "failure_time_s", "sim_time_s", "peak_position_error_m", "peak_attitude_error_deg",
@@ -44,21 +46,8 @@ def result_rows(points: list[Point], rows: list[dict]) -> tuple[list[str], list[
 
 
 def write_results_csv(out: Path, columns: list[str], table: list[dict]) -> Path:
-    """``results.csv``: floats in full precision, '' where a point has no value."""
-    path = Path(out) / "results.csv"
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(columns)
-        for row in table:
-            w.writerow(["" if row.get(k) is None else (repr(float(row[k])) if isinstance(row[k], float) else row[k])
-                        for k in columns])
-    return path
-
-
-def read_results_csv(path) -> list[dict]:
-    """The rows of a ``results.csv`` as dicts of strings."""
-    with open(path) as f:
-        return list(csv.DictReader(f))
+    """``results.csv`` (``table_io``): floats in full precision, '' where a point has no value."""
+    return write_table(Path(out) / "results.csv", columns, table)
 
 
 def _floats(table, key) -> np.ndarray:
@@ -83,7 +72,7 @@ def smallest_ok(table: list[dict], key: str, keys: list[str]) -> dict:
     return {"key": key, "groups": out}
 
 
-def study_metrics(study: Study, points, table, interrupted: bool, wall_s: float, engine) -> dict:
+def study_metrics(study: Study, points, table, interrupted: bool, wall_s: float, engine: Engine) -> dict:
     """metrics.json of a study: what ran, how it ended, and for each main metric of the ok points its percentiles."""
     statuses = {}
     for r in table:
@@ -109,7 +98,7 @@ def study_metrics(study: Study, points, table, interrupted: bool, wall_s: float,
         "points": len(points), "points_finished": len(table), "statuses": statuses,
         "success_rate": len(ok) / len(table) if table else None, "ok_summary": summary,
         "wall_time_s": wall_s, "engine": engine.describe(len(points)),
-        "points_run_now": getattr(engine, "points_run", 0),
-        "points_wall_time_sum_s": getattr(engine, "points_wall_s", 0.0),
+        "points_run_now": engine.points_run,
+        "points_wall_time_sum_s": engine.points_wall_s,
         "vehicle_summary": study.base_loaded.params.summary(),
     }

@@ -6,13 +6,14 @@ Every point is judged (``ok``, ``lost_tracking``, ``ground_strike``, ``diverged`
 sweep file's ``limits`` apply to all its points) and ``energy.csv`` holds, per point, its
 status, tracking peaks, distance travelled, the vertical impulse split and the energy
 under three measures, each normalised by the same gait's pure forward flight (gamma = 0).
-Running and resuming the points is ``jobs.points``.
+Running and resuming the points is ``jobs.points``; ``energy.csv`` is a ``table_io`` table.
 """
 
 import dataclasses
 from pathlib import Path
 
-from smors_drake.jobs.points import Point, finished_pairs, point_dir, run_points
+from smors_drake.jobs.points import finished_pairs, run_points
+from smors_drake.jobs.worker import Point, point_dir
 from smors_drake.paper import ENERGY_NORMALIZED_AT_FULL_GRAVITY
 from smors_drake.scenario import RunLimits
 from smors_drake.table_io import read_table, write_table

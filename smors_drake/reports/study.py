@@ -11,6 +11,7 @@ from pathlib import Path
 
 from smors_drake import paper
 from smors_drake.reports.html import write_figure_list, write_report
+from smors_drake.table_io import read_table
 
 POINT_COLUMNS = (("status", None), ("peak_position_error_m", ".3f"), ("peak_attitude_error_deg", ".1f"),
                  ("propeller_energy_J", ".1f"), ("distance_travelled_m", ".2f"))
@@ -132,11 +133,9 @@ def _optimization_section(metrics: dict) -> str:
 
 def write_design_study_report(out) -> Path:
     """``out/report.html`` of a design study."""
-    from smors_drake.jobs.study_results import read_results_csv
-
     out = Path(out)
     metrics = json.loads((out / "metrics.json").read_text())
-    rows = read_results_csv(out / "results.csv") if (out / "results.csv").exists() else []
+    rows = read_table(out / "results.csv") if (out / "results.csv").exists() else []
     sections = [_summary(metrics), _smallest_section(metrics), _optimization_section(metrics),
                 _points_table(out, rows, metrics.get("keys", []))]
     return write_report(out, f"SMORS study: {metrics.get('study', out.name)}", sections, "study.yaml")
@@ -144,12 +143,11 @@ def write_design_study_report(out) -> Path:
 
 def write_study_outputs(out) -> None:
     """The figures (by design) and the report of a finished or partial study."""
-    from smors_drake.jobs.study_results import read_results_csv
     from smors_drake.plots import study as P
 
     out = Path(out)
     metrics = json.loads((out / "metrics.json").read_text())
-    rows = read_results_csv(out / "results.csv")
+    rows = read_table(out / "results.csv")
     keys = metrics.get("keys", [])
     figures = []
     for old in out.glob("*.png"):
