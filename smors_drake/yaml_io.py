@@ -377,3 +377,28 @@ def untagged_variants(raw: Any, schema, prefix: str = "") -> list[str]:
         if name in fields:
             out += untagged_variants(value, fields[name], f"{prefix}.{name}" if prefix else str(name))
     return out
+def fingerprint_texts(loaded) -> tuple[str, str]:
+    """What a loaded scenario's fingerprint hashes: (the effective scenario's YAML without where its
+    vehicle and plugin files sit, the vehicle's YAML). What the files hold counts (the vehicle's
+    parameters are in the second text; a plugin's variant is in the first as its tag and fields)."""
+    import copy
+
+    scenario = copy.deepcopy(loaded.scenario)
+    scenario.vehicle_file, scenario.plugins = "", []
+    return scenario_yaml(scenario), vehicle_yaml(loaded.params)
+
+
+def fingerprint_digest(scenario_text: str, vehicle_text: str) -> str:
+    """sha256 of the two texts of ``fingerprint_texts``, concatenated."""
+    import hashlib
+
+    return hashlib.sha256((scenario_text + vehicle_text).encode()).hexdigest()
+
+
+def scenario_fingerprint(loaded) -> str:
+    """The fingerprint of a loaded scenario (a ``scenario.LoadedScenario``, overrides applied): equal for
+    two loads that simulate the same run. A run's metrics.json records it as ``parameter_hash``; a
+    study's or sweep's finished point is kept on resume only while its inputs have the same one.
+
+    It sits here, beside the YAML dumps it hashes, on the floor every other one can import."""
+    return fingerprint_digest(*fingerprint_texts(loaded))

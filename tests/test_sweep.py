@@ -13,6 +13,7 @@ from smors_drake.model.trim import solve_hover_trim
 from smors_drake.scenario import load_scenario
 from smors_drake.simulate import run
 from smors_drake.systems.rotors import hover_power_W
+from smors_drake.table_io import read_table
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -61,7 +62,7 @@ def test_parallel_sweep_equals_serial_and_resumes(tmp_path, capsys):
     assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "two"), "--workers", "2"]) == 0
     one = (tmp_path / "one" / "energy.csv").read_text()
     assert one == (tmp_path / "two" / "energy.csv").read_text()  # bit-identical
-    rows = S.read_energy_csv(tmp_path / "one" / "energy.csv")
+    rows = read_table(tmp_path / "one" / "energy.csv")
     assert [float(r["gravity_fraction"]) for r in rows] == [0.0, 0.5, 1.0]
     assert float(rows[0]["energy_normalized"]) == 1.0
     # the paper's attitude at full gravity strikes the ground with a rotor disc (judged, not ok, no energy)
@@ -109,7 +110,7 @@ def test_a_lost_point_is_never_ok(tmp_path):
     f = _sweep_file(tmp_path, [0.0, 0.3], limits="limits: {max_position_error_m: 0.05, max_attitude_error_deg: 30.0}\n")
     out = tmp_path / "out"
     assert main(["sweep", "energy", "--sweep", str(f), "--out", str(out), "--workers", "2"]) == 0
-    rows = S.read_energy_csv(out / "energy.csv")
+    rows = read_table(out / "energy.csv")
     lost = rows[1]
     assert lost["status"] == "lost_tracking" and lost["energy_normalized"] == ""
     assert float(lost["peak_position_error_m"]) > 0.05 and float(lost["duration_s"]) < 1.25 / 2.5
@@ -122,7 +123,7 @@ def test_refused_and_failed_points_are_reported_and_lose_nothing(tmp_path, monke
     """A point whose input is refused (a ParameterError: here its file is missing) is 'refused' with the
     message; one whose run raises anything else is 'failed' with its traceback in error.txt."""
     import smors_drake.jobs.simulate
-    from smors_drake.jobs.points import Point, run_point
+    from smors_drake.jobs.worker import Point, run_point
 
     row = run_point(Point("jump/gamma_0.300", str(tmp_path / "missing.yaml")), str(tmp_path / "out"))
     assert row["status"] == "refused" and "missing.yaml" in row["error"]
@@ -195,3 +196,29 @@ def test_sweep_takes_set_on_the_command_line(tmp_path, capsys):
     assert "holds other results" in capsys.readouterr().err
     assert main(args[:-4] + ["--out", str(tmp_path / "bad"), "--set", "plant.kind=!Bogus {}"]) == 2  # checked first
     assert "plant.kind" in capsys.readouterr().err and not (tmp_path / "bad").exists()
+
+
+def test_a_changed_point_names_what_changed(tmp_path):
+    """The fingerprint of a finished point (its metrics' parameter_hash) decides; the point's own
+    vehicle.yaml tells a changed scenario from a changed vehicle (no simulation here)."""
+    from smors_drake.jobs.points import changed_inputs
+    from smors_drake.jobs.simulate import VEHICLE_HEADER
+    from smors_drake.jobs.worker import VERSION_KEY, package_version
+    from smors_drake.yaml_io import scenario_fingerprint, vehicle_yaml
+
+    hover = ROOT / "diagrams" / "hover.yaml"
+    before = load_scenario(hover)
+    (tmp_path / "vehicle.yaml").write_text(VEHICLE_HEADER + vehicle_yaml(before.params))
+    done = {"parameter_hash": scenario_fingerprint(before), VERSION_KEY: package_version()}
+    assert changed_inputs(done, load_scenario(hover), tmp_path) == []
+    assert changed_inputs(done, load_scenario(hover, overrides=["duration_s=0.5"]), tmp_path) == ["scenario"]
+    assert changed_inputs(done, load_scenario(hover, overrides=["vehicle.hub.mass_kg=1.3"]), tmp_path) == [
+        "vehicle"]
+    assert changed_inputs(done, load_scenario(hover, overrides=["true_vehicle.hub.mass_kg=1.3"]), tmp_path) == [
+        "scenario"]  # the simulated vehicle's overrides are the scenario's
+    heavier = load_scenario(hover)
+    heavier.params.hub.mass_kg = 1.3  # as a changed vehicle file gives it
+    assert changed_inputs(done, heavier, tmp_path) == ["vehicle"]
+    assert changed_inputs(done | {VERSION_KEY: "0.0"}, load_scenario(hover), tmp_path) == [VERSION_KEY]
+    (tmp_path / "vehicle.yaml").unlink()
+    assert changed_inputs(done, heavier, tmp_path) == ["scenario or vehicle"]
