@@ -81,6 +81,10 @@ CONTEXT = {
     ("plant.time_step_s", "lo"): {"duration_s": 0.01, "controller.period_s": 1e-5},
     ("plant.time_step_s", "hi", "passive"): {"arm_model": "rigid"},  # the PCC arms need h <= 4 ms (step rule)
     ("duration_s", "lo"): {"plant.time_step_s": 0.001, "controller.period_s": 0.001},  # one plant step
+    # the reduced plant refuses a run that goes on after a strike (tests/test_reduced_plant.py): the gait on the
+    # MultibodyPlant
+    ("limits.stop", False, "jump"): {"plant.kind": "!MultibodyChain {}"},
+    ("limits.ground_strike", False, "jump"): {"plant.kind": "!MultibodyChain {}"},
     ("controller.period_s", "lo"): {"plant.time_step_s": 1e-5, "duration_s": 0.01},
     ("controller.contact_sensor.period_s", "lo"): {"plant.time_step_s": 1e-5, "duration_s": 0.02},
     ("controller.contact_sensor.force_on_N", "lo"): {"controller.contact_sensor.force_off_N": 0.0},
@@ -142,9 +146,6 @@ EXPECTED: dict[str, tuple[str, str]] = (
               "vehicle.rotor.propeller_radius_m=hi@closed", "vehicle.rotor.propeller_radius_m=hi@passive")
     | _expect("refused:needs tendon torques", "0.01 N m cannot hold the arms",
               "vehicle.soft_arm.tendon_torque_max_Nm=lo@closed")
-    | _expect("refused:with plant.kind: !ReducedCoordinates", "its hub and discs are not in contact: a run must "
-              "stop at a ground strike (on the MultibodyPlant: the closed base)", "limits.stop=False@jump",
-              "limits.ground_strike=False@jump")
     | _expect("lost_tracking", "50 m/s leaves the 1 m limit within 20 ms", "initial.hub_velocity_mps=lo@closed",
               "initial.hub_velocity_mps=hi@closed")
     | _expect("lost_tracking", "100 rad/s turns the hub beyond 45 deg within 5 ms",
