@@ -185,6 +185,7 @@ def test_contact_law_at_zero_gains_is_gravity_compensation(params):
                                    rtol=1e-9, atol=1e-9)
 
 
+@pytest.mark.slow  # full 4 s jumps at h and h/4
 def test_efficient_gait_meets_the_convergence_rule():
     """jump_efficient.yaml's default step (0.5 ms in two substeps on the reduced plant) passes the
     convergence rule against h/4 = 0.125 ms (evaluation.convergence, run by jobs.convergence: each metric

@@ -118,6 +118,7 @@ def multibody_run(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # a full 4 s jump
 @pytest.mark.parametrize("kind", ["reduced", "multibody"])
 def test_default_jump_metrics(kind, request):
     run_dir = request.getfixturevalue("jump_run" if kind == "reduced" else "multibody_run")
@@ -140,6 +141,7 @@ def test_default_jump_metrics(kind, request):
     assert 0.0 < m["peak_position_error_m_contact"] < 1.0 and m["peak_attitude_error_deg"] < 45
 
 
+@pytest.mark.slow  # a full 4 s jump
 def test_jump_outputs_exist_and_report_is_offline(jump_run):
     for name in ("jump.png", "jump.svg", "replay.html", "report.html", "log.npz", "run.log", "diagram.dot"):
         assert (jump_run / name).stat().st_size > 0, name
@@ -164,6 +166,7 @@ def test_csv_log_on_request(tmp_path):
     np.testing.assert_allclose(rows[:, 1 : 1 + logged["state"].shape[1]], logged["state"], rtol=1e-8, atol=0)
 
 
+@pytest.mark.slow  # a full 4 s jump
 def test_report_command_rewrites_report(jump_run):
     (jump_run / "report.html").unlink()
     assert main(["report", str(jump_run)]) == 0
@@ -201,6 +204,7 @@ def test_replay_draws_the_arcs():
         np.testing.assert_allclose(steps, steps[0], rtol=1e-12)
 
 
+@pytest.mark.slow  # full 4 s jumps at h and h/4
 def test_default_jump_meets_the_convergence_rule(jump_run):
     """The main job's default step (0.5 ms in two substeps on the reduced plant) passes the convergence
     rule against h/4 = 0.125 ms (two substeps): peak and RMS position and attitude errors and the speed
@@ -226,6 +230,7 @@ def _passes_the_convergence_rule(loaded, run_dir):
     assert not failed, (failed, coarse, fine)
 
 
+@pytest.mark.slow  # full 4 s jumps at h and h/4
 def test_multibody_plant_meets_the_convergence_rule_at_the_same_step(multibody_run):
     """The MultibodyPlant passes the rule at 0.5 ms too (measured 1.6, 0.1, 4.0, 3.2, 2.9 and 0.2% against
     0.125 ms); at the paper's 2 ms its peak position error is 24% low."""
@@ -234,6 +239,7 @@ def test_multibody_plant_meets_the_convergence_rule_at_the_same_step(multibody_r
     _passes_the_convergence_rule(loaded, multibody_run)
 
 
+@pytest.mark.slow  # a full 4 s jump
 def test_the_main_job_on_both_plants_agrees(jump_run, multibody_run):
     """The main job on the reduced-coordinate plant (its default) and on the MultibodyPlant, at the same
     0.5 ms step: both ok, landing as often, and within a few percent (two implementations of the model:
