@@ -196,8 +196,8 @@ def validate_vehicle(p: VehicleParams, filename: str = "<vehicle>") -> None:
     c.raise_if_any()
 
 
-_MOVED = {"plant": "the scenario's 'plant' section (time step, gravity and the chord constraint belong to what "
-                   "is simulated, not to the vehicle)"}
+_MOVED = {"plant": "the scenario's 'plant' section (time step and gravity; the chord constraint in its kind: "
+                   "!MultibodyChain {...}: they belong to what is simulated, not to the vehicle)"}
 
 
 def _load(path: Path, defaults: VehicleParams | None) -> VehicleParams:

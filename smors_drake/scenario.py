@@ -1,17 +1,19 @@
 """Scenario files: what to simulate, as typed strict YAML with variants.
 
-A scenario names a vehicle file (or the packaged default), the arm model, the plant and
-simulator settings, the initial state, and two variant parts chosen by YAML tags:
+A scenario may be written on a base (``base_scenario``), names a vehicle file (or the packaged
+default), the arm model, the plant and simulator settings, the initial state, and three variant
+parts chosen by YAML tags:
 
-    controller: !PaperController {allocation: bounded, gains: {...}}   # or !Passive {}
-    reference: !BouncingBall {gravity_fraction: 0.3, ...}               # or !Setpoint {...}
+    plant: {time_step_s: 0.0005, kind: !ReducedCoordinates {substeps: 2}}   # or !MultibodyChain {...}
+    controller: !PaperController {allocation: bounded, gains: {...}}       # or !Passive {}
+    reference: !BouncingBall {gravity_fraction: 0.3, ...}                   # or !Setpoint {...}
 
-A variant is a dataclass registered with ``register_controller`` / ``register_reference``
-(the tag is its class name); it validates itself, adds itself to the diagram, and may
-contribute metrics, figures and a report section (``ControllerVariant``,
-``ReferenceVariant``). The built-in variants are in ``smors_drake.variants``;
-``control/README.md`` shows how to add one. ``load_scenario`` checks every value before
-any Drake object is built; errors name the file, the key and the allowed range.
+A variant is a dataclass registered with ``register_plant`` / ``register_controller`` /
+``register_reference`` of ``variants.base`` (re-exported here for plugin files; the tag is its class
+name); it validates itself, adds itself to the diagram, and may contribute metrics, figures and a
+report section. The built-in variants are in ``smors_drake.variants``; ``control/README.md`` shows how
+to add a controller or a reference, ``model/README.md`` a plant kind. ``load_scenario`` checks every
+value before any Drake object is built; errors name the file, the key and the allowed range.
 """
 
 import copy
@@ -107,7 +109,7 @@ class Scenario:
     # effective scenario.yaml, which holds every key.
     base_scenario: str = ""
     # Python files (relative to this file) that register variants of their own (control/README.md);
-    # imported before the rest of the file is read.
+    # imported before the rest of the file is read. A base's plugins stay: this list adds to them.
     plugins: list[str] = dataclasses.field(default_factory=list)
     # Vehicle parameter file, relative to the scenario file; empty = packaged default.
     vehicle_file: str = ""
@@ -180,11 +182,6 @@ def _update_unions() -> None:
 
 
 on_register(_update_unions)
-
-
-def variant_class(name: str) -> type | None:
-    """The registered variant class called ``name`` (plant kinds, controllers and references)."""
-    return registered(name)
 
 
 # The overrides that put a scenario on the MultibodyPlant (the jump scenarios run on the reduced plant;
@@ -299,7 +296,7 @@ def apply_overrides(root, overrides, filename: str, prefix: str = "") -> None:
         parts = key.split(".")
         key = prefix + key
         if not prefix:
-            moved = _moved_key(key, parse_text(f"value: {text}", f"{filename}: --set {key}")["value"])
+            moved = _moved_key(key, parse_text(f"value: {text}", f"{filename}: --set {key}")["value"], cli=True)
             if moved:
                 raise ParameterError(f"{filename}: --set {key}: {moved}")
             if key == "base_scenario":
@@ -319,6 +316,13 @@ def apply_overrides(root, overrides, filename: str, prefix: str = "") -> None:
         raw = parse_text(document, f"{filename}: --set {key}")
         holder = dataclasses.make_dataclass("Override", [("value", fields[leaf], dataclasses.field(
             default_factory=lambda target=target, leaf=leaf: copy.deepcopy(getattr(target, leaf))))])
+        untagged = untagged_variants(raw, holder)
+        if untagged:  # Drake would read it as the Union's first kind, silently replacing the current one
+            rest = untagged[0].removeprefix("value").lstrip(".")
+            current = _kind_at(getattr(target, leaf), rest) if rest else type(getattr(target, leaf)).__name__
+            name = f"{key}.{rest}" if rest else key
+            raise ParameterError(f"{filename}: --set {key}: key '{name}' must name its kind (a tag such as "
+                                 f"!{current} {{...}}): untagged, it would be read as the first kind's defaults")
         errors = check_document(raw, holder, f"{filename}: --set")
         if errors:
             raise ParameterError("\n".join(e.replace("key 'value", f"key '{key}") for e in errors))
@@ -395,12 +399,14 @@ def _load_layered(path: Path, chain: tuple[Path, ...]) -> Scenario:
                 f"{path}: key 'controller' is required: a controller kind such as !PaperController {{...}}, or "
                 "!Passive {} for an unactuated vehicle")
     scenario = load_text(text, raw, Scenario, str(path), defaults)
+    if defaults is not None:  # a base's plugins define its kinds: the child's list adds to them, not replaces
+        scenario.plugins = defaults.plugins + [p for p in scenario.plugins if p not in defaults.plugins]
     scenario.base_scenario = ""
     return scenario
 
 
-def _kind_at(scenario: Scenario, key: str) -> str:
-    obj = scenario
+def _kind_at(obj, key: str) -> str:
+    """The class name of the variant at ``key`` (dotted) below ``obj``."""
     for name in key.split("."):
         obj = getattr(obj, name, None)
     return type(obj).__name__ if obj is not None else "Kind"
@@ -446,20 +452,28 @@ def _import_plugins(plugins, path: Path) -> None:
 _CHAIN_KEYS = tuple(f.name for f in dataclasses.fields(ChainSettings))
 
 
-def _moved_key(key: str, value) -> str:
-    """What to write instead of the earlier format's ``key: value`` ('' when it is not one)."""
+def _moved_key(key: str, value, cli: bool = False) -> str:
+    """What to write instead of the earlier format's ``key: value`` ('' when it is not one): in a file, or
+    (``cli``) on the command line."""
     if key == "time_step_s":
         return "key 'time_step_s' moved to 'plant.time_step_s'"
-    if key == "plant.kind" and isinstance(value, str):
-        kinds = {"reduced": "!ReducedCoordinates {substeps: N}", "multibody": "!MultibodyChain {}"}
-        return (f"key 'plant.kind' = {value!r} is the earlier format; write 'kind: "
-                f"{kinds.get(value, ' or '.join(kinds.values()))}' in the plant section")
+
+    def write(kind: str, leaf: str = "") -> str:
+        if not cli:
+            return f"write 'kind: {kind}' in the plant section"
+        return (f"write --set plant.kind.{leaf}=... (on that kind), or " if leaf else "write ") + \
+            f"--set 'plant.kind={kind}'"
+
+    if key == "plant.kind" and value in ("reduced", "multibody"):
+        kind = "!ReducedCoordinates {substeps: N}" if value == "reduced" else "!MultibodyChain {}"
+        return f"key 'plant.kind' = {value!r} is the earlier format; {write(kind)}"
     if key == "plant.reduced_substeps":
-        return "key 'plant.reduced_substeps' moved into the kind: write 'kind: !ReducedCoordinates {substeps: N}'"
+        kind = "!ReducedCoordinates {substeps: N}"
+        return f"key 'plant.reduced_substeps' moved into the kind: {write(kind, 'substeps')}"
     leaf = key.removeprefix("plant.")
     if key.startswith("plant.") and leaf in _CHAIN_KEYS:
-        return (f"key '{key}' moved into the kind: write 'kind: !MultibodyChain {{{leaf}: ...}}' in the plant "
-                "section (it sets the MultibodyPlant only)")
+        return (f"key '{key}' moved into the kind (it sets the MultibodyPlant only): "
+                f"{write(f'!MultibodyChain {{{leaf}: ...}}', leaf)}")
     return ""
 
 

@@ -443,8 +443,8 @@ def test_substeps_are_steps_of_a_fraction_of_h(params):
 
 
 @pytest.mark.parametrize("override, written", [
-    ("plant.kind=reduced", "kind: !ReducedCoordinates {substeps: N}"),
-    ("plant.kind=multibody", "kind: !MultibodyChain {}"),
+    ("plant.kind=reduced", "!ReducedCoordinates {substeps: N}"),
+    ("plant.kind=multibody", "!MultibodyChain {}"),
     ("plant.reduced_substeps=2", "!ReducedCoordinates {substeps: N}"),
     ("plant.contact_model=point", "!MultibodyChain {contact_model: ...}"),
     ("plant.body_ground_contact=always", "!MultibodyChain {body_ground_contact: ...}"),
@@ -466,6 +466,21 @@ def test_the_earlier_plant_keys_say_what_to_write_instead(tmp_path, override, wr
     assert written in str(error.value) and str(old) in str(error.value)
     with pytest.raises(ParameterError, match="unknown kind !Bogus; allowed: !MultibodyChain, !ReducedCoordinates"):
         load_scenario("diagrams/drop.yaml", overrides=["plant.kind=!Bogus {}"])
+    with pytest.raises(ParameterError, match="expected a tagged section .!MultibodyChain, !ReducedCoordinates"):
+        load_scenario("diagrams/drop.yaml", overrides=["plant.kind=MultibodyChain"])  # the tag's ! forgotten
+
+
+@pytest.mark.parametrize("override, key", [("plant.kind={}", "plant.kind"), ("plant.kind={substeps: 3}", "plant.kind"),
+                                           ("plant={kind: {}}", "plant.kind")])
+def test_an_untagged_kind_on_the_command_line_is_refused(override, key):
+    """Untagged, Drake's loader would read the section as the first kind's defaults: the reduced main job
+    would silently run on the MultibodyPlant."""
+    from smors_drake.scenario import load_scenario
+    from smors_drake.yaml_io import ParameterError
+
+    with pytest.raises(ParameterError, match=f"key '{key}' must name its kind .a tag such as !ReducedCoordinates"):
+        load_scenario("diagrams/jump.yaml", overrides=[override])
+    assert load_scenario("diagrams/jump.yaml", overrides=["plant.kind.substeps=3"]).scenario.plant.kind.substeps == 3
 
 
 def test_a_hard_impact_is_retried_in_finer_substeps_and_judged():

@@ -69,7 +69,8 @@ def test_an_untagged_variant_section_over_a_base_is_refused(tmp_path):
     with pytest.raises(ParameterError, match="key 'plant.kind' must name its kind .*!ReducedCoordinates"):
         load_scenario(child)
     child.write_text(f"base_scenario: {JUMP}\nreference: !BouncingBall {{gravity_fraction: 0.5}}\n")
-    assert load_scenario(child).scenario.reference.forward_speed_mps == 2.5  # tagged: merged on the base's
+    merged = load_scenario(child).scenario.reference
+    assert merged.gravity_fraction == 0.5 and merged.ball_radius_m == 0.18  # tagged: on the base's (default 0.25)
 
 
 def test_a_cycle_of_bases_and_a_missing_base_are_refused(tmp_path):
@@ -109,6 +110,13 @@ def test_relative_paths_of_a_base_are_rebased_onto_the_child(tmp_path):
     assert loaded.vehicle_path.resolve() == (base_dir / "vehicles" / "heavy.yaml").resolve()
     assert loaded.scenario.plugins == ["../../bases/marker.py"]
     assert type(loaded.scenario.controller).__name__ == "RebasedMarker"
+    # a child's own plugins add to the base's (the base's kinds need theirs), and its run reruns
+    (child_dir / "other.py").write_text("X = 1\n")
+    child.write_text("base_scenario: ../../bases/base.yaml\nduration_s: 0.02\nplugins: [other.py]\n")
+    assert load_scenario(child).scenario.plugins == ["../../bases/marker.py", "other.py"]
+    out = tmp_path / "run"
+    assert main(["simulate", str(child), "--out", str(out)]) == 0
+    assert type(load_scenario(out / "scenario.yaml").scenario.controller).__name__ == "RebasedMarker"
 
 
 def test_a_runs_scenario_yaml_is_the_whole_effective_scenario(tmp_path):

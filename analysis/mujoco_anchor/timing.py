@@ -47,7 +47,7 @@ def _us_per_step(make, h, duration, repeats) -> list[float]:
 
 
 def time_reduced_plant(params, h, duration, repeats) -> list[float]:
-    """Microseconds per step of Drake's reduced-coordinate plant (``plant.kind: reduced``) alone on the
+    """Microseconds per step of Drake's reduced-coordinate plant (``plant.kind: !ReducedCoordinates``) alone on the
     same drop (no loggers)."""
     from smors_drake.control.law import reduced_state_to_vector
     from smors_drake.model.plant import PlantSettings

@@ -62,7 +62,7 @@ def warm_up() -> None:
 
     here = Path(__file__).parent / "__pycache__"
     if not any(here.glob("law.control_law-*.nbi")):
-        print("smors: compiling the controller (numba; once per installation, ~30-60 s; cached afterwards)",
+        print("smors: compiling the controller (numba; once per installation, about a minute; cached afterwards)",
               file=sys.stderr, flush=True)
     recompile_if_stale()
     f1, i1, f = types.float64[::1], types.int64[::1], types.float64

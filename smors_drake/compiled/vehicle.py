@@ -35,8 +35,8 @@ class CompiledLaw:
     """The compiled control law of one vehicle and configuration: the packed tree of ``model`` (a float
     ``ReducedPccModel``) and ``config`` (``control_config``), and the kernels called with them.
 
-    Building one compiles (first use on a machine, ~30 s) or loads the law (~0.5 s): before the first
-    simulated step, where it would count as simulation time."""
+    Building one compiles (first use on a machine: the README's quick start gives the time) or loads the
+    law (~0.5 s): before the first simulated step, where it would count as simulation time."""
 
     def __init__(self, model, config: np.ndarray):
         self.ints, self.floats = CompiledTree(model).packed()

@@ -4,7 +4,7 @@
 residuals, heights), and for a commanded vehicle the commands, tracking, the rotors'
 energy under three measures and the vertical impulse split between rotors and ground;
 ground contact of the tips; the scenario; and what its variant parts add
-(``scenario.Variant.metrics``). Every integral is a sum over plant steps, every peak a
+(``variants.base.Variant.metrics``). Every integral is a sum over plant steps, every peak a
 maximum over them, so no metric depends on ``log_period_s``.
 """
 

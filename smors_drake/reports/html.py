@@ -4,7 +4,7 @@ A run directory holds ``metrics.json`` (with ``job`` and, for simulations, the
 scenario's ``controller_kind`` and ``reference_kind``), its definition file and
 ``figures.json`` (figure files and their captions). ``write_run_report`` turns that into
 ``report.html``; each variant part of the scenario adds its own section
-(``scenario.Variant.report_section``), found by its kind, never by sniffing keys.
+(``variants.base.Variant.report_section``), found by its kind, never by sniffing keys.
 """
 
 import base64

@@ -1,8 +1,9 @@
 """Tip-contact sensing: the ground's normal force on each soft-arm tip, and a smooth contact phase.
 
 A real SMORS can sense when its legs are on the ground (a switch or a load cell in each
-tip, or the tendon's strain). ``TipContactSensor`` models that sensor from the plant's
-contact results: every ``period_s`` it takes the normal (world z) force of the ground on
+tip, or the tendon's strain). ``TipContactSensor`` models that sensor from the ground's force
+on each tip (the plant kind's ``tip_contact`` port; on the MultibodyPlant ``TipContactForces`` of
+its contact results): every ``period_s`` it takes the normal (world z) force of the ground on
 each tip pad, delays it by ``latency_s``, adds Gaussian noise, and thresholds it with
 hysteresis (in contact once any tip exceeds ``force_on_N``, out of it once every tip is
 below ``force_off_N``). The contact phase s then ramps towards that indicator at
@@ -31,32 +32,6 @@ class ContactSensorConfig:
     blend_time_s: float = spec(0.02, lo=0.0, hi=1.0)  # s: the contact phase ramps between 0 and 1 over this time
     latency_s: float = spec(0.0, lo=0.0, hi=0.1)  # s: delay of the force measurement (rounded to whole periods)
     noise_std_N: float = spec(0.0, lo=0.0, hi=100.0)  # N: standard deviation of Gaussian noise on each force sample
-
-
-def tip_normal_forces(contact_results, tip_geometries: dict) -> np.ndarray:
-    """(3,) world z force [N] of the ground on each soft-arm tip from Drake's ``ContactResults``.
-
-    ``tip_geometries``: collision GeometryId -> tip index 0..2. Hydroelastic contacts report
-    the force on the body of geometry M (``F_Ac_W``), point contacts the force on body B.
-    """
-    forces = np.zeros(3)
-    for k in range(contact_results.num_hydroelastic_contacts()):
-        info = contact_results.hydroelastic_contact_info(k)
-        surface = info.contact_surface()
-        f_z = info.F_Ac_W().translational()[2]
-        if surface.id_M() in tip_geometries:
-            forces[tip_geometries[surface.id_M()]] += f_z
-        elif surface.id_N() in tip_geometries:
-            forces[tip_geometries[surface.id_N()]] -= f_z
-    for k in range(contact_results.num_point_pair_contacts()):
-        info = contact_results.point_pair_contact_info(k)
-        pair = info.point_pair()
-        f_z = info.contact_force()[2]  # on body B
-        if pair.id_B in tip_geometries:
-            forces[tip_geometries[pair.id_B]] += f_z
-        elif pair.id_A in tip_geometries:
-            forces[tip_geometries[pair.id_A]] -= f_z
-    return forces
 
 
 def tip_geometry_ids(handles) -> dict:

@@ -10,8 +10,9 @@ A kind is registered with ``register_plant``, ``register_controller`` or ``regis
 (a class decorator); it validates itself, adds itself to the diagram and may contribute metrics,
 figures and a report section. The abstract methods of ``PlantKind``, ``ControllerVariant`` and
 ``ReferenceVariant`` are what a kind must define; a class that leaves one undefined is refused when
-it is registered. The built-in kinds are the other modules of ``smors_drake.variants``, loaded by
-the scenario loader (``scenario.py``), which sits above them: this module imports none of them.
+it is registered. The built-in kinds are the other modules of ``smors_drake.variants``; this module's code imports
+none of them (its package's ``__init__`` does, so importing the package registers them: the scenario
+loader does that).
 ``control/README.md`` shows how to add a controller or a reference, ``model/README.md`` a plant kind.
 """
 
@@ -165,7 +166,9 @@ def _register(cls, base: type, registry: list[type]):
 
 
 def register_plant(cls):
-    """Class decorator: make ``cls`` (a dataclass, PlantKind) a ``plant.kind:`` kind."""
+    """Class decorator: make ``cls`` (a dataclass, PlantKind with a ``name``) a ``plant.kind:`` kind."""
+    if isinstance(cls, type) and issubclass(cls, PlantKind) and not cls.name:
+        raise TypeError(f"PlantKind {cls.__name__} must set name (the runs' plant_kind metric)")
     return _register(cls, PlantKind, PLANTS)
 
 
