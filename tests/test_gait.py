@@ -24,7 +24,7 @@ from smors_drake.systems.contact_sensor import (
     ContactSensorConfig,
     TipContactForces,
     TipContactSensor,
-    tip_normal_forces,
+    tip_contact_forces,
 )
 from smors_drake.systems.rotors import hover_power_W
 
@@ -139,9 +139,9 @@ def test_sensor_against_the_plant_contact_results(params):
     assert forces[-1].sum() == pytest.approx(weight, rel=2e-3)  # at rest, within the arms' last sway
     total = plant.get_generalized_contact_forces_output_port(handles.model_instance).Eval(pc)
     fv = handles.floating_joint.velocity_start()
-    now = tip_normal_forces(plant.get_contact_results_output_port().Eval(pc), {
+    now = tip_contact_forces(plant.get_contact_results_output_port().Eval(pc), {
         gid: k for k, s in enumerate([s for s in handles.segments if s.j == 2])
-        for gid in plant.GetCollisionGeometriesForBody(s.end_body)})
+        for gid in plant.GetCollisionGeometriesForBody(s.end_body)})[2:9:3]  # the z of each tip's force
     assert now.sum() == pytest.approx(total[fv + 5], rel=1e-9)  # the same plant, through another port
     assert np.all(forces[:10] == 0.0) and np.all(phase[:10] == 0.0)  # falling
     touch = int(np.flatnonzero(forces.max(axis=1) > config.force_on_N)[0])
@@ -224,3 +224,25 @@ def test_second_vehicle_file_loads_and_lands():
     m = run_metrics(run(loaded))
     assert m["status"] == "ok", m["error"]
     assert m["ground_impulse_share"] > 0.15 and m["peak_position_error_m"] < 0.3  # measured 0.26 and 0.22 m
+
+
+def test_landing_touch_order_groups_a_rocking_landing():
+    """Contacts apart by less than LANDING_GAP_S are one landing (the vehicle rocks from its back arms onto its
+    front one); a longer flight starts the next; simultaneous touches keep the arm order."""
+    from smors_drake.evaluation.contact import LANDING_GAP_S, landing_touch_order
+
+    dt = 0.001
+    t = np.arange(0.0, 2.0, dt)
+    masks = np.zeros((len(t), 3), bool)
+
+    def touch(k, start, end):
+        masks[(t >= start) & (t < end), k] = True
+
+    touch(1, 0.30, 0.40)  # arm 3, then arm 5 a step later, then 40 ms in the air, then arm 1
+    touch(2, 0.301, 0.40)
+    touch(0, 0.44, 0.50)
+    touch(0, 1.20, 1.30)  # the next landing, 0.7 s later: arms 1 and 5 at the same step
+    touch(2, 1.20, 1.25)
+    assert 0.04 < LANDING_GAP_S < 0.7
+    assert landing_touch_order(t, masks) == [[3, 5, 1], [1, 5]]
+    assert landing_touch_order(t, masks, gap_s=0.01) == [[3, 5], [1], [1, 5]]

@@ -104,6 +104,54 @@ def test_level_in_contact_attitude():
     assert np.all((np.abs(np.gradient(w_y, dt) - wdot_y) <= 0.05 + local)[5:-5])
 
 
+def test_transposed_attitude_is_the_transpose_and_its_rates_are_the_pitch_derivatives():
+    """attitude: velocity_transposed is R_d^T of the paper's velocity-aligned R_d at every sample (a pitch
+    by minus its angle, nose up while descending), proper, and its w_d and wdot_d are the time derivatives
+    of its pitch (central differences), opposite to the velocity reading's."""
+    cfg = dict(release_height_m=0.38, ball_radius_m=0.18, contact_frequency_radps=20.0, forward_speed_mps=2.5)
+    dt = 1e-4
+    runs = {}
+    for attitude in ("velocity", "velocity_transposed"):
+        ball = DeformableBall(BouncingBallConfig(attitude=attitude, **cfg))
+        pp = bouncing_ball_reference(ball, [0, 0, 0.38], 2.0, [0.16] * 3, sample_dt=dt)
+        runs[attitude] = np.array([pp.value(tk).ravel() for tk in pp.get_segment_times()])
+    R = runs["velocity"][:, REFERENCE.slice("R_d")].reshape(-1, 3, 3)
+    Rt = runs["velocity_transposed"][:, REFERENCE.slice("R_d")].reshape(-1, 3, 3)
+    np.testing.assert_array_equal(Rt, np.transpose(R, (0, 2, 1)))
+    np.testing.assert_allclose(np.linalg.det(Rt), 1.0, atol=1e-12)
+    pitch = np.arctan2(Rt[:, 0, 2], Rt[:, 0, 0])  # R_y(pitch)
+    _, zd, _, _ = DeformableBall(BouncingBallConfig(**cfg)).vertical(np.arange(len(pitch)) * dt)
+    np.testing.assert_allclose(pitch, np.arctan2(zd, 2.5), atol=1e-12)  # nose up (pitch > 0) while descending
+    X = runs["velocity_transposed"]
+    w_y, wdot_y = X[:, REFERENCE.slice("w_d")][:, 1], X[:, REFERENCE.slice("wdot_d")][:, 1]
+    assert np.abs(w_y).max() > 5.0  # rad/s: the landings' pitch swing, so the comparison means something
+    # a central difference is good to the local change of the derivative: the rate is continuous, with a
+    # kink where the ball leaves the ground (z''' jumps), which costs the difference up to 2.2e-3 rad/s there
+    local_w = np.abs(np.roll(w_y, -1) - np.roll(w_y, 1))
+    assert np.all((np.abs(np.gradient(pitch, dt) - w_y) <= 1e-3 + local_w)[5:-5])
+    local = np.abs(np.roll(wdot_y, -1) - np.roll(wdot_y, 1))  # as for the level-in-contact attitude
+    assert np.all((np.abs(np.gradient(w_y, dt) - wdot_y) <= 0.05 + local)[5:-5])
+    np.testing.assert_array_equal(w_y, -runs["velocity"][:, REFERENCE.slice("w_d")][:, 1])
+    np.testing.assert_array_equal(X[:, REFERENCE.slice("w_d")][:, [0, 2]], 0.0)  # a pitch only
+
+
+@pytest.mark.slow  # two full 4 s jumps
+def test_the_transposed_attitude_lands_on_the_back_arms_first():
+    """The paper reports the two back arms touching first. With the transposed reading of its R_d the back
+    arms (3, 5) touch before the front arm (1) at every landing of the main job; with the velocity reading
+    the front arm touches first at every one (both measured: five landings each)."""
+    from smors_drake.evaluation.contact import contact_metrics
+
+    orders = {}
+    for attitude in ("velocity_transposed", "velocity"):
+        result = run(load_scenario(JUMP, overrides=[f"reference.attitude={attitude}"]))
+        assert result.status == "ok", (attitude, result.error)
+        orders[attitude] = contact_metrics(result)["landing_touch_order"]
+        assert len(orders[attitude]) >= 4, orders
+    assert all(set(order[:2]) == {3, 5} for order in orders["velocity_transposed"]), orders
+    assert all(order[0] == 1 for order in orders["velocity"]), orders
+
+
 @pytest.fixture(scope="module")
 def jump_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("jump") / "run"

@@ -25,6 +25,9 @@ from smors_drake.layout import REFERENCE
 from smors_drake.params import STANDARD_GRAVITY_MPS2
 from smors_drake.yaml_io import spec
 
+# The desired attitudes of the bouncing-ball reference (BouncingBallConfig.attitude says what each is).
+ATTITUDES = ("velocity", "velocity_level_in_contact", "level", "velocity_transposed")
+
 
 @dataclasses.dataclass
 class BouncingBallConfig:
@@ -41,12 +44,12 @@ class BouncingBallConfig:
     # through twice the landing angle during each short contact. "velocity_level_in_contact": the
     # same pitch scaled by a quintic smoothstep of the ball's height, 1 above
     # ball_radius_m + level_band_m, 0 (level) in contact, so the legs land and push off level.
-    # "level": R_d = I throughout (the legs always land and push off level).
-    attitude: str = spec("velocity", choices=("velocity", "velocity_level_in_contact", "level"))
+    # "level": R_d = I throughout (the legs always land and push off level). "velocity_transposed":
+    # the transpose of "velocity"'s R_d, the other reading of the paper's printed frame (whose det is
+    # -1): a pitch about y by minus the velocity's, nose up while descending, so the back arms land first.
+    attitude: str = spec("velocity", choices=ATTITUDES)
     level_band_m: float = spec(0.05, lo=0.001, hi=1.0)  # [m] height band above first touch over which the pitch levels
 
-
-ATTITUDES = ("velocity", "velocity_level_in_contact", "level")
 
 
 class DeformableBall:
@@ -200,8 +203,9 @@ def level_in_contact_weight(z, zd, zdd, radius, band):
 def bouncing_ball_reference(ball: DeformableBall, p0, duration: float, tip_depth, sample_dt: float = 1e-3):
     """A ``PiecewisePolynomial`` (first-order hold) of the 33-vector reference.
 
-    p_d = p0 + [v t, 0, z(t) - z0]; R_d follows v_d (paper; a proper rotation), or with
-    ``attitude = "velocity_level_in_contact"`` its pitch times ``level_in_contact_weight``;
+    p_d = p0 + [v t, 0, z(t) - z0]; R_d follows v_d (paper; a proper rotation), its transpose with
+    ``attitude = "velocity_transposed"``, or with ``attitude = "velocity_level_in_contact"`` its pitch times
+    ``level_in_contact_weight``;
     w_d, wdot_d from the pitch rate; arm tips held at ``tip_depth``.
     """
     t = np.arange(0.0, duration + sample_dt, sample_dt)
@@ -212,13 +216,17 @@ def bouncing_ball_reference(ball: DeformableBall, p0, duration: float, tip_depth
     X[REFERENCE.slice("p_d")] = np.vstack([p0[0] + vx * t, np.full_like(t, p0[1]), p0[2] + z - ball.c.release_height_m])
     X[REFERENCE.slice("v_d")] = np.vstack([np.full_like(t, vx), np.zeros_like(t), zd])
     X[REFERENCE.slice("a_d")] = np.vstack([np.zeros_like(t), np.zeros_like(t), zdd])
-    if ball.c.attitude == "velocity":
+    if ball.c.attitude in ("velocity", "velocity_transposed"):
         V = np.column_stack([np.full_like(t, vx), np.zeros_like(t), zd])
-        X[REFERENCE.slice("R_d")] = attitudes_from_velocities(V).reshape(len(t), 9).T
+        R = attitudes_from_velocities(V)  # R_y(theta): its transpose is R_y(-theta), with rates negated
+        sign = 1.0
+        if ball.c.attitude == "velocity_transposed":
+            R, sign = np.transpose(R, (0, 2, 1)), -1.0
+        X[REFERENCE.slice("R_d")] = R.reshape(len(t), 9).T
         if vx > 0:
             _, th_d, th_dd = pitch_from_velocity(vx, zd, 0.0, zdd, 0.0, zddd)
-            X[REFERENCE.slice("w_d")][1] = th_d
-            X[REFERENCE.slice("wdot_d")][1] = th_dd
+            X[REFERENCE.slice("w_d")][1] = sign * th_d
+            X[REFERENCE.slice("wdot_d")][1] = sign * th_dd
     elif ball.c.attitude == "velocity_level_in_contact":
         th, th_d, th_dd = (pitch_from_velocity(vx, zd, 0.0, zdd, 0.0, zddd) if vx > 0
                            else (np.zeros_like(t),) * 3)

@@ -9,9 +9,13 @@ import numpy as np
 from smors_drake.control.trajectories import intervals
 from smors_drake.pcc import SOFT_ARMS
 
-__all__ = ["CONTACT_MARGIN_M", "intervals", "contact_masks", "contact_metrics"]
+__all__ = ["CONTACT_MARGIN_M", "intervals", "contact_masks", "contact_metrics", "landing_touch_order"]
 
 CONTACT_MARGIN_M = 1e-4  # a tip within this of touching counts as in contact
+# s: contacts apart by less than this are one landing. The main job rocks from one side onto the other
+# with every tip in the air for 28-84 ms (measured); its flights between bounces last ~0.7 s (~0.4 s at
+# full gravity).
+LANDING_GAP_S = 0.15
 
 
 def contact_masks(result) -> np.ndarray:
@@ -39,4 +43,26 @@ def contact_metrics(result) -> dict:
             first[i] = float(t[hits[0]])
     m["first_touch_order"] = sorted(first, key=first.get)
     m["first_touch_time_s"] = {str(i): first[i] for i in m["first_touch_order"]}
+    m["landing_touch_order"] = landing_touch_order(t, masks)
     return m
+
+
+def landing_touch_order(t: np.ndarray, masks: np.ndarray, gap_s: float = None) -> list[list[int]]:
+    """Per landing, the soft arms in the order their tips first touched within it (arms that touched at
+    the same plant step in arm order). A landing is a run of contact intervals (any tip on the ground)
+    apart by less than ``gap_s`` (default ``LANDING_GAP_S``): the vehicle may rock from its back arms onto
+    its front arm within one landing, lifting every tip for a few tens of milliseconds."""
+    gap_s = LANDING_GAP_S if gap_s is None else gap_s
+    landings = []
+    for start, end in intervals(t, masks.any(axis=1)):
+        if landings and start - landings[-1][1] < gap_s:
+            landings[-1][1] = end
+        else:
+            landings.append([start, end])
+    out = []
+    for start, end in landings:
+        inside = (t >= start) & (t <= end)
+        first = {i: int(np.flatnonzero(inside & masks[:, k])[0]) for k, i in enumerate(SOFT_ARMS)
+                 if (inside & masks[:, k]).any()}
+        out.append(sorted(first, key=lambda i: (first[i], i)))
+    return out

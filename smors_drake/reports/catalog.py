@@ -45,6 +45,7 @@ METRICS = {
     "contact_time_fraction": ("contact and impulse", "", "share of the run with a tip on the ground"),
     "contact_intervals_s": ("contact and impulse", "s", "when any tip touched the ground"),
     "first_touch_order": ("contact and impulse", "", "soft arms in the order they first touched"),
+    "landing_touch_order": ("contact and impulse", "", "per landing, the soft arms in the order their tips touched"),
     "first_touch_time_s": ("contact and impulse", "s", "first touch per soft arm"),
     "weight_impulse_Ns": ("contact and impulse", "N s", "the weight's impulse M g T"),
     "ground_vertical_impulse_Ns": ("contact and impulse", "N s", "vertical impulse of the ground on the tips"),

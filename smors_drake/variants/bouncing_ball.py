@@ -139,6 +139,15 @@ def _attitude_paragraph(metrics: dict) -> str:
             f"must swing its pitch through +-{pitch:.0f} deg within each short contact, which saturates the rotors "
             "most of the time; landing level, the legs take the landing."
         )
+    if ball.get("attitude") == "velocity_transposed":
+        order = metrics.get("first_touch_order") or []
+        first = f"arm {order[0]}" if order else "no arm"
+        return (
+            "(1) This run reads the paper's desired attitude as the <b>transpose</b> of the velocity-aligned frame "
+            "(reference.attitude: velocity_transposed; the paper's printed frame has det -1, so both readings are "
+            f"candidates): the hub pitches by about {pitch:.1f} deg nose-up before each landing and nose-down after "
+            f"it. In this run the soft arms first touched the ground in the order {order} ({first} first)."
+        )
     if ball.get("attitude") == "level":
         return (
             "(1) This run's desired attitude is <b>level throughout</b>, not the paper's velocity-aligned one, which "
