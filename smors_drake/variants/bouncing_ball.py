@@ -140,13 +140,14 @@ def _attitude_paragraph(metrics: dict) -> str:
             "most of the time; landing level, the legs take the landing."
         )
     if ball.get("attitude") == "velocity_transposed":
-        order = metrics.get("first_touch_order") or []
-        first = f"arm {order[0]}" if order else "no arm"
+        landings = metrics.get("landing_touch_order") or []
+        back_first = sum(set(order[:2]) == {3, 5} for order in landings)
         return (
             "(1) This run reads the paper's desired attitude as the <b>transpose</b> of the velocity-aligned frame "
             "(reference.attitude: velocity_transposed; the paper's printed frame has det -1, so both readings are "
             f"candidates): the hub pitches by about {pitch:.1f} deg nose-up before each landing and nose-down after "
-            f"it. In this run the soft arms first touched the ground in the order {order} ({first} first)."
+            f"it. The two back arms (3 and 5) touched first at {back_first} of its {len(landings)} landings (the "
+            "paper reports the back arms first)."
         )
     if ball.get("attitude") == "level":
         return (
