@@ -135,21 +135,20 @@ def test_transposed_attitude_is_the_transpose_and_its_rates_are_the_pitch_deriva
     np.testing.assert_array_equal(X[:, REFERENCE.slice("w_d")][:, [0, 2]], 0.0)  # a pitch only
 
 
-@pytest.mark.slow  # two full 4 s jumps
-def test_the_transposed_attitude_lands_on_the_back_arms_first():
+@pytest.mark.slow  # a full 4 s jump, and the main job's
+def test_the_transposed_attitude_lands_on_the_back_arms_first(jump_run):
     """The paper reports the two back arms touching first. With the transposed reading of its R_d the back
     arms (3, 5) touch before the front arm (1) at every landing of the main job; with the velocity reading
-    the front arm touches first at every one (both measured: five landings each)."""
+    (the main job itself) the front arm touches first at every one (both measured: five landings each)."""
     from smors_drake.evaluation.contact import contact_metrics
 
-    orders = {}
-    for attitude in ("velocity_transposed", "velocity"):
-        result = run(load_scenario(JUMP, overrides=[f"reference.attitude={attitude}"]))
-        assert result.status == "ok", (attitude, result.error)
-        orders[attitude] = contact_metrics(result)["landing_touch_order"]
-        assert len(orders[attitude]) >= 4, orders
-    assert all(set(order[:2]) == {3, 5} for order in orders["velocity_transposed"]), orders
-    assert all(order[0] == 1 for order in orders["velocity"]), orders
+    result = run(load_scenario(JUMP, overrides=["reference.attitude=velocity_transposed"]))
+    assert result.status == "ok", result.error
+    transposed = contact_metrics(result)["landing_touch_order"]
+    velocity = json.loads((jump_run / "metrics.json").read_text())["landing_touch_order"]
+    assert len(transposed) >= 4 and len(velocity) >= 4, (transposed, velocity)
+    assert all(set(order[:2]) == {3, 5} for order in transposed), transposed
+    assert all(order[0] == 1 for order in velocity), velocity
 
 
 @pytest.fixture(scope="module")

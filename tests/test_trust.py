@@ -18,6 +18,12 @@ SMORS = [sys.executable, "-m", "smors_drake"]
 SKIP_KEYS = ("wall_time_s", "realtime_factor")
 
 
+def _default_sigint():
+    """In the child: Ctrl-C's default action, whatever this test run inherited (a suite started in the
+    background by a shell, e.g. under nohup, ignores SIGINT, and Python then never raises KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_a_run_reproduces_from_its_own_directory(tmp_path):
     """scenario.yaml + vehicle.yaml of a run (overrides applied, vehicle stored beside it) give the
     same metrics bit for bit, from another directory."""
@@ -86,7 +92,7 @@ def test_ctrl_c_on_simulate_keeps_the_run_so_far(tmp_path):
     # 40 s simulated (8-20 s of wall time): the interrupt lands inside the simulation
     command = ["simulate", str(ROOT / "diagrams/jump.yaml"), "--out", str(out), "--duration", "40"]
     proc = subprocess.Popen(SMORS + command, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            start_new_session=True, text=True)
+                            preexec_fn=_default_sigint, start_new_session=True, text=True)
     stage = lambda: [p for p in tmp_path.glob(".run.partial-*") if (p / "run.log").exists()]  # noqa: E731
     _wait_for(lambda: stage() and "simulating" in (stage()[0] / "run.log").read_text(), 120, "the run to start")
     time.sleep(1.5)
@@ -156,7 +162,7 @@ def test_ctrl_c_on_a_sweep_stops_cleanly_and_resumes(tmp_path, presses):
     sweep, out = _small_sweep(tmp_path), tmp_path / "out"
     cmd = SMORS + ["sweep", "energy", "--sweep", str(sweep), "--out", str(out), "--workers", "2"]
     proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            start_new_session=True, text=True)
+                            preexec_fn=_default_sigint, start_new_session=True, text=True)
     _wait_for(lambda: list((out / "points" / "jump").glob("*/done.json")) if (out / "points").exists() else False,
               180, "a first finished point")
     start = time.monotonic()
