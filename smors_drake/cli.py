@@ -283,8 +283,9 @@ def make_parser() -> argparse.ArgumentParser:
                            "parallel)", epilog=EXIT_HELP)
     sweep.add_argument("kind", choices=["energy"], help="energy: the paper's Fig. 4 over the gravity fraction")
     sweep.add_argument("--out", required=True, help="sweep directory (the same sweep there resumes)")
-    sweep.add_argument("--sweep", default="diagrams/studies/energy_sweep.yaml",
-                       help="sweep definition file (see diagrams/studies/)")
+    sweep.add_argument("--sweep", default="diagrams/studies/energy_sweep_efficient.yaml",
+                       help="sweep definition file (see diagrams/studies/); the default runs the paper's gait and "
+                       "the energy-saving gait side by side (Fig. 4)")
     _engine_arguments(sweep)
     sweep.add_argument("--overwrite", action="store_true", help="discard earlier results in --out (after the new "
                        "sweep file has been checked)")

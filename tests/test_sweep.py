@@ -222,3 +222,14 @@ def test_a_changed_point_names_what_changed(tmp_path):
     assert changed_inputs(done | {VERSION_KEY: "0.0"}, load_scenario(hover), tmp_path) == [VERSION_KEY]
     (tmp_path / "vehicle.yaml").unlink()
     assert changed_inputs(done, heavier, tmp_path) == ["scenario or vehicle"]
+
+
+def test_the_default_sweep_runs_both_gaits_side_by_side():
+    """Fig. 4 out of the box: the default --sweep is the file with the energy-saving gait beside the paper's."""
+    from smors_drake.cli import make_parser
+    from smors_drake.jobs.sweep import load_sweep
+
+    args = make_parser().parse_args(["sweep", "energy", "--out", "runs/x"])
+    assert Path(args.sweep) == Path("diagrams/studies/energy_sweep_efficient.yaml")
+    _, gaits = load_sweep(Path(args.sweep))
+    assert [Path(path).name for _, path in gaits] == ["jump_efficient.yaml", "jump.yaml"]

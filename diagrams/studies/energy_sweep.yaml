@@ -1,7 +1,8 @@
 # Energy of jumping versus flying (paper, Fig. 4): the paper's jump (jump.yaml) with its
 # reference gravity morphed from 0 (pure forward translation at the hover height) to 1
 # (full gravity), all over the same forward distance. Not a scenario itself: run it with
-# `smors sweep energy --out DIR`. energy_sweep_efficient.yaml adds the energy-saving gait.
+# `smors sweep energy --sweep diagrams/studies/energy_sweep.yaml --out DIR`. energy_sweep_efficient.yaml
+# (the default sweep) adds the energy-saving gait.
 name: energy_sweep
 base_scenario: ../jump.yaml
 gravity_fractions: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]

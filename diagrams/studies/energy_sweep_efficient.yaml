@@ -1,8 +1,8 @@
 # The paper's Fig. 4 for two gaits on one figure: the energy-saving gait
 # (jump_efficient.yaml: level attitude, the legs carry the landing) and the paper's own
 # jump (jump.yaml), each with its reference gravity morphed from 0 to 1 over the same
-# forward distance. Run it with
-#   smors sweep energy --sweep diagrams/studies/energy_sweep_efficient.yaml --out DIR
+# forward distance. The default sweep: run it with
+#   smors sweep energy --out DIR
 name: energy_sweep_efficient
 gaits:
   - {label: efficient, base_scenario: ../jump_efficient.yaml}
