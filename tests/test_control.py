@@ -353,3 +353,19 @@ def test_forward_acceleration_range_against_a_linear_program(params, trim):
     lo, hi = forward_acceleration_range(model, trim.state.q_arms, np.radians(-23.5), -2.94,
                                         r.thrust_min_N, r.thrust_max_N)
     assert hi < 0.0
+
+
+def test_the_actuation_warnings_name_the_run_s_own_allocation():
+    """A bounded allocation that plans within the limits of the vehicle it knows, on a weaker simulated one,
+    is saturated by the actuators: the warning names that allocation and the model error (it used to name
+    the pseudo-inverse whatever the run used); the main job's commands held at their limits say so with it."""
+    from smors_drake.evaluation.metrics import run_metrics
+
+    weak = run(load_scenario(STEP, duration_s=0.5, overrides=["controller.allocation=bounded",
+                                                             "true_vehicle.rotor.thrust_max_N=4.5"]))
+    (warning,) = run_metrics(weak)["warnings"]
+    assert "outside the simulated vehicle's limits" in warning and "pseudoinverse" not in warning
+    assert "(allocation: bounded; the controller knows another vehicle" in warning
+    jump = run(load_scenario("diagrams/jump.yaml", duration_s=0.6))
+    (warning,) = run_metrics(jump)["warnings"]
+    assert "at their limits" in warning and "(allocation: bounded)" in warning and "tracking pays" in warning

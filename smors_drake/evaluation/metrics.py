@@ -120,13 +120,23 @@ def actuation_metrics(result) -> dict:
         "thrust_impulse_Ns": step_sum(result, "thrust_sum_N"),
     }
     warnings = []
+    loaded = result.loaded
+    allocation = getattr(loaded.scenario.controller, "allocation", None)  # the controller's, if it has one
+    named = [f"allocation: {allocation}"] if allocation else []
     if outside.any():
+        if loaded.true_params is not loaded.params:
+            named.append("the controller knows another vehicle: true_vehicle_overrides")
         warnings.append(
-            f"allocation commanded inputs outside the limits in {100 * outside.mean():.1f}% of steps; "
-            "the actuators saturated them (allocation: pseudoinverse)"
+            f"the controller commanded inputs outside the simulated vehicle's limits in {100 * outside.mean():.1f}% "
+            "of steps; the actuators saturated them" + (f" ({'; '.join(named)})" if named else "")
         )
     elif at_limit.any():
-        warnings.append(f"inputs at their limits in {100 * at_limit.mean():.1f}% of steps")
+        warnings.append(
+            f"inputs at their limits in {100 * at_limit.mean():.1f}% of steps"
+            + (f" ({'; '.join(named)})" if named else "")
+            + ": held there, never beyond, so where the motion asks for more than the rotors and tendons give, the "
+            "tracking pays (the report's reading of the run says why)"
+        )
     m["warnings"] = warnings
     return m
 
