@@ -246,3 +246,21 @@ def test_landing_touch_order_groups_a_rocking_landing():
     assert 0.04 < LANDING_GAP_S < 0.7
     assert landing_touch_order(t, masks) == [[3, 5, 1], [1, 5]]
     assert landing_touch_order(t, masks, gap_s=0.01) == [[3, 5], [1], [1, 5]]
+
+
+def test_back_arms_first_follows_the_heading_not_the_arm_numbers():
+    """The front arm is the one along the hub's horizontal velocity in the hub frame, so the same touch order
+    is "back arms first" flying along +x (front arm 1) and not flying along -x rotated by 120 deg (front arm
+    3 or 5); a landing on which a back arm never touched, or touched with the front one, does not count."""
+    import math
+
+    from smors_drake.evaluation.contact import back_arms_first, front_arm
+
+    assert front_arm(0.0) == 1 and front_arm(math.radians(120)) == 3 and front_arm(math.radians(-120)) == 5
+    assert front_arm(math.radians(100)) == 3  # the nearest arm, not an exact match
+    order = {3: 10, 5: 12, 1: 40}
+    assert back_arms_first(order, 0.0)
+    assert not back_arms_first(order, math.radians(120))  # arm 3 is in front and touched first
+    assert not back_arms_first({3: 10, 1: 40}, 0.0)  # arm 5 never touched
+    assert back_arms_first({3: 10, 5: 12}, 0.0)  # the front arm never touched
+    assert not back_arms_first({3: 10, 5: 12, 1: 12}, 0.0)  # front and back at the same step: not before it

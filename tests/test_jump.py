@@ -144,11 +144,14 @@ def test_the_transposed_attitude_lands_on_the_back_arms_first(jump_run):
 
     result = run(load_scenario(JUMP, overrides=["reference.attitude=velocity_transposed"]))
     assert result.status == "ok", result.error
-    transposed = contact_metrics(result)["landing_touch_order"]
-    velocity = json.loads((jump_run / "metrics.json").read_text())["landing_touch_order"]
-    assert len(transposed) >= 4 and len(velocity) >= 4, (transposed, velocity)
-    assert all(set(order[:2]) == {3, 5} for order in transposed), transposed
-    assert all(order[0] == 1 for order in velocity), velocity
+    transposed = contact_metrics(result)
+    velocity = json.loads((jump_run / "metrics.json").read_text())
+    orders = transposed["landing_touch_order"], velocity["landing_touch_order"]
+    assert len(orders[0]) >= 4 and len(orders[1]) >= 4, orders
+    assert all(set(order[:2]) == {3, 5} for order in orders[0]), orders
+    assert all(order[0] == 1 for order in orders[1]), orders
+    # the metric a study constrains (the heading is +x, so arm 1 is the front arm)
+    assert transposed["back_arms_first_fraction"] == 1.0 and velocity["back_arms_first_fraction"] == 0.0
 
 
 @pytest.fixture(scope="module")

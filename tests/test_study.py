@@ -203,6 +203,59 @@ def test_the_optimiser_is_reproducible_with_a_fixed_seed_and_finds_the_optimum(t
     assert all(later <= earlier for earlier, later in zip(best_so_far, best_so_far[1:], strict=False))
 
 
+class _ChoiceEngine(_QuadraticEngine):
+    """The quadratic bowl plus 5 for the pseudoinverse allocation (a categorical parameter), and a second metric
+    that falls as the first rises (a trade-off, so the Pareto front has more than one design)."""
+
+    def run(self, todo, out, done):
+        for p in todo:
+            self.calls += 1
+            x = np.array([np.mean(p.assignment[k]) for k in ("vehicle.rotor.tilt_rad", "controller.gains.k_R")])
+            f = float(np.sum(((x - self.target) / self.span) ** 2)) + 1.0
+            f += 5.0 if p.assignment["controller.allocation"] == "pseudoinverse" else 0.0
+            done({"name": p.name, "status": "ok", "propeller_energy_J": f, "thrust_max_N": float(x[0]),
+                  "peak_position_error_m": 0.1, "sim_time_s": 1.0, "duration_s": 1.0})
+        return False
+
+
+CHOICE = OPT.replace("    - {key: vehicle.rotor.tilt_rad",
+                     "    - {key: controller.allocation, choices: [pseudoinverse, bounded]}\n"
+                     "    - {key: vehicle.rotor.tilt_rad").replace(
+    "  evaluations: 60", "  pareto: [propeller_energy_J, thrust_max_N]\n  evaluations: 60")
+
+
+def test_a_categorical_parameter_is_searched_and_the_pareto_front_is_nondominated(tmp_path):
+    """A parameter with choices (e.g. the two readings of the paper's R_d) starts at its base choice (hover.yaml:
+    pseudoinverse) and the search leaves it for the better one; the Pareto front is exactly the feasible designs
+    no other one beats on both metrics (checked by brute force over every design)."""
+    from smors_drake.jobs.optimize import run_optimization
+
+    study = S.load_study(_write(tmp_path, "c.yaml", CHOICE.replace("SEED", "3")))
+    engine = _ChoiceEngine([0.7, 60.0], [0.45, 90.0])
+    points, rows, interrupted, extra = run_optimization(study, tmp_path / "c", engine)
+    assert points[0].assignment["controller.allocation"] == "pseudoinverse"  # the base design's choice
+    assert {p.assignment["controller.allocation"] for p in points} == {"pseudoinverse", "bounded"}
+    assert extra["best"]["x"]["controller.allocation"] == "bounded"
+    values = {r["name"]: (r["propeller_energy_J"], r["thrust_max_N"]) for r in rows}
+    front = {f["name"] for f in extra["pareto_front"]}
+    expected = {n for n, v in values.items()
+                if not any(w[0] <= v[0] and w[1] <= v[1] and w != v for w in values.values())}
+    assert len(front) >= 2 and front <= expected  # equal duplicates are listed once
+    assert {values[n] for n in front} == {values[n] for n in expected}
+
+
+@pytest.mark.parametrize("where,bad", [("objective: propeller_energy_J", "objective: energy_J"),
+                                       ("metric: peak_position_error_m", "metric: peak_position_err")])
+def test_an_objective_or_constraint_that_is_not_a_metric_is_refused_before_anything_runs(tmp_path, where, bad):
+    """A misspelt metric would score every design alike (issue #27, 2): refused at load, naming the key and the
+    nearest metric names; nothing runs."""
+    path = _write(tmp_path, "m.yaml", OPT.replace("SEED", "3").replace(where, bad))
+    with pytest.raises(ParameterError) as err:
+        S.load_study(path)
+    message = str(err.value)
+    assert str(path) in message and bad.split(": ")[1] in message and "did you mean" in message
+
+
 def test_infeasible_designs_rank_behind_every_feasible_one():
     from smors_drake.jobs.optimize import penalized
 
@@ -214,6 +267,9 @@ def test_infeasible_designs_rank_behind_every_feasible_one():
     early = penalized({"status": "lost_tracking", "sim_time_s": 1.0, "duration_s": 4.0}, design)
     assert feasible[1] and not slightly[1]
     assert feasible[0] < slightly[0] < badly[0] < late[0] < early[0]
+    # equally infeasible: the better objective ranks first, and still behind every feasible design
+    worse = penalized({"status": "ok", "propeller_energy_J": 20.0, "peak_position_error_m": 0.26}, design)
+    assert feasible[0] < slightly[0] < worse[0] < badly[0]
 
 
 # --- the physics the robustness study adds ---------------------------------------------------

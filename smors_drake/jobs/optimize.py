@@ -4,9 +4,11 @@ The parameters are searched in the box [lo, hi] normalised to [0, 1]^n, from x0 
 ``sigma0``; each generation's ``population`` designs run in parallel as points
 (``points/gNNN/pKK``). A design is feasible when its run ends ``ok`` and every constraint on
 its metrics holds; an infeasible one scores above every feasible one, less so the closer it
-came (rank-based CMA needs only the order). The first point is the base design (x0), so the
-report compares the best design with it. With a fixed ``seed`` a rerun asks for the same
-designs; a resumed run replays the finished generations from their points' results.
+came, and among equally infeasible ones by its objective (rank-based CMA needs only the order).
+The first point is the base design (x0), so the report compares the best design with it. With a
+fixed ``seed`` a rerun asks for the same designs; a resumed run replays the finished generations
+from their points' results. A parameter with ``choices`` is categorical (its coordinate's bins);
+``pareto`` names metrics whose front over the feasible designs is reported beside the best one.
 
 ``normalize_by`` (overrides such as ``reference.gravity_fraction=0.0``) also runs the base and
 the best designs under those overrides and reports the objective's ratio (the paper's Fig. 4
@@ -47,20 +49,38 @@ def penalized(row: dict, design) -> tuple[float, bool, float]:
     if not isinstance(objective, int | float) or not math.isfinite(objective):
         return INFEASIBLE * 3.0, False, violation + 1.0
     if violation > 0:
-        return INFEASIBLE * (1.0 + violation), False, violation
+        # ranked by the violation, then by the objective: designs that miss a constraint by the same amount
+        # (e.g. a fraction that is 0 for a whole family of designs) still tell the search which tracks better
+        return INFEASIBLE * (1.0 + violation) + min(max(float(objective), 0.0), 0.1 * INFEASIBLE), False, violation
     return float(objective), True, 0.0
 
 
-def _base_scalar(study, key) -> float:
-    """A parameter's base value; for a list key (e.g. the gains' three axes) their mean."""
-    value = base_value(study.base_loaded, key)
+def _base_scalar(study, p) -> float:
+    """A parameter's base value; for a list key (e.g. the gains' three axes) their mean; for a categorical
+    one the centre of its base choice's bin."""
+    value = base_value(study.base_loaded, p.key)
+    if p.choices:
+        if str(value) not in p.choices:
+            raise ParameterError(f"{study.path}: design parameter {p.key}: its base value {value!r} is not one of "
+                                 f"its choices {p.choices}")
+        return (p.choices.index(str(value)) + 0.5) / len(p.choices)
     return float(np.mean(value)) if isinstance(value, list) else float(value)
 
 
+def choice_of(p, x: float) -> str:
+    """The choice whose bin of [0, 1] holds x (equal bins, in the file's order)."""
+    n = len(p.choices)
+    return p.choices[min(max(int(math.floor(float(x) * n)), 0), n - 1)]
+
+
 def assignment_of(study, x) -> dict:
-    """key -> value of a design vector x; a list key gets x in every element (one value for all axes)."""
+    """key -> value of a design vector x; a list key gets x in every element (one value for all axes); a
+    categorical key its choice."""
     out = {}
     for p, v in zip(study.design.parameters, x, strict=True):
+        if p.choices:
+            out[p.key] = choice_of(p, v)
+            continue
         base = base_value(study.base_loaded, p.key)
         out[p.key] = [float(v)] * len(base) if isinstance(base, list) else float(v)
     return out
@@ -68,11 +88,11 @@ def assignment_of(study, x) -> dict:
 
 def _bounds(study):
     d = study.design
-    lo = np.array([p.lo for p in d.parameters])
-    hi = np.array([p.hi for p in d.parameters])
-    x0 = np.array([p.x0 if not math.isnan(p.x0) else _base_scalar(study, p.key) for p in d.parameters])
+    lo = np.array([0.0 if p.choices else p.lo for p in d.parameters])
+    hi = np.array([1.0 if p.choices else p.hi for p in d.parameters])
+    x0 = np.array([p.x0 if not (math.isnan(p.x0) or p.choices) else _base_scalar(study, p) for p in d.parameters])
     for p, v in zip(d.parameters, x0, strict=True):
-        if not p.lo <= v <= p.hi:
+        if not p.choices and not p.lo <= v <= p.hi:
             raise ParameterError(f"{study.path}: design parameter {p.key}: its base value {v} is outside "
                                  f"[{p.lo}, {p.hi}]; give x0 or widen the bounds")
     return lo, hi, x0
@@ -84,14 +104,17 @@ def check_optimization(study) -> None:
     lo, hi, x0 = _bounds(study)
     names = [p.key for p in study.design.parameters]
     for k, key in enumerate(names):
-        for end in (lo[k], hi[k]):
+        choices = study.design.parameters[k].choices
+        ends = [(j + 0.5) / len(choices) for j in range(len(choices))] if choices else (lo[k], hi[k])
+        for end in ends:
             x = x0.copy()
             x[k] = end
             try:
                 make_point(study, "check", assignment_of(study, x), 0)
             except ParameterError as e:
-                raise ParameterError(f"{study.path}: design parameter {key} = {end} (the end of its range) is "
-                                     f"refused: {e}") from None
+                shown = repr(choice_of(study.design.parameters[k], end)) if choices else end
+                raise ParameterError(f"{study.path}: design parameter {key} = {shown} (the end of its range, or "
+                                     f"one of its choices) is refused: {e}") from None
 
 
 def _point_or_refusal(study, name, assignment, index):
@@ -124,6 +147,7 @@ def run_optimization(study, out, engine=None, progress=None, recompute_changed: 
                                         engine=engine)
     points.append(base_point)
     rows += base_rows
+    _require_numeric_metrics(study, base_rows)
     gen = 0
     try:
         while not interrupted and not es.stop() and len(points) - 1 < d.evaluations:
@@ -170,6 +194,46 @@ def run_optimization(study, out, engine=None, progress=None, recompute_changed: 
     return points, rows, interrupted, extra
 
 
+def _require_numeric_metrics(study, base_rows) -> None:
+    """Stop (before any generation) when the base design ran but the objective or a constraint is not a number
+    in its results (e.g. a list-valued metric): every design would score alike and nothing be optimised."""
+    d = study.design
+    row = base_rows[0] if base_rows else {}
+    if row.get("status") in ("refused", "failed", None):
+        return  # judged below like any design; its error is in its row
+    for name in [d.objective, *(c.metric for c in d.constraints), *d.pareto]:
+        value = row.get(name)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ParameterError(f"{study.path}: design metric {name!r} is {value!r} in the base design's results "
+                                 "(points/base/metrics.json), not a number: the objective, constraints and "
+                                 "pareto metrics must be scalar metrics of a run")
+
+
+def pareto_front(study, points, rows) -> list[dict]:
+    """The feasible designs (status ok, constraints met) that no other feasible design beats or equals on every
+    metric of ``design.pareto`` (all minimised), sorted by the first: name, values, x."""
+    d = study.design
+    if not d.pareto:
+        return []
+    cands = []
+    for p, row in finished_pairs(points, rows):
+        _, feasible, _ = penalized(row, d)
+        values = [row.get(m) for m in d.pareto]
+        if feasible and all(isinstance(v, int | float) and math.isfinite(v) for v in values):
+            cands.append((p, row, np.array(values, float)))
+    front = []
+    for p, row, v in cands:
+        dominated = any(np.all(w <= v) and np.any(w < v) for _, _, w in cands)
+        duplicate = any(np.all(f["_v"] == v) for f in front)
+        if not dominated and not duplicate:
+            front.append({"name": p.name, "values": dict(zip(d.pareto, v.tolist(), strict=True)),
+                          "x": p.assignment, "row": _scalars(row), "_v": v})
+    front.sort(key=lambda f: tuple(f["_v"]))
+    for f in front:
+        del f["_v"]
+    return front
+
+
 def optimization_metrics(study, points, rows, history, x0, wall_s: float) -> dict:
     """The best feasible design, the base design's score, the convergence history."""
     d = study.design
@@ -192,9 +256,11 @@ def optimization_metrics(study, points, rows, history, x0, wall_s: float) -> dic
     return {
         "optimization": {"objective": d.objective, "constraints": [c.__dict__ for c in d.constraints],
                          "parameters": [p.__dict__ | {"base": float(v)} for p, v in zip(d.parameters, x0, strict=True)],
+                         "pareto": list(d.pareto),
                          "evaluations": sum(len(g) for g in history), "generations": len(history),
                          "population": d.population, "sigma0": d.sigma0, "seed": d.seed, "wall_time_s": wall_s},
         "convergence": convergence,
+        "pareto_front": pareto_front(study, points, rows),
         "best": None if best is None else {"name": best[0].name, "objective": best[2], "x": best[0].assignment,
                                            "row": _scalars(best[1])},
         "base_design": None if base is None else {"objective": base[2] if base[3] else None, "feasible": base[3],

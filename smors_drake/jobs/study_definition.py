@@ -15,6 +15,7 @@ design. Running a study is ``jobs.study``.
 """
 
 import dataclasses
+import difflib
 import itertools
 import math
 from pathlib import Path
@@ -76,12 +77,16 @@ class MonteCarlo:
 
 @dataclasses.dataclass
 class Parameter:
-    """One design variable of an optimisation, searched within [lo, hi] from x0 (NaN: the base value)."""
+    """One design variable of an optimisation, searched within [lo, hi] from x0 (NaN: the base value).
+
+    With ``choices`` (e.g. the two readings of the paper's R_d) the variable is categorical: CMA-ES searches
+    its coordinate in [0, 1], split into equal bins, one per choice; lo, hi and x0 are not used."""
 
     key: str = ""
     lo: float = 0.0
     hi: float = 1.0
     x0: float = math.nan
+    choices: list[str] = dataclasses.field(default_factory=list)
 
 
 @dataclasses.dataclass
@@ -107,6 +112,9 @@ class CmaEs:
     # Also run the base and the best designs with these overrides and report the objective's ratio
     # (e.g. ["reference.gravity_fraction=0.0"]: energy relative to the same design's pure flight).
     normalize_by: list[str] = dataclasses.field(default_factory=list)
+    # Metrics (all minimised) whose Pareto front over the feasible designs the report gives beside the best
+    # one, e.g. [paper_fig3_error_ratio, propeller_energy_J, thrust_max_N].
+    pareto: list[str] = dataclasses.field(default_factory=list)
 
 
 @dataclasses.dataclass
@@ -213,11 +221,16 @@ def load_study(path, overrides=()) -> Study:
         c.require(bool(d.parameters), "design.parameters", d.parameters, "at least one parameter")
         for k, par in enumerate(d.parameters):
             c.require(bool(par.key), f"design.parameters[{k}].key", par.key, "a dotted scenario or vehicle key")
+            if par.choices:
+                c.require(len(set(par.choices)) == len(par.choices) >= 2, f"design.parameters[{k}].choices",
+                          par.choices, "at least two different values")
+                continue
             c.require(math.isfinite(par.lo) and math.isfinite(par.hi) and par.lo < par.hi,
                       f"design.parameters[{k}].hi", par.hi, f"> lo = {par.lo} (finite)")
             c.require(math.isnan(par.x0) or par.lo <= par.x0 <= par.hi, f"design.parameters[{k}].x0", par.x0,
                       f"within [{par.lo}, {par.hi}] (or absent: the base value)")
         c.require(bool(d.objective), "design.objective", d.objective, "a metric name, e.g. propeller_energy_J")
+        _check_metric_names(c, d)
     c.raise_if_any()
     try:
         loaded = load_scenario(base, overrides=cfg.overrides)
@@ -231,6 +244,23 @@ def load_study(path, overrides=()) -> Study:
         except ParameterError as e:
             raise ParameterError(f"{path}: design key '{key}': {e} in {base}") from None
     return study
+
+
+def _check_metric_names(c, d: CmaEs) -> None:
+    """The objective, the constraints and the Pareto metrics must be numbers a run writes (the catalogue of
+    reports/catalog.py; a plugin adds its own metrics to ``METRICS`` there): a misspelt one would otherwise
+    score every design alike and nothing would be optimised."""
+    from smors_drake.reports.catalog import METRICS
+
+    known = sorted(METRICS)
+    hint = "a scalar metric of a run, e.g. propeller_energy_J, peak_position_error_m (reports/catalog.py lists them)"
+    wanted = [("design.objective", d.objective)]
+    wanted += [(f"design.constraints[{k}].metric", con.metric) for k, con in enumerate(d.constraints)]
+    wanted += [(f"design.pareto[{k}]", name) for k, name in enumerate(d.pareto)]
+    for where, name in wanted:
+        if name and name not in known:
+            close = difflib.get_close_matches(name, known, n=3)
+            c.require(False, where, name, hint + (f"; did you mean {', '.join(close)}?" if close else ""))
 
 
 def design_keys(study: Study) -> list[str]:

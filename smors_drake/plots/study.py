@@ -124,3 +124,48 @@ def convergence_figure(convergence: list[dict], base_objective, objective: str, 
     ax.set_title("CMA-ES convergence (infeasible designs are left out)", fontsize=9)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def pareto_figure(rows: list[dict], metrics: dict, path) -> bool:
+    """The first Pareto metric against the second over every ok design (coloured by the third, if any), the
+    feasible ones (constraints met) in colour, the others grey, the front ringed; False if nothing to draw."""
+    opt = metrics["optimization"]
+    names = opt["pareto"]
+    front = {f["name"] for f in metrics.get("pareto_front") or []}
+
+    def feasible(r) -> bool:
+        for c in opt["constraints"]:
+            v = _float(r.get(c["metric"]))
+            if not (math.isfinite(v) and c["min"] <= v <= c["max"]):
+                return False
+        return True
+
+    ok = [r for r in rows if r.get("status") == "ok" and all(math.isfinite(_float(r.get(n))) for n in names[:2])]
+    if not ok:
+        return False
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
+    grey = [r for r in ok if not feasible(r)]
+    good = [r for r in ok if feasible(r)]
+    if grey:
+        ax.plot([_float(r[names[0]]) for r in grey], [_float(r[names[1]]) for r in grey], ".", color="0.75",
+                label="ok, a constraint missed")
+    if good:
+        x = [_float(r[names[0]]) for r in good]
+        y = [_float(r[names[1]]) for r in good]
+        if len(names) > 2:
+            c = [_float(r.get(names[2])) for r in good]
+            sc = ax.scatter(x, y, c=c, s=14, cmap="viridis", label="feasible")
+            fig.colorbar(sc, ax=ax, label=names[2])
+        else:
+            ax.plot(x, y, "o", ms=4, label="feasible")
+        on = [r for r in good if r["name"] in front]
+        ax.plot([_float(r[names[0]]) for r in on], [_float(r[names[1]]) for r in on], "o", ms=9, mfc="none",
+                mec="crimson", label=f"Pareto front ({len(on)})")
+    ax.set_xlabel(names[0])
+    ax.set_ylabel(names[1])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    ax.set_title(f"{len(ok)} ok designs of {len(rows)}", fontsize=9)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True

@@ -46,6 +46,10 @@ METRICS = {
     "contact_intervals_s": ("contact and impulse", "s", "when any tip touched the ground"),
     "first_touch_order": ("contact and impulse", "", "soft arms in the order they first touched"),
     "landing_touch_order": ("contact and impulse", "", "per landing, the soft arms in the order their tips touched"),
+    "landing_back_arms_first": ("contact and impulse", "", "per landing, whether both back arms (the two not along "
+                                "the hub's horizontal velocity) touched before the front arm"),
+    "back_arms_first_fraction": ("contact and impulse", "", "fraction of landings on which both back arms touched "
+                                 "before the front arm (the paper's Fig. 3: all of them)"),
     "first_touch_time_s": ("contact and impulse", "s", "first touch per soft arm"),
     "weight_impulse_Ns": ("contact and impulse", "N s", "the weight's impulse M g T"),
     "ground_vertical_impulse_Ns": ("contact and impulse", "N s", "vertical impulse of the ground on the tips"),
@@ -78,6 +82,8 @@ METRICS = {
     "reference_kind": ("reference", "", "the reference variant"),
     "gravity_fraction": ("reference", "", "the bouncing ball's gravity fraction"),
     "reference_distance_m": ("reference", "m", "the ball's forward distance over the run"),
+    "paper_fig3_error_ratio": ("tracking", "", "the larger of peak |e_p| / 0.09 m and peak e_R / 8 deg over the "
+                               "whole run: at most 1 meets the paper's Fig. 3 (its peaks, which occur in contact)"),
     "reference_contact_intervals_s": ("reference", "s", "when the ball is in contact"),
     "paper_attitude_authority": ("reference", "", "forward-acceleration authority at the paper's landing pitch"),
     "vehicle_summary": ("reference", "", "the vehicle's numbers the report cites"),

@@ -103,8 +103,10 @@ def _optimization_section(metrics: dict) -> str:
         return text + "<p><b>No feasible design was found.</b></p>"
     rows = []
     for p in opt["parameters"]:
-        rows.append(f"<tr><td><code>{html.escape(p['key'])}</code></td><td>[{p['lo']:g}, {p['hi']:g}]</td>"
-                    f"<td>{_f(p['base'], '.4g')}</td><td>{_f(best['x'][p['key']], '.4g')}</td></tr>")
+        span = " or ".join(p["choices"]) if p.get("choices") else f"[{p['lo']:g}, {p['hi']:g}]"
+        base_x = (base or {}).get("x", {}).get(p["key"], p["base"])
+        rows.append(f"<tr><td><code>{html.escape(p['key'])}</code></td><td>{html.escape(span)}</td>"
+                    f"<td>{_f(base_x, '.4g')}</td><td>{_f(best['x'][p['key']], '.4g')}</td></tr>")
     for key, label, fmt in ((objective, f"objective {objective}", ".4g"),
                             ("peak_position_error_m", "peak |e_p| [m]", ".3f"),
                             ("peak_attitude_error_deg", "peak e_R [deg]", ".1f"),
@@ -128,7 +130,30 @@ def _optimization_section(metrics: dict) -> str:
         text += (f"<p>Normalised by the same design with {', '.join(html.escape(o) for o in norm['overrides'])}: "
                  f"{'; '.join(parts) or 'not available (a normalising run was not ok)'}"
                  f" (the paper: about {paper.ENERGY_NORMALIZED_AT_FULL_GRAVITY:g} at full gravity).</p>")
-    return text
+    return text + _pareto_section(metrics)
+
+
+def _pareto_section(metrics: dict) -> str:
+    """The feasible designs that no other beats on every one of the Pareto metrics, one row each."""
+    opt, front = metrics["optimization"], metrics.get("pareto_front") or []
+    names = opt.get("pareto") or []
+    if not names:
+        return ""
+    if not front:
+        return "<h3>Pareto front</h3><p>No feasible design, so no front.</p>"
+    keys = [p["key"] for p in opt["parameters"]]
+    short = [k.split(".")[-1] for k in keys]
+    head = "".join(f"<th>{html.escape(n)}</th>" for n in ["design", *names, *short])
+    body = []
+    for f in front:
+        cells = [f"<td>{html.escape(f['name'])}</td>"]
+        cells += [f"<td>{_f(f['values'][n], '.4g')}</td>" for n in names]
+        cells += [f"<td>{_f(f['x'].get(k), '.3g')}</td>" for k in keys]
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    return (f"<h3>Pareto front</h3><p>{len(front)} feasible designs that no other feasible design beats on "
+            f"every one of {', '.join(html.escape(n) for n in names)} (all minimised), sorted by the first; the "
+            "design columns are the parameters above, by their last key.</p><div style='overflow-x:auto'><table>"
+            f"<tr>{head}</tr>{''.join(body)}</table></div>")
 
 
 def write_design_study_report(out) -> Path:
@@ -168,5 +193,11 @@ def write_study_outputs(out) -> None:
                              out / "convergence.png")
         figures.append((out / "convergence.png", "CMA-ES: best feasible objective so far, and each generation's "
                                                  "best and median, against evaluations; dashed: the base design."))
+        names = metrics["optimization"].get("pareto") or []
+        if len(names) >= 2 and rows and P.pareto_figure(rows, metrics, out / "pareto.png"):
+            figures.append((out / "pareto.png", f"Every evaluated design that ended ok: {names[0]} against "
+                                                f"{names[1]}" + (f", coloured by {names[2]}" if len(names) > 2 else "")
+                           + "; ringed: the Pareto front over all of them; grey: ok but infeasible (a constraint "
+                             "missed)."))
     write_figure_list(out, figures)
     write_design_study_report(out)

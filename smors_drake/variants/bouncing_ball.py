@@ -100,7 +100,13 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
         from smors_drake.evaluation.actuation import landing_pitch_authority
 
         ball = result.built.systems["ball"]
+        s = result.series
+        ratio = None
+        if len(s.get("position_error_m", [])):  # the paper's Fig. 3 as one number a study can minimise
+            ratio = max(float(s["position_error_m"].max()) / paper.JUMP_PEAK_POSITION_ERROR_M,
+                        float(s["attitude_error_deg"].max()) / paper.JUMP_PEAK_ATTITUDE_ERROR_DEG)
         return {
+            "paper_fig3_error_ratio": ratio,
             "reference_contact_intervals_s": [list(iv) for iv in ball.contact_intervals(result.sim_time_s)],
             "gravity_fraction": ball.c.gravity_fraction,
             "reference_distance_m": float(ball.c.forward_speed_mps * result.sim_time_s),
@@ -140,14 +146,14 @@ def _attitude_paragraph(metrics: dict) -> str:
             "most of the time; landing level, the legs take the landing."
         )
     if ball.get("attitude") == "velocity_transposed":
-        landings = metrics.get("landing_touch_order") or []
-        back_first = sum(set(order[:2]) == {3, 5} for order in landings)
+        landings = metrics.get("landing_back_arms_first") or []
+        back_first = sum(landings)
         return (
             "(1) This run reads the paper's desired attitude as the <b>transpose</b> of the velocity-aligned frame "
             "(reference.attitude: velocity_transposed; the paper's printed frame has det -1, so both readings are "
             f"candidates): the hub pitches by about {pitch:.1f} deg nose-up before each landing and nose-down after "
-            f"it. The two back arms (3 and 5) touched first at {back_first} of its {len(landings)} landings (the "
-            "paper reports the back arms first)."
+            f"it. The two back arms touched before the front one at {back_first} of its {len(landings)} landings "
+            "(the paper reports the back arms first)."
         )
     if ball.get("attitude") == "level":
         return (
