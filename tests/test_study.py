@@ -387,3 +387,30 @@ def test_study_takes_set_on_the_command_line(tmp_path):
     rows = _results(out / "results.csv")
     assert len(rows) == 6 and {float(r["sim_time_s"]) for r in rows} == {0.1}
     assert "--set duration_s=0.1" in (out / "study.yaml").read_text()
+
+
+def test_a_study_on_a_base_study_keeps_its_design_and_overrides_and_changes_its_scenario(tmp_path):
+    """``base_study``: the base's design and overrides (first) with this file's base_scenario (rebased) and
+    overrides (after); the recorded definition changes when the base does (so a resume notices); a cycle and
+    a missing base are refused."""
+    from smors_drake.jobs.rundir import definition_copy
+
+    (tmp_path / "bases").mkdir()
+    base = _write(tmp_path / "bases", "base.yaml", MC.replace("SAMPLES", "3"))
+    child = _write(tmp_path, "child.yaml", "name: child\nbase_study: bases/base.yaml\nbase_scenario: BASE/step.yaml\n"
+                   "overrides: ['vehicle.rotor.tilt_rad=0.55']\n")
+    study = S.load_study(child)
+    assert study.base == DIAGRAMS / "step.yaml" and study.config.name == "child"
+    assert study.config.overrides == ["duration_s=0.2", "vehicle.rotor.tilt_rad=0.55"]
+    assert isinstance(study.design, S.MonteCarlo) and study.design.samples == 3
+    assert len(S.study_points(study)) == 3
+    inherited = _write(tmp_path, "inherits.yaml", "name: inherits\nbase_study: bases/base.yaml\n")
+    assert S.load_study(inherited).base.resolve() == DIAGRAMS / "hover.yaml"  # the base's scenario, rebased
+    before = definition_copy(child)
+    base.write_text(base.read_text().replace("samples: 3", "samples: 4"))
+    assert definition_copy(child) != before
+    loop = _write(tmp_path / "bases", "base.yaml", "name: loop\nbase_study: ../child.yaml\n")
+    with pytest.raises(ParameterError, match="cycle"):
+        S.load_study(loop)
+    with pytest.raises(ParameterError, match="base_study"):
+        S.load_study(_write(tmp_path, "none.yaml", "name: none\nbase_study: nowhere.yaml\n"))

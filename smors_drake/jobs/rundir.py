@@ -66,11 +66,28 @@ def staged_run_dir(out, overwrite: bool):
         shutil.rmtree(old, ignore_errors=True)
 
 
+def _base_study(path) -> Path | None:
+    """The file a study's ``base_study`` names, if it names one that exists."""
+    from smors_drake.yaml_io import ParameterError, read_document
+
+    try:
+        _, raw = read_document(path)
+    except ParameterError:
+        return None
+    base = raw.get("base_study") if isinstance(raw, dict) else None
+    found = Path(path).parent / base if isinstance(base, str) and base else None
+    return found if found is not None and found.is_file() and found.resolve() != Path(path).resolve() else None
+
+
 def definition_copy(path, overrides=()) -> str:
     """The text a sweep or study directory keeps of its definition file: the file, and the command line's
     ``--set`` overrides (which apply after the file's ``overrides:``) in a closing comment, so that the
     same command resumes there and another is refused."""
     text = Path(path).read_text()
+    base = _base_study(path)
+    if base is not None:  # a study on a base study: a change to the base is a different study too
+        text += f"\n# base_study {base.name}:\n" + "".join(f"#   {line}\n" for line in
+                                                          definition_copy(base).splitlines())
     if overrides:
         text += ("\n# smors --set, after the file's overrides (rerun with the same --set to resume):\n"
                  + "".join(f"#   --set {item}\n" for item in overrides))

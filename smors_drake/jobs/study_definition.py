@@ -18,12 +18,13 @@ import dataclasses
 import difflib
 import itertools
 import math
+import os
 from pathlib import Path
 
 import numpy as np
 
 from smors_drake.jobs.worker import Point, load_point
-from smors_drake.yaml_io import Checker, ParameterError, load_typed, spec
+from smors_drake.yaml_io import Checker, ParameterError, spec
 
 
 @dataclasses.dataclass
@@ -123,6 +124,9 @@ class StudyConfig:
 
     name: str = "study"
     description: str = ""
+    # Another study file (relative to this one) whose keys are this one's defaults: e.g. its Monte Carlo
+    # design run on another base_scenario. Its overrides come first, this file's after them.
+    base_study: str = ""
     base_scenario: str = ""  # relative to the study file
     overrides: list[str] = dataclasses.field(default_factory=list)  # KEY=VALUE for every point (as --set)
     # > 0: each point's duration is this distance over its reference.forward_speed_mps (whole plant steps)
@@ -178,6 +182,37 @@ def base_value(loaded, key: str):
     return obj
 
 
+def load_study_config(path: Path, chain: tuple[Path, ...] = ()) -> StudyConfig:
+    """The study file on its ``base_study`` (recursively): the base's keys are this file's defaults, its
+    base_scenario rebased onto this file's folder, its overrides before this file's; a cycle is refused."""
+    from smors_drake.yaml_io import load_text, read_document, untagged_variants
+
+    path = Path(path)
+    resolved = path.resolve()
+    if resolved in chain:
+        raise ParameterError(f"{path}: key 'base_study': the bases form a cycle "
+                             f"({' -> '.join(str(p) for p in (*chain, resolved))})")
+    text, raw = read_document(path)
+    base = raw.get("base_study") if isinstance(raw, dict) else None
+    if not base:
+        return load_text(text, raw, StudyConfig, str(path))
+    base_path = path.parent / str(base)
+    if not isinstance(base, str) or not base_path.is_file():
+        raise ParameterError(f"{path}: key 'base_study' = {base!r}: no such study file ({base_path})")
+    defaults = load_study_config(base_path, (*chain, resolved))
+    if defaults.base_scenario:
+        defaults.base_scenario = os.path.relpath(base_path.parent / defaults.base_scenario, path.parent)
+    untagged = untagged_variants(raw, StudyConfig)
+    if untagged:
+        raise ParameterError(f"{path}: key '{untagged[0]}' must name its kind (a tag such as "
+                             f"!{type(defaults.design).__name__} {{...}}) in a study with a base_study")
+    cfg = load_text(text, raw, StudyConfig, str(path), defaults)
+    if "overrides" in raw:
+        cfg.overrides = [*defaults.overrides, *cfg.overrides]
+    cfg.base_study = ""
+    return cfg
+
+
 def load_study(path, overrides=()) -> Study:
     """The study file, checked: its keys and ranges, its base scenario with the study's overrides
     (``overrides``: KEY=VALUE after the file's own, the command line's ``--set``)."""
@@ -185,7 +220,7 @@ def load_study(path, overrides=()) -> Study:
     from smors_drake.yaml_io import check_schema
 
     path = Path(path)
-    cfg = load_typed(path, StudyConfig)
+    cfg = load_study_config(path)
     cfg.overrides = [*cfg.overrides, *overrides]
     c = Checker(str(path))
     check_schema(c, cfg)
