@@ -145,3 +145,29 @@ def test_log_period_is_whole_plant_steps_and_checked():
     assert load_scenario("diagrams/jump.yaml", time_step_s=h).log_period_s == pytest.approx(2 * h)
     with pytest.raises(ParameterError, match="log_period_s"):
         load_scenario("diagrams/jump.yaml", overrides=["log_period_s=0.0"])
+
+
+def test_the_build_sheet_by_hand_on_the_default_vehicle():
+    """model.buildable against a hand calculation from default_vehicle.yaml: mass 1.2 + 6 x 0.065 + 3 x (0.06 +
+    0.045 + 0.01) = 1.935 kg; thrust-to-weight 6 x 9 / (1.935 x 9.81); at 9 N a rotor with c_f = 1.5e-5 N s^2
+    turns at sqrt(9 / 1.5e-5) rad/s = 7397 rpm, 8.04 V back-EMF at 920 rpm/V (3S); EI = k L = 6 x 0.20 = 8 x
+    0.15 = 1.2 N m^2, and a solid 12 mm radius beam needs E = 1.2 / (pi 0.012^4 / 4) = 73.7 MPa."""
+    import math
+
+    from smors_drake.model.buildable import material_for, vehicle_sheet
+    from smors_drake.params import load_vehicle
+
+    s = vehicle_sheet(load_vehicle())
+    assert s["total_mass_kg"] == pytest.approx(1.935, abs=1e-12)
+    assert s["thrust_to_weight"] == pytest.approx(54.0 / (1.935 * 9.81), rel=1e-12)
+    assert s["rotor_speed_at_max_rpm"] == pytest.approx(math.sqrt(9.0 / 1.5e-5) * 60 / (2 * math.pi), rel=1e-12)
+    assert s["rotor_speed_at_max_rpm"] == pytest.approx(7397, abs=1)
+    assert s["back_emf_at_max_V"] == pytest.approx(8.04, abs=0.01) and s["battery_cells"] == 3
+    # tilted rotors spend more than the weight in hover (here 1.30 of it: 35 deg rigid tilts, the soft arms'
+    # propellers tilted further by the arms' rest curvature)
+    assert 1.935 * 9.81 < sum(s["hover_thrust_N"]) < 1.935 * 9.81 / math.cos(0.611 + 0.3)
+    for seg in s["segments"]:
+        assert seg["EI_Nm2"] == pytest.approx(1.2, rel=1e-12)
+        assert seg["youngs_modulus_Pa"] == pytest.approx(73.7e6, rel=1e-3)
+    assert material_for(73.7e6) == "TPU 60-70D" and material_for(2e6).startswith("silicone")
+    assert material_for(5e9).startswith("nearest: PA12")
