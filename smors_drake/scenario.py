@@ -113,6 +113,13 @@ class Scenario:
     plugins: list[str] = dataclasses.field(default_factory=list)
     # Vehicle parameter file, relative to the scenario file; empty = packaged default.
     vehicle_file: str = ""
+    # Scenario files (relative to this file) that `smors simulate` also runs, after this one, into
+    # OUT/compare/<file stem>/, and whose headline numbers this run's report shows first, beside its own
+    # (the main job: the identified paper design). Sweeps and studies do not run them; a compared run's
+    # own compare_with is not followed; a run's recorded scenario.yaml holds none (they are runs of their
+    # own, each with its scenario.yaml), and they are not part of the run's fingerprint. Not inherited from a
+    # base_scenario.
+    compare_with: list[str] = dataclasses.field(default_factory=list)
     # Model error: the simulated vehicle differs from the one the controller, the trims and the references
     # know by these vehicle keys, KEY=VALUE as in --set (e.g. "hub.mass_kg=1.32"); --set true_vehicle.KEY=VALUE
     # appends one. Empty: the plant is the vehicle the controller knows.
@@ -233,6 +240,10 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
     c.number("simulator.accuracy", s.simulator.accuracy, 0.0, 1.0, lo_open=True, allowed="0 < accuracy <= 1")
     c.number("simulator.start_time", s.simulator.start_time, 0.0, 0.0, allowed="0 (runs start at t = 0)")
     c.nonnegative("simulator.target_realtime_rate", s.simulator.target_realtime_rate)
+    here = Path(loaded.path).parent if loaded.path is not None else Path(".")
+    for k, name in enumerate(s.compare_with):
+        c.require((here / name).is_file(), f"compare_with[{k}]", name,
+                  f"an existing scenario file (relative to {here})")
     init = s.initial
     if init.arm_curvature_rad and s.arm_model == "rigid":
         c.require(False, "initial.arm_curvature_rad", init.arm_curvature_rad,
@@ -401,6 +412,8 @@ def _load_layered(path: Path, chain: tuple[Path, ...]) -> Scenario:
     scenario = load_text(text, raw, Scenario, str(path), defaults)
     if defaults is not None:  # a base's plugins define its kinds: the child's list adds to them, not replaces
         scenario.plugins = defaults.plugins + [p for p in scenario.plugins if p not in defaults.plugins]
+        if "compare_with" not in raw:  # what the base's own runs are compared with: not inherited
+            scenario.compare_with = []
     scenario.base_scenario = ""
     return scenario
 
@@ -419,6 +432,7 @@ def _rebased(scenario: Scenario, base_dir: Path, child_dir: Path) -> Scenario:
 
     scenario.vehicle_file = rebase(scenario.vehicle_file)
     scenario.plugins = [rebase(name) for name in scenario.plugins]
+    scenario.compare_with = [rebase(name) for name in scenario.compare_with]
     return scenario
 
 

@@ -377,14 +377,17 @@ def untagged_variants(raw: Any, schema, prefix: str = "") -> list[str]:
         if name in fields:
             out += untagged_variants(value, fields[name], f"{prefix}.{name}" if prefix else str(name))
     return out
+
+
 def fingerprint_texts(loaded) -> tuple[str, str]:
     """What a loaded scenario's fingerprint hashes: (the effective scenario's YAML without where its
-    vehicle and plugin files sit, the vehicle's YAML). What the files hold counts (the vehicle's
-    parameters are in the second text; a plugin's variant is in the first as its tag and fields)."""
+    vehicle and plugin files sit and without the runs it is compared with, the vehicle's YAML). What the
+    files hold counts (the vehicle's parameters are in the second text; a plugin's variant is in the first
+    as its tag and fields)."""
     import copy
 
     scenario = copy.deepcopy(loaded.scenario)
-    scenario.vehicle_file, scenario.plugins = "", []
+    scenario.vehicle_file, scenario.plugins, scenario.compare_with = "", [], []
     return scenario_yaml(scenario), vehicle_yaml(loaded.params)
 
 

@@ -130,3 +130,34 @@ def test_a_runs_scenario_yaml_is_the_whole_effective_scenario(tmp_path):
     rerun = load_scenario(out / "scenario.yaml").scenario
     original = load_scenario(child).scenario
     assert _same_but(rerun, original, vehicle_file=0)
+
+
+def test_compare_with_runs_the_other_scenario_beside_this_one_and_reports_its_own_numbers(tmp_path):
+    """``compare_with``: ``smors simulate`` runs the named file into OUT/compare/<stem>/ and the report tables
+    that run's numbers (read from its own metrics.json, which differ from this run's: another attitude); the
+    recorded scenario.yaml names none and the fingerprint ignores it; a child of the scenario does not inherit
+    it; a missing file is refused before anything runs."""
+    import json
+
+    from smors_drake.yaml_io import scenario_fingerprint
+
+    main_file = tmp_path / "main.yaml"
+    main_file.write_text(f"base_scenario: {JUMP}\nname: main\nduration_s: 0.4\ncompare_with: [other.yaml]\n")
+    (tmp_path / "other.yaml").write_text(f"base_scenario: {JUMP}\nname: other\nduration_s: 0.4\n"
+                                         "reference: !BouncingBall {attitude: velocity_transposed}\n")
+    out = tmp_path / "run"
+    assert main(["simulate", str(main_file), "--out", str(out)]) == 0
+    mine = json.loads((out / "metrics.json").read_text())
+    theirs = json.loads((out / "compare/other/metrics.json").read_text())
+    row = mine["comparisons"][0]
+    assert row["run_dir"] == "compare/other" and row["name"] == "other"
+    assert row["peak_attitude_error_deg"] == theirs["peak_attitude_error_deg"] != mine["peak_attitude_error_deg"]
+    assert f"{theirs['peak_attitude_error_deg']:.1f}" in (out / "report.html").read_text()
+    assert "compare_with: []" in (out / "scenario.yaml").read_text()
+    assert scenario_fingerprint(load_scenario(main_file)) == scenario_fingerprint(load_scenario(out / "scenario.yaml"))
+    child = tmp_path / "child.yaml"
+    child.write_text("base_scenario: main.yaml\nname: child\n")
+    assert load_scenario(child).scenario.compare_with == []
+    main_file.write_text(main_file.read_text().replace("other.yaml", "missing.yaml"))
+    with pytest.raises(ParameterError, match=r"compare_with\[0\].*missing.yaml"):
+        load_scenario(main_file)

@@ -8,6 +8,7 @@ as written by the user is kept as ``scenario_source.yaml``.
 """
 
 import copy
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -41,6 +42,7 @@ def write_effective_scenario(out: Path, loaded, source_text: str | None = None) 
 
     scenario = copy.deepcopy(loaded.scenario)
     scenario.vehicle_file = "vehicle.yaml"
+    scenario.compare_with = []  # the compared runs are runs of their own, in compare/, each with its scenario.yaml
     plugins = []
     for name in scenario.plugins:
         src = (Path(loaded.path).parent / name) if loaded.path is not None else Path(name)
@@ -58,7 +60,7 @@ def write_effective_scenario(out: Path, loaded, source_text: str | None = None) 
 
 
 def write_run_outputs(out: Path, result, replay: bool = True, csv: bool = False, log=None,
-                      timings: dict | None = None) -> dict:
+                      timings: dict | None = None, comparisons: list | None = None) -> dict:
     """Write a finished run's outputs into ``out`` (log.npz, metrics.json, diagram.dot, the figures, the
     replay, report.html; log.csv only with ``csv``) and return its metrics.
 
@@ -78,6 +80,8 @@ def write_run_outputs(out: Path, result, replay: bool = True, csv: bool = False,
 
     timed("log.npz", lambda: write_state_log(out, result))
     metrics = timed("metrics", lambda: {"job": "simulate"} | run_metrics(result))
+    if comparisons:
+        metrics["comparisons"] = comparisons
     timed("metrics.json", lambda: write_metrics(out, metrics))
     if log is not None:
         for warning in metrics.get("warnings", []):
@@ -95,6 +99,32 @@ def write_run_outputs(out: Path, result, replay: bool = True, csv: bool = False,
     write_figure_list(out, figures)
     timed("report.html", lambda: write_run_report(out))
     return metrics
+
+
+# What the report's comparison shows of each compared run (its metrics.json keys)
+COMPARED_METRICS = ("status", "peak_position_error_m", "peak_attitude_error_deg", "peak_position_error_m_contact",
+                    "peak_attitude_error_deg_contact", "back_arms_first_fraction", "paper_fig3_error_ratio",
+                    "propeller_energy_J", "distance_travelled_m", "commands_at_limits_fraction", "thrust_max_N")
+
+
+def compared_runs(loaded, stage: Path, log) -> list[dict]:
+    """Run the scenario's ``compare_with`` files into ``stage/compare/<stem>`` (no replay; their own
+    compare_with not followed) and return what the report shows of each, with its folder and scenario."""
+    from smors_drake.scenario import load_scenario
+
+    out = []
+    here = Path(loaded.path).parent if loaded.path is not None else Path(".")
+    for name in loaded.scenario.compare_with:
+        path = here / name
+        other = load_scenario(path)
+        other.scenario.compare_with = []
+        target = stage / "compare" / path.stem
+        log.info("compared run: %s into compare/%s", path, path.stem)
+        m = simulate_to_dir(other, target, replay=False, console=False)
+        out.append({"scenario": name, "path": os.path.relpath(path), "name": other.scenario.name,
+                    "description": other.scenario.description,
+                    "run_dir": f"compare/{path.stem}", **{k: m.get(k) for k in COMPARED_METRICS}})
+    return out
 
 
 def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, scenario_text: str | None = None,
@@ -130,9 +160,11 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
                     progress.done()
             if result.status != "ok":
                 log.error("run %s: %s", result.status.replace("_", " "), result.error)
+            comparisons = compared_runs(loaded, stage, log) if console else None
             written = {}  # output -> wall time [s], filled as each output is complete
             try:
-                metrics = write_run_outputs(stage, result, replay=replay, csv=csv, log=log, timings=written)
+                metrics = write_run_outputs(stage, result, replay=replay, csv=csv, log=log, timings=written,
+                                            comparisons=comparisons)
             except KeyboardInterrupt:
                 if "metrics.json" not in written:
                     raise  # the run's log and metrics are not written yet: the staged directory goes

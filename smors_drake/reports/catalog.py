@@ -28,6 +28,7 @@ METRICS = {
     "scenario": ("run", "", "scenario name"),
     "parameter_hash": ("run", "", "hash of the effective scenario and vehicle"),
     "warnings": ("run", "", "what the run noticed but did not judge as failure"),
+    "comparisons": ("run", "", "the runs the scenario's compare_with named: each one's folder and headline numbers"),
     "peak_position_error_m": ("tracking", "m", "largest |p_d - p| over the run"),
     "peak_attitude_error_deg": ("tracking", "deg", "largest rotation angle between R_d and R over the run"),
     "peak_position_error_m_contact": ("tracking", "m", "largest position error while a tip touches the ground"),

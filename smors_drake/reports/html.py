@@ -133,13 +133,46 @@ def points_judgement(metrics: dict) -> str:
     return f" ({what}{judged})"
 
 
+def comparison_section(metrics: dict) -> str:
+    """This run beside the runs its scenario's ``compare_with`` named (each a run directory of its own)."""
+    def cell(m, key, fmt):
+        v = m.get(key)
+        if v is None:
+            return "-"
+        return format(v, fmt) if isinstance(v, float) else html.escape(str(v))
+
+    rows = (("status", "status", ""), ("peak |e_p|, overall [m]", "peak_position_error_m", ".3f"),
+            ("peak e_R, overall [deg]", "peak_attitude_error_deg", ".1f"),
+            ("peak |e_p|, in contact [m]", "peak_position_error_m_contact", ".3f"),
+            ("peak e_R, in contact [deg]", "peak_attitude_error_deg_contact", ".1f"),
+            ("landings with the back arms first (fraction)", "back_arms_first_fraction", ".2f"),
+            ("max(peak |e_p| / 0.09 m, peak e_R / 8 deg): <= 1 meets the paper's Fig. 3", "paper_fig3_error_ratio",
+             ".2f"),
+            ("rotor energy [J]", "propeller_energy_J", ".0f"),
+            ("distance travelled [m]", "distance_travelled_m", ".2f"),
+            ("thrust limit per rotor [N]", "thrust_max_N", ".1f"),
+            ("commands at their limits (fraction of steps)", "commands_at_limits_fraction", ".2f"))
+    others = metrics["comparisons"]
+    head = "<th></th><th>this run</th>" + "".join(
+        f"<th><a href='{html.escape(o['run_dir'])}/report.html'>{html.escape(o['name'])}</a></th>" for o in others)
+    body = "".join(f"<tr><td>{label}</td><td>{cell(metrics, key, fmt)}</td>"
+                   + "".join(f"<td>{cell(o, key, fmt)}</td>" for o in others) + "</tr>" for label, key, fmt in rows)
+    listed = "".join(f"<li><b>{html.escape(o['name'])}</b> ({html.escape(o['scenario'])}): "
+                     f"{html.escape(o['description'])}. Its run directory is <code>{html.escape(o['run_dir'])}</code>"
+                     f"; on its own: <code>smors simulate {html.escape(o.get('path', o['scenario']))} --out "
+                     f"runs/{html.escape(o['name'])}</code>.</li>" for o in others)
+    return ("<h2>Compared with</h2><p>This scenario names runs to compare it with (<code>compare_with</code>); they "
+            f"ran after it, each into a run directory of its own.</p><ul>{listed}</ul><table><tr>{head}</tr>{body}"
+            "</table>")
+
+
 def write_run_report(run_dir) -> Path:
     """The report of a simulation run: each of its variant parts adds its section."""
     from smors_drake.variants.base import registered
 
     run_dir = Path(run_dir)
     metrics = json.loads((run_dir / "metrics.json").read_text())
-    sections = []
+    sections = [comparison_section(metrics)] if metrics.get("comparisons") else []
     for key in ("controller_kind", "reference_kind"):
         cls = registered(metrics.get(key) or "")
         if cls is not None:
