@@ -256,6 +256,48 @@ def test_an_objective_or_constraint_that_is_not_a_metric_is_refused_before_anyth
     assert str(path) in message and bad.split(": ")[1] in message and "did you mean" in message
 
 
+class _CaseEngine(_QuadraticEngine):
+    """The bowl in case a; case b (its override duration_s=0.5) costs 10 more and is lost for a tilt above 0.85."""
+
+    def run(self, todo, out, done):
+        for p in todo:
+            self.calls += 1
+            x = np.array([np.mean(v) for v in p.assignment.values()])
+            f = float(np.sum(((x - self.target) / self.span) ** 2)) + 1.0
+            b = "duration_s=0.5" in p.overrides
+            lost = b and x[0] > 0.85
+            done({"name": p.name, "status": "lost_tracking" if lost else "ok", "error": "too far" if lost else "",
+                  "propeller_energy_J": f + (10.0 if b else 0.0), "peak_position_error_m": 0.1,
+                  "sim_time_s": 0.5 if b else 1.0, "duration_s": 0.5 if b else 1.0})
+        return False
+
+
+def test_cases_evaluate_every_design_by_several_runs_and_merge_them_into_its_row(tmp_path):
+    """design.cases: each design runs once per case (points/gNNN/pKK/<label>, the case's overrides applied);
+    its row holds <label>.<metric> for each and is ok only when every case is; the objective names a case."""
+    from smors_drake.jobs.optimize import run_optimization
+
+    text = OPT.replace("SEED", "3").replace("objective: propeller_energy_J", "objective: b.propeller_energy_J").replace(
+        "  evaluations: 60", "  cases:\n    - {label: a}\n    - {label: b, overrides: ['duration_s=0.5']}\n"
+        "  evaluations: 30")
+    study = S.load_study(_write(tmp_path, "cases.yaml", text))
+    engine = _CaseEngine([0.7, 60.0], [0.45, 90.0])
+    points, rows, interrupted, extra = run_optimization(study, tmp_path / "cases", engine)
+    assert not interrupted and engine.calls == 2 * 31  # two runs for the base design and each of 30
+    assert [p.name for p in points][:2] == ["base", "g000/p00"]
+    for r in rows:
+        assert r["b.propeller_energy_J"] == pytest.approx(r["a.propeller_energy_J"] + 10.0)
+        assert r["propeller_energy_J"] == r["a.propeller_energy_J"]  # the first case's, unprefixed
+        assert r["report_dir"] == f"points/{r['name']}/a"
+        tilt = points[[p.name for p in points].index(r["name"])].assignment["vehicle.rotor.tilt_rad"]
+        assert (r["status"] == "ok") == (tilt <= 0.85), r
+        if r["status"] != "ok":
+            assert r["error"] == "b: too far" and r["sim_time_s"] == 1.5
+    assert extra["best"]["objective"] == pytest.approx(extra["best"]["row"]["a.propeller_energy_J"] + 10.0)
+    with pytest.raises(ParameterError, match="did you mean"):  # a case's metric is checked like any other
+        S.load_study(_write(tmp_path, "bad.yaml", text.replace("b.propeller_energy_J", "b.propeller_energy")))
+
+
 def test_infeasible_designs_rank_behind_every_feasible_one():
     from smors_drake.jobs.optimize import penalized
 

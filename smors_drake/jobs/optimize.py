@@ -117,11 +117,66 @@ def check_optimization(study) -> None:
                                      f"one of its choices) is refused: {e}") from None
 
 
-def _point_or_refusal(study, name, assignment, index):
+def _case_points(study, name, assignment, index) -> list:
+    """The points that evaluate one design: one per case (``name/<label>``, the case's overrides after the
+    study's), or the design's own point when the study has no cases."""
+    cases = study.design.cases
+    if not cases:
+        return [make_point(study, name, assignment, index)]
+    saved = study.config.overrides
+    points = []
     try:
-        return make_point(study, name, assignment, index), None
+        for case in cases:
+            study.config.overrides = [*saved, *case.overrides]
+            points.append(make_point(study, f"{name}/{case.label}", assignment, index))
+    finally:
+        study.config.overrides = saved
+    return points
+
+
+def merged_row(study, name: str, case_rows: list[dict]) -> dict:
+    """One design's row from its cases' rows: every scalar as <label>.<key>, the first case's also unprefixed;
+    the status is ok when every case is, else the first case's that is not (with its error); sim_time_s and
+    duration_s are the sums (how far the design got)."""
+    out = {}
+    for case, row in zip(study.design.cases, case_rows, strict=True):
+        out.update({f"{case.label}.{k}": v for k, v in row.items() if isinstance(v, int | float | str) and k != "name"})
+    out.update({k: v for k, v in case_rows[0].items() if isinstance(v, int | float | str)})
+    bad = next(((c, r) for c, r in zip(study.design.cases, case_rows, strict=True) if r.get("status") != "ok"), None)
+    out["status"] = "ok" if bad is None else bad[1].get("status", "failed")
+    out["error"] = "" if bad is None else f"{bad[0].label}: {bad[1].get('error', '')}"
+    out["sim_time_s"] = sum(r.get("sim_time_s") or 0.0 for r in case_rows)
+    out["duration_s"] = sum(r.get("duration_s") or 0.0 for r in case_rows)
+    out["name"] = name
+    out["report_dir"] = f"points/{name}/{study.design.cases[0].label}"
+    return out
+
+
+def _design_points(study, name, assignment, index):
+    """(the design's point, the points that evaluate it) or (None, a refusal row)."""
+    try:
+        runs = _case_points(study, name, assignment, index)
     except ParameterError as e:
         return None, {"name": name, "status": "refused", "error": str(e).splitlines()[0]}
+    if not study.design.cases:
+        return runs[0], runs
+    design = Point(name, str(study.base), runs[0].overrides)
+    design.assignment = assignment
+    return design, runs
+
+
+def _run_designs(study, designs: list, out, progress, recompute_changed, engine):
+    """Run the points of ``designs`` [(design point, its runs)]; returns (a row per finished design, interrupted)."""
+    runs = [p for _, ps in designs for p in ps]
+    done, interrupted = run_points(runs, out, progress=progress, recompute_changed=recompute_changed, engine=engine)
+    if not study.design.cases:
+        return done, interrupted
+    by_name = {r["name"]: r for r in done}
+    rows = []
+    for design, ps in designs:
+        if all(p.name in by_name for p in ps):
+            rows.append(merged_row(study, design.name, [by_name[p.name] for p in ps]))
+    return rows, interrupted
 
 
 def run_optimization(study, out, engine=None, progress=None, recompute_changed: bool = False):
@@ -140,11 +195,10 @@ def run_optimization(study, out, engine=None, progress=None, recompute_changed: 
     points, rows, history = [], [], []
     interrupted = False
     start = time.perf_counter()
-    base_point, _ = _point_or_refusal(study, "base", assignment_of(study, x0), 0)
+    base_point, base_runs = _design_points(study, "base", assignment_of(study, x0), 0)
     if base_point is None:
-        raise ParameterError(f"{study.path}: the base design is refused")
-    base_rows, interrupted = run_points([base_point], out, progress=progress, recompute_changed=recompute_changed,
-                                        engine=engine)
+        raise ParameterError(f"{study.path}: the base design is refused: {base_runs['error']}")
+    base_rows, interrupted = _run_designs(study, [(base_point, base_runs)], out, progress, recompute_changed, engine)
     points.append(base_point)
     rows += base_rows
     _require_numeric_metrics(study, base_rows)
@@ -156,17 +210,17 @@ def run_optimization(study, out, engine=None, progress=None, recompute_changed: 
             for k, xn in enumerate(X):
                 x = lo + np.clip(np.asarray(xn), 0.0, 1.0) * span
                 assignment = assignment_of(study, x)
-                point, refusal = _point_or_refusal(study, f"g{gen:03d}/p{k:02d}", assignment, len(points) + k)
+                point, runs = _design_points(study, f"g{gen:03d}/p{k:02d}", assignment, len(points) + k)
                 if point is None:
-                    fake = Point(refusal["name"], str(study.base))
+                    fake = Point(runs["name"], str(study.base))
                     fake.assignment = assignment
-                    refused[k] = (fake, refusal)
+                    refused[k] = (fake, runs)
                 else:
-                    batch.append((k, point))
-            done, interrupted = run_points([p for _, p in batch], out, progress=progress,
-                                           recompute_changed=recompute_changed, engine=engine)
+                    batch.append((k, point, runs))
+            done, interrupted = _run_designs(study, [(p, r) for _, p, r in batch], out, progress, recompute_changed,
+                                             engine)
             if interrupted:
-                points += [p for _, p in batch]
+                points += [p for _, p, _ in batch]
                 rows += done
                 break
             by_name = {r["name"]: r for r in done}
@@ -175,7 +229,7 @@ def run_optimization(study, out, engine=None, progress=None, recompute_changed: 
                 if k in refused:
                     point, row = refused[k]
                 else:
-                    point = next(p for j, p in batch if j == k)
+                    point = next(p for j, p, _ in batch if j == k)
                     row = by_name[point.name]
                 score, feasible, violation = penalized(row, d)
                 scores.append(score)

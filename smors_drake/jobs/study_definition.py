@@ -100,6 +100,15 @@ class Constraint:
 
 
 @dataclasses.dataclass
+class Case:
+    """One of the runs every design of an optimisation is evaluated by: its label and its overrides (after the
+    study's and the design's), e.g. {label: fig4, overrides: ["reference.gravity_fraction=1.0"]}."""
+
+    label: str = ""
+    overrides: list[str] = dataclasses.field(default_factory=list)
+
+
+@dataclasses.dataclass
 class CmaEs:
     """Minimise a metric over parameters with CMA-ES (the ``cma`` package), evaluations on the study's engine."""
 
@@ -116,6 +125,10 @@ class CmaEs:
     # Metrics (all minimised) whose Pareto front over the feasible designs the report gives beside the best
     # one, e.g. [paper_fig3_error_ratio, propeller_energy_J, thrust_max_N].
     pareto: list[str] = dataclasses.field(default_factory=list)
+    # Evaluate every design by several runs (points/gNNN/pKK/<label>): the design's row holds each run's
+    # metrics as <label>.<metric> (the objective, constraints and pareto name them so, e.g.
+    # fig4.energy_per_hover_energy) and the first case's also unprefixed; it is ok only when every run is.
+    cases: list[Case] = dataclasses.field(default_factory=list)
 
 
 @dataclasses.dataclass
@@ -265,6 +278,10 @@ def load_study(path, overrides=()) -> Study:
             c.require(math.isnan(par.x0) or par.lo <= par.x0 <= par.hi, f"design.parameters[{k}].x0", par.x0,
                       f"within [{par.lo}, {par.hi}] (or absent: the base value)")
         c.require(bool(d.objective), "design.objective", d.objective, "a metric name, e.g. propeller_energy_J")
+        labels = [case.label for case in d.cases]
+        for k, label in enumerate(labels):
+            c.require(bool(label) and label.replace("_", "").isalnum() and labels.count(label) == 1,
+                      f"design.cases[{k}].label", label, "letters, digits and '_', different for every case")
         _check_metric_names(c, d)
     c.raise_if_any()
     try:
@@ -287,15 +304,18 @@ def _check_metric_names(c, d: CmaEs) -> None:
     score every design alike and nothing would be optimised."""
     from smors_drake.reports.catalog import METRICS
 
+    labels = {case.label for case in d.cases}
     known = sorted(METRICS)
     hint = "a scalar metric of a run, e.g. propeller_energy_J, peak_position_error_m (reports/catalog.py lists them)"
     wanted = [("design.objective", d.objective)]
     wanted += [(f"design.constraints[{k}].metric", con.metric) for k, con in enumerate(d.constraints)]
     wanted += [(f"design.pareto[{k}]", name) for k, name in enumerate(d.pareto)]
-    for where, name in wanted:
+    for where, given in wanted:
+        prefix, _, rest = given.partition(".")
+        name = rest if rest and prefix in labels else given  # a case's metric: <label>.<metric>
         if name and name not in known:
             close = difflib.get_close_matches(name, known, n=3)
-            c.require(False, where, name, hint + (f"; did you mean {', '.join(close)}?" if close else ""))
+            c.require(False, where, given, hint + (f"; did you mean {', '.join(close)}?" if close else ""))
 
 
 def design_keys(study: Study) -> list[str]:

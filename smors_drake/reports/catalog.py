@@ -85,6 +85,8 @@ METRICS = {
     "reference_distance_m": ("reference", "m", "the ball's forward distance over the run"),
     "paper_fig3_error_ratio": ("tracking", "", "the larger of peak |e_p| / 0.09 m and peak e_R / 8 deg over the "
                                "whole run: at most 1 meets the paper's Fig. 3 (its peaks, which occur in contact)"),
+    "energy_per_hover_energy": ("energy and actuation", "", "rotor energy over that of hovering for as long: the "
+                                "paper's Fig. 4 ratio from one run (pure forward flight costs the hover power)"),
     "reference_contact_intervals_s": ("reference", "s", "when the ball is in contact"),
     "paper_attitude_authority": ("reference", "", "forward-acceleration authority at the paper's landing pitch"),
     "vehicle_summary": ("reference", "", "the vehicle's numbers the report cites"),

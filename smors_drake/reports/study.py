@@ -31,7 +31,7 @@ def _points_table(out: Path, rows: list[dict], keys: list[str]) -> str:
         "<th>distance [m]</th><th>why not ok</th>")
     body = []
     for r in rows:
-        report = out / "points" / r["name"] / "report.html"
+        report = out / (r.get("report_dir") or f"points/{r['name']}") / "report.html"  # a case's run: report_dir
         status = html.escape(r["status"])
         if report.exists():
             status = f"<a href='{html.escape(str(report.relative_to(out)))}'>{status}</a>"
