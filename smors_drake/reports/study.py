@@ -25,8 +25,31 @@ def _f(value, fmt=".3g") -> str:
     return format(v, fmt) if math.isfinite(v) else "-"
 
 
+def _x(value, fmt=".4g") -> str:
+    """A design value: a list whose elements are equal (one value on all axes) as that value."""
+    if isinstance(value, list) and value and all(v == value[0] for v in value):
+        return _f(value[0], fmt) + (" (each axis)" if len(value) > 1 else "")
+    if isinstance(value, list):
+        return ", ".join(_f(v, fmt) for v in value)
+    return _f(value, fmt)
+
+
+def short_names(keys: list[str]) -> list[str]:
+    """Each dotted key's shortest suffix (whole dotted parts) that no other key shares."""
+    out = []
+    for key in keys:
+        parts = key.split(".")
+        for n in range(1, len(parts) + 1):
+            suffix = ".".join(parts[-n:])
+            if sum(k == suffix or k.endswith("." + suffix) for k in keys) == 1:
+                break
+        out.append(suffix)
+    return out
+
+
 def _points_table(out: Path, rows: list[dict], keys: list[str]) -> str:
-    head = "".join(f"<th>{html.escape(k)}</th>" for k in ["point", *keys]) + (
+    names = [html.escape(n).replace(".", ".<wbr>").replace("_", "_<wbr>") for n in short_names(keys)]
+    head = "".join(f"<th>{n}</th>" for n in ["point", *names]) + (
         "<th>status</th><th>peak |e_p| [m]</th><th>peak e_R [deg]</th><th>rotor energy [J]</th>"
         "<th>distance [m]</th><th>why not ok</th>")
     body = []
@@ -36,13 +59,25 @@ def _points_table(out: Path, rows: list[dict], keys: list[str]) -> str:
         if report.exists():
             status = f"<a href='{html.escape(str(report.relative_to(out)))}'>{status}</a>"
         style = "" if r["status"] == "ok" else " style='color:#b00'"
-        cells = [f"<td>{html.escape(r['name'])}</td>"] + [f"<td>{_f(r.get(k))}</td>" for k in keys]
+        cells = [f"<td>{html.escape(r['name'])}</td>"] + [f"<td>{_cell(r.get(k))}</td>" for k in keys]
         cells.append(f"<td{style}>{status}</td>")
         cells += [f"<td>{_f(r.get(k), fmt)}</td>" for k, fmt in POINT_COLUMNS[1:]]
-        cells.append(f"<td>{html.escape((r.get('error') or '')[:160])}</td>")
+        cells.append(f"<td style='min-width:360px'>{html.escape((r.get('error') or '')[:160])}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
-    return (f"<h2>Points</h2><table><tr>{head}</tr>{''.join(body)}</table><p>Each status links to the point's "
-            "own report; <code>results.csv</code> holds every scalar metric of every point.</p>")
+    return (f"<h2>Points</h2><p>Each status links to the point's own report; <code>results.csv</code> holds every "
+            "scalar metric of every point. The key columns are named by the end of their keys.</p>"
+            "<div style='overflow-x:auto'><table style='font-size:11px'>"
+            f"<tr>{head}</tr>{''.join(body)}</table></div>")
+
+
+def _cell(value) -> str:
+    """A point's key value from results.csv: a list of numbers (its YAML text) with equal elements as one value."""
+    if isinstance(value, str) and value.startswith("["):
+        try:
+            return _x(json.loads(value), ".4g").replace(" (each axis)", "")
+        except ValueError:
+            pass
+    return _f(value)
 
 
 def _summary(metrics: dict) -> str:
@@ -106,7 +141,7 @@ def _optimization_section(metrics: dict) -> str:
         span = " or ".join(p["choices"]) if p.get("choices") else f"[{p['lo']:g}, {p['hi']:g}]"
         base_x = (base or {}).get("x", {}).get(p["key"], p["base"])
         rows.append(f"<tr><td><code>{html.escape(p['key'])}</code></td><td>{html.escape(span)}</td>"
-                    f"<td>{_f(base_x, '.4g')}</td><td>{_f(best['x'][p['key']], '.4g')}</td></tr>")
+                    f"<td>{_x(base_x)}</td><td>{_x(best['x'][p['key']])}</td></tr>")
     for key, label, fmt in ((objective, f"objective {objective}", ".4g"),
                             ("peak_position_error_m", "peak |e_p| [m]", ".3f"),
                             ("peak_attitude_error_deg", "peak e_R [deg]", ".1f"),
@@ -142,17 +177,19 @@ def _pareto_section(metrics: dict) -> str:
     if not front:
         return "<h3>Pareto front</h3><p>No feasible design, so no front.</p>"
     keys = [p["key"] for p in opt["parameters"]]
-    short = [k.split(".")[-1] for k in keys]
-    head = "".join(f"<th>{html.escape(n)}</th>" for n in ["design", *names, *short])
+    short = short_names(keys)
+    head = "".join(f"<th>{html.escape(n).replace('.', '.<wbr>').replace('_', '_<wbr>')}</th>"
+                   for n in ["design", *names, *short])
     body = []
     for f in front:
         cells = [f"<td>{html.escape(f['name'])}</td>"]
         cells += [f"<td>{_f(f['values'][n], '.4g')}</td>" for n in names]
-        cells += [f"<td>{_f(f['x'].get(k), '.3g')}</td>" for k in keys]
+        cells += [f"<td>{_x(f['x'].get(k), '.3g').replace(' (each axis)', '')}</td>" for k in keys]
         body.append("<tr>" + "".join(cells) + "</tr>")
     return (f"<h3>Pareto front</h3><p>{len(front)} feasible designs that no other feasible design beats on "
             f"every one of {', '.join(html.escape(n) for n in names)} (all minimised), sorted by the first; the "
-            "design columns are the parameters above, by their last key.</p><div style='overflow-x:auto'><table>"
+            "design columns are the parameters above, by the end of their keys (a gain: its value on each axis)."
+            "</p><div style='overflow-x:auto'><table style='font-size:11px;white-space:nowrap'>"
             f"<tr>{head}</tr>{''.join(body)}</table></div>")
 
 
