@@ -141,6 +141,9 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
     reference_port = None
     if s.controller.needs_reference:
         ctx.initial_reference = s.reference.initial_reference(ctx)
+        if s.initial.start_at_reference:  # the hub starts on the reference (the scenario's values are not used)
+            s.initial.hub_position_m = [float(v) for v in ctx.initial_reference.p_d]
+            s.initial.hub_velocity_mps = [float(v) for v in ctx.initial_reference.v_d]
         reference_port = s.reference.add_to_builder(builder, ctx)
         if s.initial.start_at_hover_trim:
             init = s.initial

@@ -76,6 +76,10 @@ class InitialState:
     # Start at the hover trim (arm curvatures that hold the reference's tip depths at rest
     # in the air); overrides arm_curvature_rad. Needs a controller with a reference.
     start_at_hover_trim: bool = False
+    # Start the hub at the reference's initial position and velocity (e.g. a ball's release point and
+    # forward speed, whatever its release height); hub_position_m and hub_velocity_mps are then not used.
+    # Needs a controller with a reference.
+    start_at_reference: bool = False
 
 
 @dataclasses.dataclass
@@ -262,8 +266,10 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
         if s.controller.needs_reference:
             c.require(s.reference is not None, "reference", s.reference,
                       "a reference kind for the controller: " + ", ".join(f"!{k.__name__}" for k in REFERENCES))
-        elif init.start_at_hover_trim:
-            c.require(False, "initial.start_at_hover_trim", True, "false without a controller (!Passive)")
+        else:
+            for flag in ("start_at_hover_trim", "start_at_reference"):
+                if getattr(init, flag):
+                    c.require(False, f"initial.{flag}", True, "false without a controller (!Passive)")
     for key, part in (("controller", s.controller), ("reference", s.reference)):
         if part is not None:
             part.validate(c, key, loaded)

@@ -161,3 +161,24 @@ def test_compare_with_runs_the_other_scenario_beside_this_one_and_reports_its_ow
     main_file.write_text(main_file.read_text().replace("other.yaml", "missing.yaml"))
     with pytest.raises(ParameterError, match=r"compare_with\[0\].*missing.yaml"):
         load_scenario(main_file)
+
+
+def test_start_at_reference_puts_the_hub_on_the_ball_whatever_the_file_says():
+    """initial.start_at_reference: the hub starts at the reference's initial position and velocity, so a wrong
+    hub_position_m / hub_velocity_mps changes nothing (bit-identical to the file's exact values), and a lower
+    release height moves the start with it; refused without a reference-driven controller."""
+    from smors_drake.evaluation.metrics import run_metrics
+    from smors_drake.simulate import run
+
+    exact = run_metrics(run(load_scenario(JUMP, duration_s=0.3)))
+    moved = load_scenario(JUMP, duration_s=0.3, overrides=["initial.start_at_reference=true",
+                                                             "initial.hub_position_m=[0, 0, 1.0]",
+                                                             "initial.hub_velocity_mps=[0, 0, 0]"])
+    assert run_metrics(run(moved))["peak_position_error_m"] == exact["peak_position_error_m"]
+    assert moved.scenario.initial.hub_position_m == [0.0, 0.0, 0.38]
+    assert moved.scenario.initial.hub_velocity_mps == [2.5, 0.0, 0.0]
+    lower = load_scenario(JUMP, duration_s=0.3, overrides=["initial.start_at_reference=true",
+                                                            "reference.release_height_m=0.33"])
+    assert run(lower).status == "ok" and lower.scenario.initial.hub_position_m == [0.0, 0.0, 0.33]
+    with pytest.raises(ParameterError, match="start_at_reference"):
+        load_scenario(ROOT / "diagrams/drop.yaml", overrides=["initial.start_at_reference=true"])

@@ -456,3 +456,16 @@ def test_a_study_on_a_base_study_keeps_its_design_and_overrides_and_changes_its_
         S.load_study(loop)
     with pytest.raises(ParameterError, match="base_study"):
         S.load_study(_write(tmp_path, "none.yaml", "name: none\nbase_study: nowhere.yaml\n"))
+
+
+def test_an_optimisation_on_a_base_study_adds_parameters_and_replaces_one_by_its_key(tmp_path):
+    base = _write(tmp_path, "base.yaml", OPT.replace("SEED", "3"))
+    child = _write(tmp_path, "child.yaml", "name: child\nbase_study: base.yaml\ndesign: !CmaEs\n  parameters:\n"
+                   "    - {key: controller.gains.k_R, lo: 20.0, hi: 80.0}\n"
+                   "    - {key: vehicle.hub.mass_kg, lo: 1.0, hi: 1.5}\n  objective: peak_position_error_m\n")
+    d = S.load_study(child).design
+    assert [(p.key, p.lo, p.hi) for p in d.parameters] == [("vehicle.rotor.tilt_rad", 0.45, 0.9),
+                                                           ("controller.gains.k_R", 20.0, 80.0),
+                                                           ("vehicle.hub.mass_kg", 1.0, 1.5)]
+    assert d.objective == "peak_position_error_m" and d.evaluations == 60 and d.seed == 3  # the rest merged
+    assert S.load_study(base).design.parameters[1].lo == 10.0

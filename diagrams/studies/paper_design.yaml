@@ -22,6 +22,7 @@ description: >-
 base_study: paper_design_fig3.yaml
 forward_distance_m: 10.0   # m, as the energy sweeps: every run covers the same distance
 overrides:
+  - "initial.start_at_reference=true"   # the hub starts on the ball, whatever its release height
   # the start: paper_design_fig3's design g028/p03 (the base design of this study)
   - "vehicle.rotor.tilt_rad=0.7243"
   - "vehicle.rotor.thrust_max_N=18.1016"
@@ -37,7 +38,13 @@ overrides:
   - "reference.forward_speed_mps=2.5613"
   - "reference.contact_frequency_radps=15.2405"
   - "reference.ball_radius_m=0.2398"
-design: !CmaEs   # the parameters and their ranges: paper_design_fig3.yaml's
+design: !CmaEs   # the parameters and their ranges: paper_design_fig3.yaml's, and one more
+  parameters:
+    # m: the ball's apex. Fig. 3 fixes no drop height; at full gravity the velocity-aligned pitch at
+    # touch-down is atan(sqrt(2 g (release - radius)) / speed), 37 deg for the start design's 0.16 m
+    # drop at 2.3-2.6 m/s, which puts the low side's propeller discs on the ground (the first stage's
+    # designs struck with a rotor at their first landing). 0.30-0.45 m: a 6-20 cm drop for its balls.
+    - {key: reference.release_height_m, lo: 0.30, hi: 0.45}
   cases:
     - {label: fig3, overrides: ["reference.gravity_fraction=0.3"]}
     - {label: mid, overrides: ["reference.gravity_fraction=0.6"]}
@@ -47,7 +54,7 @@ design: !CmaEs   # the parameters and their ranges: paper_design_fig3.yaml's
     - {metric: fig3.paper_fig3_error_ratio, max: 1.0}
     - {metric: fig3.back_arms_first_fraction, min: 1.0}
   pareto: [fig4.energy_per_hover_energy, fig3.paper_fig3_error_ratio, thrust_max_N]
-  evaluations: 280
-  population: 14
+  evaluations: 180
+  population: 12
   sigma0: 0.15
   seed: 2023

@@ -138,7 +138,8 @@ class StudyConfig:
     name: str = "study"
     description: str = ""
     # Another study file (relative to this one) whose keys are this one's defaults: e.g. its Monte Carlo
-    # design run on another base_scenario. Its overrides come first, this file's after them.
+    # design run on another base_scenario. Its overrides come first, this file's after them; an
+    # optimisation's parameters add to the base's (one with a base parameter's key replaces it).
     base_study: str = ""
     base_scenario: str = ""  # relative to the study file
     overrides: list[str] = dataclasses.field(default_factory=list)  # KEY=VALUE for every point (as --set)
@@ -222,6 +223,13 @@ def load_study_config(path: Path, chain: tuple[Path, ...] = ()) -> StudyConfig:
     cfg = load_text(text, raw, StudyConfig, str(path), defaults)
     if "overrides" in raw:
         cfg.overrides = [*defaults.overrides, *cfg.overrides]
+    given = (raw.get("design") or {}) if isinstance(raw.get("design"), dict) else {}
+    if "parameters" in given and isinstance(cfg.design, CmaEs) and isinstance(defaults.design, CmaEs):
+        # an optimisation's parameters add to the base's; one with a base parameter's key replaces it
+        mine = {par.key: par for par in cfg.design.parameters}
+        base_keys = {par.key for par in defaults.design.parameters}
+        cfg.design.parameters = ([mine.get(par.key, par) for par in defaults.design.parameters]
+                                 + [par for par in cfg.design.parameters if par.key not in base_keys])
     cfg.base_study = ""
     return cfg
 
