@@ -270,6 +270,10 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
             for flag in ("start_at_hover_trim", "start_at_reference"):
                 if getattr(init, flag):
                     c.require(False, f"initial.{flag}", True, "false without a controller (!Passive)")
+            if s.reference is not None:  # it would never be built, and its metrics would find nothing
+                c.require(False, "reference", f"!{type(s.reference).__name__}",
+                          f"none with !{type(s.controller).__name__}, which tracks no reference (remove it, or "
+                          "choose a controller that tracks it, e.g. !PaperController)")
     for key, part in (("controller", s.controller), ("reference", s.reference)):
         if part is not None:
             part.validate(c, key, loaded)

@@ -182,3 +182,10 @@ def test_start_at_reference_puts_the_hub_on_the_ball_whatever_the_file_says():
     assert run(lower).status == "ok" and lower.scenario.initial.hub_position_m == [0.0, 0.0, 0.33]
     with pytest.raises(ParameterError, match="start_at_reference"):
         load_scenario(ROOT / "diagrams/drop.yaml", overrides=["initial.start_at_reference=true"])
+
+
+def test_a_reference_under_a_controller_that_tracks_none_is_refused_before_the_run():
+    """Issue #27, 5: drop.yaml (!Passive) with a !BouncingBall used to run and then crash writing the metrics
+    (KeyError 'ball': the reference was never built); now the input is refused in one line naming the key."""
+    with pytest.raises(ParameterError, match=r"key 'reference' = '!BouncingBall'.*!Passive, which tracks no"):
+        load_scenario(ROOT / "diagrams/drop.yaml", overrides=["reference=!BouncingBall {}"])
