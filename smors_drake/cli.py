@@ -158,6 +158,10 @@ def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str, ov
                 f"{out} holds other results (not this {what}'s {definition}"
                 f"{' with these --set' if overrides else ''}); choose another --out or pass --overwrite. "
                 f"The same {what} in the same directory resumes: finished points are kept.")
+    try:  # a place where no directory can be made (e.g. /proc) is refused here, before any point runs
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise RunDirectoryError(f"{out}: cannot create the {what} directory there: {e.strerror or e}") from None
 
 
 def _study(args) -> int:

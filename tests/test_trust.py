@@ -210,3 +210,18 @@ def test_a_limit_met_before_a_divergence_is_what_ends_the_run(monkeypatch):
     assert 0.76 < result.failure_time_s < 0.785
     assert "injected solver failure" in result.error
     assert result.times[-1] <= result.failure_time_s + 1e-12
+
+
+@pytest.mark.parametrize("command", [["sweep", "energy"],
+                                     ["study", str(ROOT / "diagrams/studies/jump_robustness.yaml")],
+                                     ["simulate", str(ROOT / "diagrams/hover.yaml")]])
+def test_an_output_folder_that_cannot_be_made_is_refused_in_one_line(command, capsys, tmp_path):
+    """Issue #27, 1: `--out` where no directory can be made (below a file; /proc where it exists) ends with
+    exit 2 and one line naming the folder, for a sweep and a study as for a run (they ended in a traceback)."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    places = [blocker / "x"] + ([Path("/proc/x")] if Path("/proc").is_dir() else [])
+    for out in places:
+        assert main([*command, "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and str(out) in err[0] and "Traceback" not in err[0], err
