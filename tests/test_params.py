@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+from pathlib import Path
 
 import pytest
 
@@ -13,6 +14,8 @@ from smors_drake.params import (
     validate_vehicle,
 )
 from smors_drake.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _write(tmp_path, text, name="vehicle.yaml"):
@@ -171,3 +174,23 @@ def test_the_build_sheet_by_hand_on_the_default_vehicle():
         assert seg["youngs_modulus_Pa"] == pytest.approx(73.7e6, rel=1e-3)
     assert material_for(73.7e6) == "TPU 60-70D" and material_for(2e6).startswith("silicone")
     assert material_for(5e9).startswith("nearest: PA12")
+
+
+def test_the_paper_designs_build_sheet_is_what_its_file_says():
+    """diagrams/vehicles/paper_design.yaml justifies itself with its build sheet: the numbers its comments
+    give are the sheet's, so a change to the design that is not carried into its justification fails here."""
+    from smors_drake.model.buildable import vehicle_sheet
+    from smors_drake.params import load_vehicle
+
+    path = ROOT / "diagrams/vehicles/paper_design.yaml"
+    s = vehicle_sheet(load_vehicle(path))
+    text = path.read_text()
+    stated = [f"{s['total_mass_kg']:.2f} kg", f"thrust-to-weight {s['thrust_to_weight']:.1f}",
+              f"{min(s['hover_thrust_N']):.2f}-{max(s['hover_thrust_N']):.2f} N per rotor",
+              f"({100 * s['hover_thrust_fraction_of_max']:.0f}% of", f"tilted {s['tilt_deg']:.0f} deg",
+              f"{s['rotor_speed_at_max_rpm']:.0f} rpm", f"{s['back_emf_at_max_V']:.1f} V",
+              f"a {s['battery_cells']}S battery", f"{s['shaft_power_at_max_W']:.0f} W",
+              f"EI = {s['segments'][0]['EI_Nm2']:.2f} N m^2", f"EI = {s['segments'][1]['EI_Nm2']:.2f} N m^2",
+              "E = {:.0f} and {:.0f} MPa".format(*(seg["youngs_modulus_Pa"] / 1e6 for seg in s["segments"]))]
+    for phrase in stated:
+        assert phrase in " ".join(line.lstrip("# ") for line in text.splitlines()), phrase
