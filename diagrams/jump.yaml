@@ -4,6 +4,9 @@
 name: jump
 description: "Forward jumping at 30% gravity: the hub tracks a bouncing deformable ball (paper, Fig. 3)"
 vehicle_file: vehicles/skids.yaml   # smooth skid caps on the tips (see the file)
+# The same experiment on the identified paper design, on which the paper's controller does what the
+# paper shows: `smors simulate` runs it into OUT/compare/jump_paper_design/ and the report shows it first.
+compare_with: [jump_paper_design.yaml]
 arm_model: pcc
 duration_s: 4.0             # s, three and a half bounces
 plant:

@@ -304,3 +304,51 @@ def test_the_main_job_on_both_plants_agrees(jump_run, multibody_run):
     for key, tolerance in (("peak_position_error_m", 0.10), ("peak_attitude_error_deg", 0.05),
                            ("propeller_energy_J", 0.02)):
         assert abs(reduced[key] / multibody[key] - 1) < tolerance, (key, reduced[key], multibody[key])
+
+
+# --- the identified paper design (issue #23): the paper's controller meets Fig. 3 ---------------------------
+
+PAPER_DESIGN = "diagrams/jump_paper_design.yaml"
+
+
+@pytest.fixture(scope="module")
+def paper_design_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper_design") / "run"
+    assert main(["simulate", PAPER_DESIGN, "--out", str(out)]) == 0
+    return out
+
+
+@pytest.mark.slow  # a full 4 s jump, and its run at h/4
+def test_the_paper_design_meets_the_papers_fig3_and_is_converged(paper_design_run):
+    """jump_paper_design.yaml: the paper's controller with R_d read transposed on the identified vehicle meets
+    the issue's targets (overall peak |e_p| <= 0.10 m and e_R <= 9 deg, the two back arms before the front one
+    at every landing, converged by the rule) and is held to its measured numbers within the rule's tolerances
+    (0.0576 m, 7.30 deg, 2355 J; against h/4 they change by 0.1, 0.3 and 0.0%). Its peak attitude error
+    occurs as a contact ends, as the paper says of its own ("occurring during contact")."""
+    m = json.loads((paper_design_run / "metrics.json").read_text())
+    assert m["status"] == "ok"
+    assert m["peak_position_error_m"] <= 0.10 and m["peak_attitude_error_deg"] <= 9.0
+    assert len(m["landing_back_arms_first"]) >= 4 and m["back_arms_first_fraction"] == 1.0
+    assert m["paper_fig3_error_ratio"] <= 1.0  # the paper's own 0.09 m and 8 deg, with margin
+    # the largest error comes at the end of a contact (7.295 deg in contact, 7.297 a step after take-off)
+    assert m["peak_attitude_error_deg_contact"] >= 0.99 * m["peak_attitude_error_deg"]
+    assert m["peak_position_error_m"] == pytest.approx(0.0576, rel=0.05)
+    assert m["peak_attitude_error_deg"] == pytest.approx(7.30, rel=0.05)
+    assert m["propeller_energy_J"] == pytest.approx(2355.0, rel=0.02)
+    assert m["commands_outside_limits_fraction"] == 0.0
+    _passes_the_convergence_rule(load_scenario(PAPER_DESIGN), paper_design_run)
+
+
+@pytest.mark.slow  # the main job runs the paper design beside itself
+def test_the_main_job_shows_the_paper_design_first(jump_run):
+    """The main job's report opens with the paper design's run (compare_with), its numbers read from that run's
+    own metrics, and says what it took (its thrust limit against the default vehicle's)."""
+    m = json.loads((jump_run / "metrics.json").read_text())
+    theirs = json.loads((jump_run / "compare/jump_paper_design/metrics.json").read_text())
+    (row,) = m["comparisons"]
+    assert row["peak_attitude_error_deg"] == theirs["peak_attitude_error_deg"] <= 9.0
+    assert row["back_arms_first_fraction"] == 1.0 and m["back_arms_first_fraction"] == 0.0
+    report = (jump_run / "report.html").read_text()
+    assert report.index("Compared with") < report.index("Against the paper") < report.index("What it takes")
+    assert f"{theirs['peak_position_error_m']:.3f} m and {theirs['peak_attitude_error_deg']:.1f} deg" in report
+    assert f"{theirs['thrust_max_N']:.1f} N per rotor against this run's {m['thrust_max_N']:.1f} N" in report

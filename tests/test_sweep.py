@@ -233,3 +233,22 @@ def test_the_default_sweep_runs_both_gaits_side_by_side():
     assert Path(args.sweep) == Path("diagrams/studies/energy_sweep_efficient.yaml")
     _, gaits = load_sweep(Path(args.sweep))
     assert [Path(path).name for _, path in gaits] == ["jump_efficient.yaml", "jump.yaml"]
+
+
+@pytest.mark.slow  # 22 points of 10 m
+def test_the_paper_design_reproduces_fig4_with_the_papers_own_gait(tmp_path):
+    """studies/energy_sweep_paper_design.yaml: on the identified paper design the paper's gait is ok at every
+    gamma from 0 to 1 and its energy falls to <= 0.75 of flight at full gravity (measured 0.718; the paper:
+    about 0.70), rising by at most 0.03 between neighbours (measured at most +0.005); the energy-saving gait
+    beside it is ok everywhere too."""
+    sweep = ROOT / "diagrams/studies/energy_sweep_paper_design.yaml"
+    assert main(["sweep", "energy", "--sweep", str(sweep), "--out", str(tmp_path / "fig4")]) == 0
+    rows = read_table(tmp_path / "fig4" / "energy.csv")
+    for gait in ("paper", "efficient"):
+        mine = sorted((r for r in rows if r["gait"] == gait), key=lambda r: float(r["gravity_fraction"]))
+        assert [float(r["gravity_fraction"]) for r in mine] == pytest.approx([k / 10 for k in range(11)])
+        assert all(r["status"] == "ok" for r in mine), [(r["gravity_fraction"], r["status"]) for r in mine]
+        energy = [float(r["energy_normalized"]) for r in mine]
+        assert energy[-1] <= 0.75 and max(np.diff(energy)) <= 0.03, energy
+        if gait == "paper":
+            assert energy[-1] == pytest.approx(0.718, abs=0.01)

@@ -235,11 +235,38 @@ def _jump_section(metrics: dict) -> str:
     return (
         "<h2>Against the paper</h2><table><tr><th>quantity [unit]</th><th>this run</th><th>paper (Fig. 3)</th></tr>"
         + table + "</table>"
-        "<p><b>Why they differ.</b> The paper gives none of its vehicle's masses, lengths, stiffnesses, "
-        "rotor tilt, gains, ball parameters or forward speed, and simulated with Simscape and a rigid "
-        "contact model. Every one of those numbers here is our own physically argued choice (see the "
-        "vehicle file and the scenario), not a fit: nothing was tuned towards the paper's values. "
-        + _attitude_paragraph(metrics) + f" (2) Our legs touch a floor with friction (mu = {mu:g}), while the "
-        "reference ball is friction-free, so every landing costs forward speed that the position loop must win "
-        "back in flight." + _contact_law_paragraph(metrics) + "</p>"
+        + _verdict_paragraph(metrics, mu)
     )
+
+
+def _meets_fig3(metrics: dict) -> bool:
+    ratio, back = metrics.get("paper_fig3_error_ratio"), metrics.get("back_arms_first_fraction")
+    return metrics.get("status") == "ok" and isinstance(ratio, float) and ratio <= 1.0 and back == 1.0
+
+
+def _verdict_paragraph(metrics: dict, mu: float) -> str:
+    """Whether this run meets the paper's Fig. 3 and, if not, why it differs; and the compared runs that do."""
+    given = ("The paper gives none of its vehicle's masses, lengths, stiffnesses, rotor tilt, gains, ball "
+             "parameters or forward speed, and simulated with Simscape and a rigid contact model. Every one of "
+             "those numbers here comes from this run's vehicle file and scenario, whose comments give each "
+             "one's reason or the study that identified it. ")
+    if _meets_fig3(metrics):
+        landings = metrics.get("landing_back_arms_first") or []
+        return (f"<p><b>This run meets the paper's Fig. 3.</b> {given}Over the whole run its peak position error "
+                f"is {metrics['peak_position_error_m']:.3f} m (paper: about {paper.JUMP_PEAK_POSITION_ERROR_M} m) "
+                f"and its peak attitude error {metrics['peak_attitude_error_deg']:.1f} deg (about "
+                f"{paper.JUMP_PEAK_ATTITUDE_ERROR_DEG:g} deg), and the two back arms touched before the front one "
+                f"at all {len(landings)} landings. " + _attitude_paragraph(metrics) + "</p>")
+    text = ("<p><b>Why they differ.</b> " + given + _attitude_paragraph(metrics) + f" (2) Our legs touch a floor "
+            f"with friction (mu = {mu:g}), while the reference ball is friction-free, so every landing costs forward "
+            "speed that the position loop must win back in flight." + _contact_law_paragraph(metrics) + "</p>")
+    met = [c for c in metrics.get("comparisons") or [] if _meets_fig3(c)]
+    if met:
+        c = met[0]
+        text += (f"<p><b>What it takes.</b> The compared run <a href='{html.escape(c['run_dir'])}/report.html'>"
+                 f"{html.escape(c['name'])}</a> ({html.escape(c['description'])}) does meet Fig. 3: "
+                 f"{c['peak_position_error_m']:.3f} m and {c['peak_attitude_error_deg']:.1f} deg over the whole "
+                 f"run, the back arms first at every landing, with {c['thrust_max_N']:.1f} N per rotor against this "
+                 f"run's {metrics.get('thrust_max_N', float('nan')):.1f} N (the table above; "
+                 "diagrams/README.md, \"The identified paper design\").</p>")
+    return text
