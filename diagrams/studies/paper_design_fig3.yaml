@@ -9,7 +9,7 @@
 # paper's printed R_d are searched: the velocity-aligned frame (the project's reading) and its
 # transpose (nose-up while descending).
 #   smors study diagrams/studies/paper_design_fig3.yaml --out runs/paper_design_fig3 [--workers N]
-# (421 runs, 31 min on 2 cores). What it found: diagrams/README.md, "The identified paper design".
+# (421 runs, 13 min on 2 cores). What it found: diagrams/README.md, "The identified paper design".
 name: paper_design_fig3
 description: >-
   CMA-ES over the vehicle (rotor tilt and thrust limit, arm stiffness and rest curvature, hub mass), the
