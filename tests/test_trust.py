@@ -225,3 +225,29 @@ def test_an_output_folder_that_cannot_be_made_is_refused_in_one_line(command, ca
         assert main([*command, "--out", str(out)]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and str(out) in err[0] and "Traceback" not in err[0], err
+
+
+def test_ctrl_c_during_a_compared_run_keeps_this_run_and_stops(tmp_path):
+    """Ctrl-C while `compare_with`'s run simulates: the command exits 130 without a traceback, this run is
+    written and kept whole (its report says nothing of the comparison), and the compared run stops too."""
+    main_file = tmp_path / "main.yaml"
+    main_file.write_text(f"base_scenario: {ROOT / 'diagrams/jump.yaml'}\nname: main\nduration_s: 0.2\n"
+                         "compare_with: [long.yaml]\n")
+    (tmp_path / "long.yaml").write_text(f"base_scenario: {ROOT / 'diagrams/jump.yaml'}\nname: long\n"
+                                        "duration_s: 40.0\n")
+    out = tmp_path / "run"
+    proc = subprocess.Popen(SMORS + ["simulate", str(main_file), "--out", str(out)], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, preexec_fn=_default_sigint,
+                            start_new_session=True, text=True)
+    stage = lambda: [p for p in tmp_path.glob(".run.partial-*") if (p / "run.log").exists()]  # noqa: E731
+    _wait_for(lambda: stage() and "compared run" in (stage()[0] / "run.log").read_text(), 120,
+              "the compared run to start")
+    time.sleep(2.0)
+    os.killpg(proc.pid, signal.SIGINT)
+    output, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130, output
+    assert "Traceback" not in output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "ok" and "comparisons" not in metrics
+    assert (out / "report.html").exists() and "Compared with" not in (out / "report.html").read_text()
+    assert "interrupted during the compared run" in (out / "run.log").read_text()

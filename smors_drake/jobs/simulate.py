@@ -107,9 +107,10 @@ COMPARED_METRICS = ("status", "peak_position_error_m", "peak_attitude_error_deg"
                     "propeller_energy_J", "distance_travelled_m", "commands_at_limits_fraction", "thrust_max_N")
 
 
-def compared_runs(loaded, stage: Path, log) -> list[dict]:
+def compared_runs(loaded, stage: Path, log) -> tuple[list[dict], bool]:
     """Run the scenario's ``compare_with`` files into ``stage/compare/<stem>`` (no replay; their own
-    compare_with not followed) and return what the report shows of each, with its folder and scenario."""
+    compare_with not followed); returns (what the report shows of each, with its folder and scenario;
+    whether Ctrl-C stopped them: this run is kept either way)."""
     from smors_drake.scenario import load_scenario
 
     out = []
@@ -120,11 +121,17 @@ def compared_runs(loaded, stage: Path, log) -> list[dict]:
         other.scenario.compare_with = []
         target = stage / "compare" / path.stem
         log.info("compared run: %s into compare/%s", path, path.stem)
-        m = simulate_to_dir(other, target, replay=False, console=False)
+        try:
+            m = simulate_to_dir(other, target, replay=False, console=False)
+        except KeyboardInterrupt:
+            m = {"status": "interrupted"}
+        if m.get("status") == "interrupted":  # Ctrl-C: stop here (this run is written and kept)
+            log.warning("interrupted during the compared run %s: this run is kept, the comparison is not", path)
+            return out, True
         out.append({"scenario": name, "path": os.path.relpath(path), "name": other.scenario.name,
                     "description": other.scenario.description,
                     "run_dir": f"compare/{path.stem}", **{k: m.get(k) for k in COMPARED_METRICS}})
-    return out
+    return out, False
 
 
 def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, scenario_text: str | None = None,
@@ -160,7 +167,9 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
                     progress.done()
             if result.status != "ok":
                 log.error("run %s: %s", result.status.replace("_", " "), result.error)
-            comparisons = compared_runs(loaded, stage, log) if console else None
+            comparisons, stopped = None, False
+            if console and result.status != "interrupted":  # Ctrl-C in the run: stop, compare nothing
+                comparisons, stopped = compared_runs(loaded, stage, log)
             written = {}  # output -> wall time [s], filled as each output is complete
             try:
                 metrics = write_run_outputs(stage, result, replay=replay, csv=csv, log=log, timings=written,
@@ -170,6 +179,7 @@ def simulate_to_dir(loaded, out, overwrite: bool = False, replay: bool = True, s
                     raise  # the run's log and metrics are not written yet: the staged directory goes
                 _keep_the_run(stage, written, log, out, loaded.scenario.plugins)
                 interrupted = True
+            interrupted = interrupted or stopped
             if not interrupted:
                 if replay:
                     log.info("Meshcat replay: %s", out / "replay.html")
