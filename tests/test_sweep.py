@@ -50,7 +50,8 @@ def _sweep_file(tmp_path, gammas, name="sweep.yaml", limits=""):
     f = tmp_path / name
     jump = tmp_path / "jump.yaml"
     jump.write_text(open("diagrams/jump.yaml").read().replace(
-        "vehicle_file: vehicles/skids.yaml", "vehicle_file: " + str(Path("diagrams/vehicles/skids.yaml").resolve())))
+        "vehicle_file: vehicles/skids.yaml", "vehicle_file: " + str(Path("diagrams/vehicles/skids.yaml").resolve()))
+        .replace("compare_with: [jump_paper_design.yaml]", "compare_with: []"))
     f.write_text(f"name: energy_sweep\nbase_scenario: jump.yaml\ngravity_fractions: {gammas}\n"
                  f"forward_distance_m: 1.25\n{limits}")
     return f
@@ -252,3 +253,19 @@ def test_the_paper_design_reproduces_fig4_with_the_papers_own_gait(tmp_path):
         assert energy[-1] <= 0.75 and max(np.diff(energy)) <= 0.03, energy
         if gait == "paper":
             assert energy[-1] == pytest.approx(0.718, abs=0.01)
+
+
+def test_a_cut_done_json_is_run_again_not_a_traceback(tmp_path, capsys):
+    """Issue #27, 3: a resumed sweep whose points/*/done.json is cut in half (a disk fault: it is written
+    atomically) says which file in one line and runs that point again, to the same results."""
+    f = _sweep_file(tmp_path, [0.0, 0.5])
+    out = tmp_path / "s"
+    assert main(["sweep", "energy", "--sweep", str(f), "--out", str(out), "--workers", "1"]) == 0
+    before = (out / "energy.csv").read_text()
+    done = out / "points" / "jump" / "gamma_0.500" / "done.json"
+    done.write_text(done.read_text()[: len(done.read_text()) // 2])
+    capsys.readouterr()
+    assert main(["sweep", "energy", "--sweep", str(f), "--out", str(out), "--workers", "1"]) == 0
+    err = capsys.readouterr().err
+    assert f"{done} is not valid JSON" in err and "1 of 2 points already done, 1 to run" in err
+    assert "Traceback" not in err and (out / "energy.csv").read_text() == before

@@ -148,7 +148,8 @@ def test_ctrl_c_while_the_outputs_are_written_keeps_the_run(tmp_path, monkeypatc
 def _small_sweep(tmp_path) -> Path:
     jump = tmp_path / "jump.yaml"
     jump.write_text((ROOT / "diagrams/jump.yaml").read_text().replace(
-        "vehicle_file: vehicles/skids.yaml", f"vehicle_file: {ROOT / 'diagrams/vehicles/skids.yaml'}"))
+        "vehicle_file: vehicles/skids.yaml", f"vehicle_file: {ROOT / 'diagrams/vehicles/skids.yaml'}").replace(
+        "compare_with: [jump_paper_design.yaml]", "compare_with: []"))
     sweep = tmp_path / "sweep.yaml"
     sweep.write_text("name: ctrl_c\nbase_scenario: jump.yaml\ngravity_fractions: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, "
                      "0.6, 0.7]\nforward_distance_m: 2.5\n")

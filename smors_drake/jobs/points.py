@@ -58,9 +58,21 @@ def changed_inputs(done: dict, loaded, directory: Path) -> list[str]:
 
 
 def finished(out: Path, point: Point) -> dict | None:
-    """The row of a point whose done.json exists, else None."""
+    """The row of a point whose done.json exists, else None. A done.json that is not a row (cut short or
+    corrupted on the disk: it is written atomically, so never by a crash here) is said in one line, and the
+    point is run again."""
     done = point_dir(out, point) / "done.json"
-    return json.loads(done.read_text()) if done.is_file() else None
+    if not done.is_file():
+        return None
+    try:
+        row = json.loads(done.read_text())
+    except (ValueError, UnicodeDecodeError) as e:
+        row = e
+    if not isinstance(row, dict) or row.get("name") != point.name:
+        why = f"not valid JSON ({row})" if isinstance(row, Exception) else "not this point's row"
+        print(f"smors: {done} is {why}: the point is run again", file=sys.stderr)
+        return None
+    return row
 
 
 def finished_pairs(points: list[Point], rows: list[dict]) -> list[tuple[Point, dict]]:
