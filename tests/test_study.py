@@ -469,3 +469,24 @@ def test_an_optimisation_on_a_base_study_adds_parameters_and_replaces_one_by_its
                                                            ("vehicle.hub.mass_kg", 1.0, 1.5)]
     assert d.objective == "peak_position_error_m" and d.evaluations == 60 and d.seed == 3  # the rest merged
     assert S.load_study(base).design.parameters[1].lo == 10.0
+
+
+@pytest.mark.parametrize("where", ["command line", "file", "case"])
+def test_an_override_of_a_key_the_design_sets_is_refused_naming_the_design(tmp_path, where):
+    """Issue #27, 4: a --set (or a file's or a case's override) on a key the design sets for every point had no
+    effect and was recorded as if applied; it is refused, naming who sets the key. An optimisation's parameter
+    may be overridden in the overrides: that sets where the search starts (tested by the optimiser's test)."""
+    if where == "case":
+        text = OPT.replace("SEED", "3").replace("  evaluations: 60", "  cases:\n    - {label: a, overrides: "
+                                                "['vehicle.rotor.tilt_rad=0.6']}\n  evaluations: 60")
+        with pytest.raises(ParameterError, match=r"design.cases\[0\].overrides vehicle.rotor.tilt_rad=0.6: has no"):
+            S.load_study(_write(tmp_path, "c.yaml", text))
+        return
+    in_file = 'overrides: ["duration_s=0.2", "vehicle.rotor={tilt_rad: 0.7}"]'
+    text = GRID if where == "command line" else GRID.replace('overrides: ["duration_s=0.2"]', in_file)
+    path = _write(tmp_path, "g.yaml", text)
+    with pytest.raises(ParameterError, match=r"has no effect: the study's Grid design sets it for every point "
+                                             r"\(vehicle.rotor.tilt_rad\)") as err:
+        S.load_study(path, ["vehicle.rotor.tilt_rad=0.7"] if where == "command line" else [])
+    assert str(path) in str(err.value) and ("--set" if where == "command line" else "overrides") in str(err.value)
+    assert S.load_study(_write(tmp_path, "opt.yaml", OPT.replace("SEED", "3")), ["vehicle.rotor.tilt_rad=0.7"])

@@ -269,3 +269,14 @@ def test_a_cut_done_json_is_run_again_not_a_traceback(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"{done} is not valid JSON" in err and "1 of 2 points already done, 1 to run" in err
     assert "Traceback" not in err and (out / "energy.csv").read_text() == before
+
+
+def test_a_set_on_a_key_the_sweep_sets_is_refused(tmp_path, capsys):
+    """Issue #27, 4: `smors sweep energy --set reference.gravity_fraction=0.5` had no effect (every point sets
+    its own gamma) and was recorded as applied; now exit 2 with one line naming who sets the key."""
+    f = _sweep_file(tmp_path, [0.0, 0.5])
+    for item in ("reference.gravity_fraction=0.5", "duration_s=1.0", "reference={gravity_fraction: 0.2}"):
+        assert main(["sweep", "energy", "--sweep", str(f), "--out", str(tmp_path / "s"), "--set", item]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "has no effect: the sweep sets it for every point" in err[0], err
+    assert not (tmp_path / "s").exists()

@@ -234,6 +234,39 @@ def load_study_config(path: Path, chain: tuple[Path, ...] = ()) -> StudyConfig:
     return cfg
 
 
+def fixed_keys(cfg: StudyConfig) -> list[str]:
+    """The keys whose value the design sets whatever the overrides say: a grid's axes, a Monte Carlo's
+    absolute (not relative) keys, its seed, and the duration when the study sets the forward distance. (An
+    optimisation's parameters start from their base values, so an override there sets the start.)"""
+    d = cfg.design
+    keys = []
+    if isinstance(d, Grid):
+        keys += [a.key for a in d.axes]
+    elif isinstance(d, MonteCarlo):
+        keys += [k for dist in d.keys if not dist.relative for k in [dist.key, *dist.also_keys]]
+        keys.append("random_seed")
+    if cfg.forward_distance_m > 0:
+        keys.append("duration_s")
+    return keys
+
+
+def _refuse_overrides_the_design_sets(path: Path, cfg: StudyConfig, command_line) -> None:
+    """An override that the design would override again has no effect: refuse it, naming who sets the key."""
+    from smors_drake.jobs.worker import clashing_overrides
+
+    design = type(cfg.design).__name__
+    checks = [("--set", command_line, fixed_keys(cfg)), ("overrides", cfg.overrides, fixed_keys(cfg))]
+    if isinstance(cfg.design, CmaEs):  # a case's overrides come before the design's values
+        params = [par.key for par in cfg.design.parameters]
+        checks += [(f"design.cases[{k}].overrides", case.overrides, params) for k, case in enumerate(cfg.design.cases)]
+    for where, items, keys in checks:
+        for item, key in clashing_overrides(items, keys):
+            who = ("the study's forward_distance_m sets it" if key == "duration_s" else
+                   f"the study's {design} design sets it for every point")
+            raise ParameterError(f"{path}: {where} {item}: has no effect: {who} ({key}); remove it, or change the "
+                                 "design")
+
+
 def load_study(path, overrides=()) -> Study:
     """The study file, checked: its keys and ranges, its base scenario with the study's overrides
     (``overrides``: KEY=VALUE after the file's own, the command line's ``--set``)."""
@@ -242,6 +275,7 @@ def load_study(path, overrides=()) -> Study:
 
     path = Path(path)
     cfg = load_study_config(path)
+    _refuse_overrides_the_design_sets(path, cfg, overrides)
     cfg.overrides = [*cfg.overrides, *overrides]
     c = Checker(str(path))
     check_schema(c, cfg)

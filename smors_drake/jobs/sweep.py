@@ -14,7 +14,7 @@ from pathlib import Path
 
 from smors_drake.evaluation.series import RunLimits
 from smors_drake.jobs.points import finished_pairs, run_points
-from smors_drake.jobs.worker import Point, point_dir
+from smors_drake.jobs.worker import Point, clashing_overrides, point_dir
 from smors_drake.paper import ENERGY_NORMALIZED_AT_FULL_GRAVITY
 from smors_drake.table_io import read_table, write_table
 from smors_drake.yaml_io import Checker, ParameterError, load_typed
@@ -49,6 +49,13 @@ def load_sweep(path, overrides=()) -> tuple[EnergySweepConfig, list[tuple[str, P
     ``overrides``: KEY=VALUE for every point after the file's own (the command line's ``--set``)."""
     path = Path(path)
     cfg = load_typed(path, EnergySweepConfig)
+    fixed = ["reference.gravity_fraction", "duration_s", "name"] + (["limits"] if cfg.limits is not None else [])
+    for where, items in (("--set", overrides), ("overrides", cfg.overrides)):
+        for item, key in clashing_overrides(items, fixed):
+            who = "the sweep's limits set it" if key == "limits" else (
+                "the sweep sets it for every point (its gravity_fractions, forward_distance_m and point names)")
+            raise ParameterError(f"{path}: {where} {item}: has no effect: {who} ({key}); remove it, or change the "
+                                 "sweep file")
     cfg.overrides = [*cfg.overrides, *overrides]
     c = Checker(str(path))
     fractions = cfg.gravity_fractions

@@ -36,6 +36,19 @@ class Point:
     weight: float = 1.0  # expected cost, for ordering (longest first)
 
 
+def clashing_overrides(overrides, keys) -> list[tuple[str, str]]:
+    """(override, key) for every KEY=VALUE of ``overrides`` that sets one of ``keys``, a part of one or a
+    section holding one (e.g. ``reference.gravity_fraction`` and ``reference={...}``)."""
+    out = []
+    for item in overrides:
+        given = str(item).split("=", 1)[0].strip()
+        for key in keys:
+            if given == key or given.startswith(key + ".") or key.startswith(given + "."):
+                out.append((str(item), key))
+                break
+    return out
+
+
 def package_version() -> str:
     """The installed smors-drake version (recorded with every point)."""
     from importlib.metadata import PackageNotFoundError, version
