@@ -103,3 +103,21 @@ def test_optional_live_meshcat_builds_and_runs():
     r = run(loaded)
     assert r.status == "ok"
     assert r.built.systems["meshcat"].web_url().startswith("http://localhost")
+
+
+def test_a_plant_that_leaves_the_pcc_manifold_says_so():
+    """Issue #27, 6: dropped from -2 rad on every segment the MultibodyPlant's chord residual reaches 15 mm
+    (10% of the 150 mm segment; the baseline drop: 0.21 mm) and the run warns that it left the model; the
+    baseline drop does not warn."""
+    from smors_drake.evaluation.metrics import run_metrics
+    from smors_drake.scenario import load_scenario
+    from smors_drake.simulate import run
+
+    def warnings(overrides):
+        m = run_metrics(run(load_scenario("diagrams/drop.yaml", duration_s=1.0, overrides=overrides)))
+        return m["pcc_residual_max_m"], [w for w in m.get("warnings", []) if "left the PCC manifold" in w]
+
+    residual, said = warnings(["initial.arm_curvature_rad=[-2, -2, -2, -2, -2, -2]"])
+    assert residual > 0.0015 and len(said) == 1 and f"{1000 * residual:.1f} mm" in said[0]
+    residual, said = warnings([])
+    assert residual < 0.0015 and not said

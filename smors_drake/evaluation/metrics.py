@@ -184,11 +184,29 @@ def scenario_definition(scenario) -> dict:
     return yaml_load_data(scenario_yaml(scenario))
 
 
+# The MultibodyPlant holds each segment on the PCC manifold by stiff chord couplers; a residual above this
+# fraction of the shortest segment means it left the model (the drop: 0.21 mm, the jump: 0.02 mm; measured).
+PCC_RESIDUAL_WARN_FRACTION = 0.01
+
+
+def residual_warning(m: dict, params) -> None:
+    """Warn (in ``m["warnings"]``) when the chord residual says the plant left the PCC manifold."""
+    residual = m.get("pcc_residual_max_m")
+    shortest = min(seg.length_m for seg in params.segments)
+    if isinstance(residual, float) and residual > PCC_RESIDUAL_WARN_FRACTION * shortest:
+        m.setdefault("warnings", []).append(
+            f"the plant left the PCC manifold: chord residual up to {1000 * residual:.1f} mm, "
+            f"{100 * residual / shortest:.1f}% of the shortest segment ({1000 * shortest:.0f} mm; warned above "
+            f"{100 * PCC_RESIDUAL_WARN_FRACTION:g}%): the arms' couplers do not hold the constant-curvature shape "
+            "there, so this run's arm motion is not the PCC model's")
+
+
 def run_metrics(result) -> dict:
     """Everything a run's metrics.json holds (see the module docstring)."""
     from smors_drake.evaluation.contact import contact_masks, contact_metrics
 
     m = closed_loop_metrics(result)
+    residual_warning(m, result.loaded.true_params)
     m.update(contact_metrics(result))
     m.update(impulse_metrics(result, contact_masks(result).any(axis=1)))
     loaded = result.loaded
