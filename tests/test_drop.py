@@ -121,3 +121,36 @@ def test_a_plant_that_leaves_the_pcc_manifold_says_so():
     assert residual > 0.0015 and len(said) == 1 and f"{1000 * residual:.1f} mm" in said[0]
     residual, said = warnings([])
     assert residual < 0.0015 and not said
+
+
+@pytest.mark.parametrize("kind", ["!MultibodyChain {}", "!ReducedCoordinates {}"])
+def test_a_strike_of_rotor_disc_1_alone_is_a_ground_strike(kind):
+    """Issue #27, 11: the ground-strike judgement covers every rotor disc, the first too. The hub rolled 90 deg
+    and pitched 65 deg puts rotor 1's disc lowest, 17 mm below any other part (from the kinematics, checked
+    here); moving down at 1 m/s from 2 mm above the ground it strikes at 2 ms, with every tip 16 mm up."""
+    import numpy as np
+
+    from smors_drake.model.kinematics import clearances
+    from smors_drake.params import load_vehicle
+    from smors_drake.pcc import body_frame_points
+    from smors_drake.scenario import load_scenario
+    from smors_drake.simulate import run
+    from smors_drake.so3 import rotation_from_rpy_deg
+
+    params = load_vehicle()
+    b = body_frame_points(params, np.asarray(params.per_segment("rest_curvature_rad"), float)[None, :])
+    R, p = rotation_from_rpy_deg([90, 65, 0])[None], np.array([[0.0, 0.0, 1.0]])
+    c = clearances(params, {"p_WB": p, "R_WB": R, "p_WP": p[:, None] + np.einsum("nij,nkj->nki", R, b["p_BP"]),
+                            "z_WP": np.einsum("nij,nkj->nki", R, b["z_BP"]),
+                            "p_WT": p[:, None] + np.einsum("nij,nkj->nki", R, b["p_BT"])})
+    rotors = c["rotors"][0]
+    others = min(c["hub"].min(), rotors[1:].min(), c["tips"][0].min())
+    assert others - rotors[0] > 0.015  # rotor 1 alone is lowest
+    z = float(1.0 - rotors[0] + 0.002)
+    loaded = load_scenario("diagrams/drop.yaml", duration_s=0.01, overrides=[
+        "initial.hub_rpy_deg=[90, 65, 0]", f"initial.hub_position_m=[0, 0, {z!r}]",
+        "initial.hub_velocity_mps=[0, 0, -1]", f"plant.kind={kind}"])
+    result = run(loaded)
+    assert result.status == "ground_strike" and "rotor disc" in result.error, result.error
+    assert result.failure_time_s == pytest.approx(0.002, abs=0.001)
+    assert result.series["tip_clearance_m"].min() > 0.01

@@ -264,3 +264,32 @@ def test_back_arms_first_follows_the_heading_not_the_arm_numbers():
     assert not back_arms_first({3: 10, 1: 40}, 0.0)  # arm 5 never touched
     assert back_arms_first({3: 10, 5: 12}, 0.0)  # the front arm never touched
     assert not back_arms_first({3: 10, 5: 12, 1: 12}, 0.0)  # front and back at the same step: not before it
+
+
+def test_the_sensed_contact_lasts_while_any_tip_carries_load():
+    """Issue #27, 11: the release condition is "every tip below force_off_N". A landing with one tip unloaded
+    while two carry the weight stays in contact (a release on "any tip below" would end it), and the phase
+    falls only once all three are unloaded."""
+    import types
+
+    config = ContactSensorConfig(period_s=0.002, force_on_N=2.0, force_off_N=0.5, blend_time_s=0.0)
+    stub = types.SimpleNamespace(plant=types.SimpleNamespace(time_step=lambda: 0.002))
+    sensor = TipContactSensor(stub, config)
+    context = sensor.CreateDefaultContext()
+    port = sensor.GetInputPort("tip_contact")
+    simulator = Simulator(sensor, context)
+
+    def phase_after(z_forces, t):
+        contact = np.zeros(18)
+        contact[2:9:3] = z_forces
+        port.FixValue(context, contact)
+        simulator.AdvanceTo(t)
+        return sensor.GetOutputPort("contact_phase").Eval(context)[0]
+
+    assert phase_after([0.0, 0.0, 0.0], 0.01) == 0.0
+    assert phase_after([10.0, 10.0, 10.0], 0.02) == 1.0  # landed on all three
+    assert phase_after([0.0, 13.0, 13.0], 0.04) == 1.0  # one tip lifts, two carry the weight: still landed
+    # one tip lifts and the other two unload into the hysteresis band (between force_off_N and force_on_N,
+    # as when the rotors carry most of the weight): still landed until every tip is below force_off_N
+    assert phase_after([0.0, 1.5, 1.5], 0.06) == 1.0
+    assert phase_after([0.3, 0.2, 0.4], 0.08) == 0.0  # every tip below force_off_N: in the air
