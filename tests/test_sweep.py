@@ -280,3 +280,28 @@ def test_a_set_on_a_key_the_sweep_sets_is_refused(tmp_path, capsys):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and "has no effect: the sweep sets it for every point" in err[0], err
     assert not (tmp_path / "s").exists()
+
+
+def test_the_energy_integrates_the_applied_thrusts_not_the_commanded_ones():
+    """Issue #27, 11: with a 40 ms motor lag and motors weaker than the controller knows (7.5 N against 9 N:
+    the step's commands reach 8.9 N and saturate them), the applied thrusts differ from the commands (by up
+    to 2.2 N); the rotor energy is the integral of P = f^1.5 / (FM sqrt(2 rho
+    A)) over the applied ones, computed here by hand from the logged thrusts (h = 2 ms, logged every step), and
+    differs from the same integral over the commands."""
+    result = run(load_scenario("diagrams/step.yaml", duration_s=1.0, overrides=[
+        "true_vehicle.rotor.motor_time_constant_s=0.04", "true_vehicle.rotor.thrust_max_N=7.5",
+        "log_period_s=0.002"]))
+    r = result.loaded.true_params.rotor
+    h = result.loaded.time_step_s
+    applied, commanded = result.signals["thrust"], result.signals["control"][:, :6]
+    assert h == 0.002 and len(applied) == round(1.0 / h) + 1
+    assert result.status == "ok" and np.abs(applied - commanded).max() > 0.5  # the lag shows
+    assert abs(applied.max() - 7.5) < 1e-5 and commanded.max() > 8.0  # and the saturation
+
+    def by_hand(f):  # held over each step: the samples at t_0 .. t_{N-1}
+        return float(np.sum(np.maximum(f[:-1], 0.0) ** 1.5) * h
+                     / (r.figure_of_merit * np.sqrt(2 * r.air_density_kg_m3 * np.pi * r.propeller_radius_m ** 2)))
+
+    energy = propeller_energy_J(result)
+    assert energy == pytest.approx(by_hand(applied), rel=1e-9)
+    assert abs(by_hand(commanded) / energy - 1) > 0.01
