@@ -189,3 +189,14 @@ def test_a_reference_under_a_controller_that_tracks_none_is_refused_before_the_r
     (KeyError 'ball': the reference was never built); now the input is refused in one line naming the key."""
     with pytest.raises(ParameterError, match=r"key 'reference' = '!BouncingBall'.*!Passive, which tracks no"):
         load_scenario(ROOT / "diagrams/drop.yaml", overrides=["reference=!BouncingBall {}"])
+
+
+def test_a_command_line_true_vehicle_override_wins_over_the_files(tmp_path):
+    """Issue #27, 11: `--set true_vehicle.KEY=VALUE` applies after the file's true_vehicle_overrides (the command
+    line wins), and neither changes the vehicle the controller knows."""
+    f = tmp_path / "s.yaml"
+    f.write_text(f"base_scenario: {ROOT / 'diagrams/hover.yaml'}\ntrue_vehicle_overrides: ['hub.mass_kg=1.3']\n")
+    assert load_scenario(f).true_params.hub.mass_kg == 1.3
+    loaded = load_scenario(f, overrides=["true_vehicle.hub.mass_kg=1.5"])
+    assert loaded.true_params.hub.mass_kg == 1.5 and loaded.params.hub.mass_kg == 1.2
+    assert loaded.scenario.true_vehicle_overrides[-1] == "hub.mass_kg=1.5"
