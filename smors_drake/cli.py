@@ -38,6 +38,7 @@ def _simulate(args) -> int:
 
 
 def _report(args) -> int:
+    import json
     from pathlib import Path
 
     from smors_drake.reports import write_report_for
@@ -45,7 +46,17 @@ def _report(args) -> int:
     run_dir = Path(args.run_dir)
     if not (run_dir / "metrics.json").is_file():
         raise RunDirectoryError(f"{run_dir}: no metrics.json here; give a directory written by a smors command")
-    print(write_report_for(run_dir))
+    try:
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+    except (ValueError, UnicodeDecodeError) as e:  # cut short or corrupted on the disk (it is written atomically)
+        raise RunDirectoryError(f"{run_dir / 'metrics.json'}: not valid JSON ({e}); rerun the command that wrote "
+                                "this directory (its scenario.yaml or study file reproduces it)") from None
+    if not isinstance(metrics, dict):
+        raise RunDirectoryError(f"{run_dir / 'metrics.json'}: not the metrics of a smors run, sweep or study")
+    try:
+        print(write_report_for(run_dir))
+    except ValueError as e:  # a job no writer knows
+        raise RunDirectoryError(str(e)) from None
     return 0
 
 

@@ -252,3 +252,18 @@ def test_ctrl_c_during_a_compared_run_keeps_this_run_and_stops(tmp_path):
     assert metrics["status"] == "ok" and "comparisons" not in metrics
     assert (out / "report.html").exists() and "Compared with" not in (out / "report.html").read_text()
     assert "interrupted during the compared run" in (out / "run.log").read_text()
+
+
+def test_report_on_a_cut_metrics_json_is_one_line(tmp_path, capsys):
+    """Issue #27, 9: half a metrics.json made `smors report DIR` end in a traceback; now exit 2 with one line
+    naming the file (the directory is left as it was)."""
+    out = tmp_path / "run"
+    assert main(["simulate", str(ROOT / "diagrams/hover.yaml"), "--out", str(out), "--duration", "0.02"]) == 0
+    text = (out / "metrics.json").read_text()
+    (out / "metrics.json").write_text(text[: len(text) // 2])
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{out / 'metrics.json'}: not valid JSON" in err[0], err
+    (out / "metrics.json").write_text("[1, 2]")
+    assert main(["report", str(out)]) == 2 and "not the metrics of a smors run" in capsys.readouterr().err
