@@ -346,11 +346,47 @@ def schema_leaves(schema, prefix: str = ""):
         yield key, typ, field_spec(f)
 
 
+class _NoKind:
+    """Stands first in every variant Union while a scenario is dumped (nothing is an instance of it)."""
+
+
+def _variant_fields(schema, seen=None) -> list:
+    """The dataclass fields (reachable from ``schema``) whose type is a Union of dataclass kinds."""
+    seen = set() if seen is None else seen
+    if schema in seen or not dataclasses.is_dataclass(schema):
+        return []
+    seen.add(schema)
+    out = []
+    for f in dataclasses.fields(schema):
+        members = [m for m in union_args(f.type) if m is not type(None)]
+        if members and all(dataclasses.is_dataclass(m) for m in members):
+            out.append(f)
+            for m in members:
+                out += _variant_fields(m, seen)
+        elif isinstance(f.type, type):
+            out += _variant_fields(f.type, seen)
+    return out
+
+
 def scenario_yaml(scenario) -> str:
-    """A scenario (``scenario.Scenario``) as YAML, every key, variant tags included: loads back to an equal one."""
+    """A scenario (``scenario.Scenario``) as YAML, every key, every variant with its tag: loads back to an equal
+    one. Drake's dump writes a Union value as the first member it is an instance of, and the first member
+    without a tag; so while dumping, each variant Union starts with a type nothing is an instance of and lists
+    subclasses before their bases (a plugin's subclass of a built-in kind keeps its own tag and fields)."""
     from pydrake.common.yaml import yaml_dump_typed
 
-    return yaml_dump_typed(scenario)
+    fields = _variant_fields(type(scenario))
+    saved = [f.type for f in fields]
+    try:
+        for f in fields:
+            members = [m for m in union_args(f.type) if m is not type(None)]
+            ordered = sorted(members, key=lambda m: -len(m.__mro__))  # stable: deeper subclasses first
+            optional = (type(None),) if type(None) in union_args(f.type) else ()
+            f.type = typing.Union[(_NoKind, *ordered, *optional)]  # noqa: UP007 (built at runtime)
+        return yaml_dump_typed(scenario)
+    finally:
+        for f, t in zip(fields, saved, strict=True):
+            f.type = t
 
 
 def vehicle_yaml(params) -> str:

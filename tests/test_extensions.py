@@ -100,3 +100,32 @@ def test_readme_plant_kind_flies_the_step_as_the_multibody_plant_does(tmp_path):
 
     np.testing.assert_allclose(curvatures(free), curvatures(chain), atol=5e-3)
     assert np.ptp(curvatures(chain), axis=0).max() > 0.02  # rad: the arms move
+
+
+def test_a_plugin_subclass_of_a_built_in_kind_round_trips_through_the_run_directory(tmp_path):
+    """Issue #27, 8: a plugin reference that subclasses !BouncingBall with a field of its own was recorded as
+    !BouncingBall without that field, and its rerun silently ran the built-in kind. Now the run's scenario.yaml
+    keeps its tag and fields: it reloads to the same kind and the same fingerprint, and reruns bit for bit."""
+    from smors_drake.scenario import load_scenario
+    from smors_drake.yaml_io import scenario_fingerprint
+
+    (tmp_path / "rp.py").write_text(
+        "import dataclasses\nfrom smors_drake.variants.base import register_reference\n"
+        "from smors_drake.variants.bouncing_ball import BouncingBall\n\n\n@register_reference\n"
+        "@dataclasses.dataclass\nclass ReversedPitchBall(BouncingBall):\n    extra_gain: float = 2.0\n")
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(f"base_scenario: {ROOT / 'diagrams/jump.yaml'}\nplugins: [rp.py]\ncompare_with: []\n"
+                        "duration_s: 0.3\n"
+                        "reference: !ReversedPitchBall {extra_gain: 3.0, attitude: velocity_transposed}\n")
+    out, again = tmp_path / "run", tmp_path / "again"
+    assert main(["simulate", str(scenario), "--out", str(out)]) == 0
+    text = (out / "scenario.yaml").read_text()
+    assert "reference: !ReversedPitchBall" in text and "extra_gain: 3.0" in text
+    recorded = load_scenario(out / "scenario.yaml")
+    assert type(recorded.scenario.reference).__name__ == "ReversedPitchBall"
+    assert recorded.scenario.reference.extra_gain == 3.0
+    assert scenario_fingerprint(recorded) == scenario_fingerprint(load_scenario(scenario))
+    assert main(["simulate", str(out / "scenario.yaml"), "--out", str(again)]) == 0
+    first, second = (json.loads((d / "metrics.json").read_text()) for d in (out, again))
+    assert first["peak_position_error_m"] == second["peak_position_error_m"]
+    assert first["reference_kind"] == second["reference_kind"] == "ReversedPitchBall"
