@@ -61,6 +61,7 @@ PLACES = (
 NOT_IN_MATRIX = {
     "name": "a label", "description": "a label", "vehicle_file": "a path (the second vehicle is tested apart)",
     "plugins": "paths of plugin files (tests/test_extensions.py)",
+    "compare_with": "paths of scenarios run beside this one (tests/test_scenario.py, tests/test_jump.py)",
     "controller": "the variant kind itself (each base uses one)", "reference": "the variant kind itself",
     "base_scenario": "a path (the layering is tested in tests/test_scenario.py); the bases of the matrix use it",
     "true_vehicle_overrides": "model error, KEY=VALUE vehicle overrides: tests/test_study.py (and every vehicle "
@@ -124,6 +125,8 @@ EXPECTED: dict[str, tuple[str, str]] = (
     | _expect("refused:inside the ground", "z = -1000 m", "initial.hub_position_m=lo@closed",
               "initial.hub_position_m=lo@passive", "reference.position_m=lo@closed")
     | _expect("refused:without a controller", "nothing holds a trim", "initial.start_at_hover_trim=True@passive")
+    | _expect("refused:without a controller", "nothing has a reference to start on",
+              "initial.start_at_reference=True@passive")
     | _expect("refused:the ball is released in the air", "ball radius >= release height",
               "reference.release_height_m=lo@jump", "reference.ball_radius_m=hi@jump")
     | _expect("refused:a ball stiff enough", "the reference would take the hub into the ground",

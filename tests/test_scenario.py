@@ -32,12 +32,12 @@ def test_the_variants_are_their_base_but_for_the_lines_they_write():
     jump = load_scenario(JUMP).scenario
     level = load_scenario(ROOT / "diagrams/jump_level.yaml").scenario
     assert level.reference.attitude == "velocity_level_in_contact" and level.plant.kind.substeps == 4
-    assert _same_but(level, jump, name=0, description=0, **{"reference.attitude": 0, "reference.level_band_m": 0,
-                                                            "plant.kind": 0})
+    assert _same_but(level, jump, name=0, description=0, compare_with=0, **{
+        "reference.attitude": 0, "reference.level_band_m": 0, "plant.kind": 0})
     efficient = load_scenario(ROOT / "diagrams/jump_efficient.yaml").scenario
     assert efficient.controller.contact_law.enabled and efficient.controller.gains.k_p == jump.controller.gains.k_p
-    assert _same_but(efficient, jump, name=0, description=0, **{"reference.attitude": 0, "controller.contact_law": 0,
-                                                                "controller.contact_sensor": 0})
+    assert _same_but(efficient, jump, name=0, description=0, compare_with=0, **{
+        "reference.attitude": 0, "controller.contact_law": 0, "controller.contact_sensor": 0})
     hover = load_scenario(ROOT / "diagrams/hover.yaml").scenario
     step = load_scenario(ROOT / "diagrams/step.yaml").scenario
     assert step.reference.position_m == [0.5, 0.0, 1.0] and step.duration_s == 6.0

@@ -41,6 +41,8 @@ def test_a_run_reproduces_from_its_own_directory(tmp_path):
     a, b = (json.loads((d / "metrics.json").read_text()) for d in (moved, again))
     for m in (a, b):  # where the vehicle file is named differs (the run's own copy), not what it holds
         m["scenario_definition"].pop("vehicle_file")
+    # the main job's compared run (compare_with) is a run of its own, not recorded in scenario.yaml
+    assert a.pop("comparisons")[0]["name"] == "jump_paper_design" and "comparisons" not in b
     for key in a:
         if key not in SKIP_KEYS:
             assert a[key] == b[key], key
