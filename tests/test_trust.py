@@ -43,6 +43,8 @@ def test_a_run_reproduces_from_its_own_directory(tmp_path):
         m["scenario_definition"].pop("vehicle_file")
     # the main job's compared run (compare_with) is a run of its own, not recorded in scenario.yaml
     assert a.pop("comparisons")[0]["name"] == "jump_paper_design" and "comparisons" not in b
+    assert a["scenario_definition"].pop("compare_with") == ["jump_paper_design.yaml"]
+    assert b["scenario_definition"].pop("compare_with") == []
     for key in a:
         if key not in SKIP_KEYS:
             assert a[key] == b[key], key
