@@ -16,10 +16,47 @@ EXIT_CODES = {"ok": 0, "diverged": EXIT_DIVERGED, "lost_tracking": EXIT_LOST_TRA
               "ground_strike": EXIT_GROUND_STRIKE, "interrupted": EXIT_INTERRUPTED}
 
 
+# Top-level keys only a scenario file has (a study and a sweep name theirs through base_scenario)
+SCENARIO_ONLY_KEYS = ("controller", "reference", "plant", "initial", "vehicle_file", "duration_s", "arm_model",
+                      "compare_with", "true_vehicle_overrides")
+COMMAND_FOR = {"scenario": "smors simulate FILE --out DIR (or smors linearize FILE --out DIR)",
+               "study": "smors study FILE --out DIR",
+               "sweep": "smors sweep energy --sweep FILE --out DIR (or smors study FILE --out DIR)"}
+
+
+def file_kind(path) -> str | None:
+    """What a definition file is, from its top-level keys: "sweep", "study", "scenario", or None (unreadable or
+    none of them: the loader says what is wrong)."""
+    from smors_drake.yaml_io import read_document
+
+    try:
+        _, raw = read_document(path)
+    except (ParameterError, OSError):
+        return None
+    if not isinstance(raw, dict):
+        return None
+    if "gravity_fractions" in raw or "gaits" in raw:
+        return "sweep"
+    if "design" in raw or "base_study" in raw:
+        return "study"
+    if any(k in raw for k in SCENARIO_ONLY_KEYS):
+        return "scenario"
+    return None
+
+
+def _refuse_wrong_kind(path, wanted: tuple[str, ...], command: str) -> None:
+    kind = file_kind(path)
+    if kind is not None and kind not in wanted:
+        article = "an energy-sweep" if kind == "sweep" else f"a {kind}"
+        raise ParameterError(f"{path}: {article} file, not what smors {command} takes; run it with "
+                             + COMMAND_FOR[kind].replace("FILE", str(path)))
+
+
 def _simulate(args) -> int:
     from smors_drake.jobs.simulate import simulate_to_dir
     from smors_drake.scenario import load_scenario
 
+    _refuse_wrong_kind(args.scenario, ("scenario",), "simulate")
     loaded = load_scenario(args.scenario, duration_s=args.duration, time_step_s=args.time_step, overrides=args.set)
     if args.check:
         from smors_drake.diagram import build_diagram
@@ -64,6 +101,7 @@ def _linearize(args) -> int:
     from smors_drake.jobs.linearize import linearize_to_dir
     from smors_drake.scenario import load_scenario
 
+    _refuse_wrong_kind(args.scenario, ("scenario",), "linearize")
     loaded = load_scenario(args.scenario, overrides=args.set)
     if args.check:
         from smors_drake.jobs.linearize import check_linearization
@@ -82,6 +120,7 @@ def _sweep(args) -> int:
 
     from smors_drake.jobs import sweep as S
 
+    _refuse_wrong_kind(args.sweep, ("sweep",), "sweep energy --sweep")
     cfg, gaits = S.load_sweep(args.sweep, args.set)  # bad input fails here, before any simulation
     points = S.sweep_points(cfg, gaits)  # and every point's scenario is loaded and checked
     out = Path(args.out)
@@ -90,6 +129,7 @@ def _sweep(args) -> int:
 
         for p in points:
             load_point(p)
+        _prepare_out(out, args.sweep, args.overwrite, "sweep", "sweep.yaml", args.set, create=False)
         print(f"smors: {args.sweep}: ok ({len(points)} points); nothing written")
         return 0
     engine = _engine(args)
@@ -149,9 +189,10 @@ def _engine(args):
     return engine_from_args(args.workers, args.scheduler, args.dask_local)
 
 
-def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str, overrides=()) -> None:
+def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str, overrides=(),
+                 create: bool = True) -> None:
     """An output directory that holds nothing, or the same definition's results (the same file and
-    ``--set``: they resume)."""
+    ``--set``: they resume). ``create=False`` (``--check``): only the checks; nothing is removed or made."""
     from pathlib import Path
 
     from smors_drake.jobs.rundir import definition_copy
@@ -163,12 +204,18 @@ def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str, ov
     if out.is_dir() and any(out.iterdir()):
         same = previous.is_file() and previous.read_text() == definition_copy(definition, overrides)
         if overwrite:
-            shutil.rmtree(out)  # only now: the new definition has been read and checked
+            if create:
+                shutil.rmtree(out)  # only now: the new definition has been read and checked
         elif not same:
             raise RunDirectoryError(
                 f"{out} holds other results (not this {what}'s {definition}"
                 f"{' with these --set' if overrides else ''}); choose another --out or pass --overwrite. "
                 f"The same {what} in the same directory resumes: finished points are kept.")
+    if not create:
+        from smors_drake.jobs.rundir import check_run_dir
+
+        check_run_dir(out, True)  # a place where no directory can be made, under a file, without permission
+        return
     try:  # a place where no directory can be made (e.g. /proc) is refused here, before any point runs
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
@@ -178,6 +225,7 @@ def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str, ov
 def _study(args) -> int:
     from smors_drake.jobs import study_definition as S
 
+    _refuse_wrong_kind(args.study, ("study", "sweep"), "study")
     if not S.is_study_file(args.study):  # an energy-sweep file: the sweep job
         args.sweep = args.study
         return _sweep(args)
@@ -190,6 +238,7 @@ def _study(args) -> int:
     else:
         n = f"{len(S.study_points(study))} points"  # every point's scenario is loaded and checked
     if args.check:
+        _prepare_out(args.out, args.study, args.overwrite, "study", "study.yaml", args.set, create=False)
         print(f"smors: {args.study}: ok ({n}); nothing written")
         return 0
     engine = _engine(args)

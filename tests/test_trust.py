@@ -271,3 +271,32 @@ def test_report_on_a_cut_metrics_json_is_one_line(tmp_path, capsys):
     assert len(err) == 1 and f"{out / 'metrics.json'}: not valid JSON" in err[0], err
     (out / "metrics.json").write_text("[1, 2]")
     assert main(["report", str(out)]) == 2 and "not the metrics of a smors run" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command,path,kind,suggests", [
+    (["simulate"], "diagrams/studies/paper_design.yaml", "a study file", "smors study"),
+    (["simulate"], "diagrams/studies/energy_sweep.yaml", "an energy-sweep file", "smors sweep energy --sweep"),
+    (["linearize"], "diagrams/studies/jump_robustness.yaml", "a study file", "smors study"),
+    (["study"], "diagrams/jump.yaml", "a scenario file", "smors simulate"),
+    (["sweep", "energy", "--sweep"], "diagrams/hover.yaml", "a scenario file", "smors simulate"),
+])
+def test_the_wrong_kind_of_file_says_what_it_is_and_which_command_takes_it(command, path, kind, suggests, capsys,
+                                                                            tmp_path):
+    """Issue #27, 10: `smors simulate` on a sweep file said "key 'controller' is required" and `smors study` on a
+    scenario printed four unknown-key lines; each now says in one line what the file is and what runs it."""
+    assert main([*command, str(ROOT / path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{kind}, not what smors" in err[0] and suggests in err[0], err
+    assert not (tmp_path / "out").exists()
+
+
+def test_check_refuses_an_out_that_holds_another_sweep(tmp_path, capsys):
+    """Issue #27, 10: `smors sweep energy --check` said ok when --out held a different sweep (the real run then
+    refused it); it now refuses the same way, and writes nothing."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "sweep.yaml").write_text("name: another\n")
+    assert main(["sweep", "energy", "--out", str(out), "--check"]) == 2
+    assert "holds other results" in capsys.readouterr().err
+    assert main(["study", str(ROOT / "diagrams/studies/jump_robustness.yaml"), "--out", str(out), "--check"]) == 2
+    assert sorted(p.name for p in out.iterdir()) == ["sweep.yaml"]
