@@ -132,13 +132,16 @@ def _sweep(args) -> int:
         _prepare_out(out, args.sweep, args.overwrite, "sweep", "sweep.yaml", args.set, create=False)
         print(f"smors: {args.sweep}: ok ({len(points)} points); nothing written")
         return 0
-    engine = _engine(args)
+    from smors_drake.jobs.rundir import writer_lock
+
     _prepare_out(out, args.sweep, args.overwrite, "sweep", "sweep.yaml", args.set)
-    try:
-        rows, interrupted = S.run_energy_sweep(args.sweep, out, engine=engine, overrides=args.set)
-    finally:
-        engine.close()
-    S.write_sweep_outputs(out, args.sweep, interrupted, overrides=args.set)
+    with writer_lock(out):
+        engine = _engine(args)
+        try:
+            rows, interrupted = S.run_energy_sweep(args.sweep, out, engine=engine, overrides=args.set)
+        finally:
+            engine.close()
+        S.write_sweep_outputs(out, args.sweep, interrupted, overrides=args.set)
     for r in rows:
         if r["status"] != "ok":
             print(f"smors: {r['gait']} at gamma = {r['gravity_fraction']}: {r['status']}: {r['error']}",
@@ -241,11 +244,12 @@ def _study(args) -> int:
         _prepare_out(args.out, args.study, args.overwrite, "study", "study.yaml", args.set, create=False)
         print(f"smors: {args.study}: ok ({n}); nothing written")
         return 0
-    engine = _engine(args)
-    _prepare_out(args.out, args.study, args.overwrite, "study", "study.yaml", args.set)
+    from smors_drake.jobs.rundir import writer_lock
     from smors_drake.jobs.study import run_study
 
-    metrics = run_study(args.study, args.out, engine, overrides=args.set)
+    _prepare_out(args.out, args.study, args.overwrite, "study", "study.yaml", args.set)
+    with writer_lock(args.out):
+        metrics = run_study(args.study, args.out, _engine(args), overrides=args.set)
     print(_study_table(metrics), file=sys.stderr)
     print(f"study {metrics['study']}: {metrics['points_finished']} of {metrics['points']} points, "
           f"{', '.join(f'{v} {k}' for k, v in sorted(metrics['statuses'].items()))}; results "

@@ -300,3 +300,39 @@ def test_check_refuses_an_out_that_holds_another_sweep(tmp_path, capsys):
     assert "holds other results" in capsys.readouterr().err
     assert main(["study", str(ROOT / "diagrams/studies/jump_robustness.yaml"), "--out", str(out), "--check"]) == 2
     assert sorted(p.name for p in out.iterdir()) == ["sweep.yaml"]
+
+
+def test_a_second_writer_is_refused_and_a_stale_lock_taken_over(tmp_path, capsys):
+    """Issue #27, 9: a second `smors sweep energy` into the --out of a running one wrote into the same folder.
+    While a process holds the directory's lock (here: this test's own pid, which is alive), another is refused
+    in one line naming it; a lock whose process is gone (kill -9) is stale, said, and taken over; a finished
+    run leaves no lock."""
+    import subprocess as sp
+
+    from smors_drake.jobs.rundir import LOCK_NAME, definition_copy
+
+    f = ROOT / "diagrams/studies/energy_sweep.yaml"
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / "sweep.yaml").write_text(definition_copy(f))  # as the first writer left it: the same sweep resumes
+    lock = out / LOCK_NAME
+    holder = sp.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        lock.write_text(f"{holder.pid}\n")
+        assert main(["sweep", "energy", "--sweep", str(f), "--out", str(out)]) == 2
+    finally:
+        holder.kill()
+        holder.wait()
+    err = capsys.readouterr().err
+    assert f"is being written by process {holder.pid}" in err and "Traceback" not in err
+    assert not (out / "points").exists()
+    tiny = tmp_path / "tiny.yaml"  # a short sweep: the gone process's lock is taken over
+    tiny.write_text(f"name: tiny\nbase_scenario: {ROOT / 'diagrams/jump.yaml'}\ngravity_fractions: [0.0]\n"
+                    "forward_distance_m: 0.25\noverrides: ['compare_with=[]']\n")
+    out2 = tmp_path / "tiny"
+    out2.mkdir()
+    (out2 / "sweep.yaml").write_text(definition_copy(tiny))
+    (out2 / LOCK_NAME).write_text(f"{holder.pid}\n")  # its process is gone now
+    assert main(["sweep", "energy", "--sweep", str(tiny), "--out", str(out2)]) == 0
+    assert f"the lock of process {holder.pid}, which is gone" in capsys.readouterr().err
+    assert not (out2 / LOCK_NAME).exists() and (out2 / "energy.csv").exists()

@@ -10,6 +10,7 @@ import json
 import logging
 import os
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -92,6 +93,50 @@ def definition_copy(path, overrides=()) -> str:
         text += ("\n# smors --set, after the file's overrides (rerun with the same --set to resume):\n"
                  + "".join(f"#   --set {item}\n" for item in overrides))
     return text
+
+
+LOCK_NAME = ".smors.lock"  # in a sweep's or study's directory while a process writes it: that process's pid
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it exists, as another user's
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def writer_lock(out):
+    """Hold ``out/.smors.lock`` (this process's pid) while a sweep or study writes ``out``. A second writer is
+    refused in one line naming the process that holds it; a lock whose process is gone (a crash, kill -9) is
+    stale: it is said and taken over."""
+    lock = Path(out) / LOCK_NAME
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                pid = int(lock.read_text().split()[0])
+            except (OSError, ValueError, IndexError):
+                pid = -1
+            if pid > 0 and pid != os.getpid() and _alive(pid):
+                raise RunDirectoryError(f"{out} is being written by process {pid} (its lock {lock}); wait for it "
+                                        "to finish or stop it, or choose another --out") from None
+            logging.getLogger(__name__).warning("%s: a stale lock of process %s (gone) is taken over", out, pid)
+            print(f"smors: {out}: the lock of process {pid}, which is gone (a crash?), is taken over",
+                  file=sys.stderr)
+            lock.unlink(missing_ok=True)
+            continue
+        with os.fdopen(fd, "w") as f:
+            f.write(f"{os.getpid()}\n")
+        break
+    try:
+        yield lock
+    finally:
+        lock.unlink(missing_ok=True)
 
 
 def prepare_run_dir(out, overwrite: bool) -> Path:
