@@ -1,6 +1,7 @@
 """The ``smors`` command line: thin wrappers over library functions."""
 
 import argparse
+import errno
 import shutil
 import sys
 
@@ -395,6 +396,14 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:  # a simulation keeps what it did; a run whose log and metrics are written is kept
         print("smors: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except OSError as e:
+        if e.errno not in (errno.ENOSPC, errno.EDQUOT):
+            raise
+        where = getattr(args, "out", None) or e.filename or "the output directory"
+        print(f"smors: error: {where}: no space left on device ({e.strerror}); a run directory is written whole "
+              "or not at all, and a sweep or study keeps its finished points: free space and rerun the same "
+              "command", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except SystemError as e:  # a Ctrl-C inside compiled (numba) code comes out wrapped like this
         if not _caused_by_interrupt(e):
             raise

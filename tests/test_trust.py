@@ -336,3 +336,22 @@ def test_a_second_writer_is_refused_and_a_stale_lock_taken_over(tmp_path, capsys
     assert main(["sweep", "energy", "--sweep", str(tiny), "--out", str(out2)]) == 0
     assert f"the lock of process {holder.pid}, which is gone" in capsys.readouterr().err
     assert not (out2 / LOCK_NAME).exists() and (out2 / "energy.csv").exists()
+
+
+def test_a_full_disk_is_one_line_and_leaves_nothing_half_written(tmp_path, capsys):
+    """Issue #27, 9: a full disk while a run writes its outputs ended in a traceback. On a 2 MB tmpfs (where
+    this machine lets us mount one) the main job's outputs do not fit: exit 2, one line saying "no space left
+    on device", and no half-written run directory to block the rerun."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(disk)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here ({mounted.stderr.decode().strip() or 'not root'})")
+    try:
+        out = disk / "run"
+        assert main(["simulate", str(ROOT / "diagrams/jump.yaml"), "--out", str(out), "--set", "compare_with=[]"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert "no space left on device" in err[-1] and str(out) in err[-1] and "Traceback" not in "".join(err)
+        assert list(disk.iterdir()) == []  # the staged directory went with the failure
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
