@@ -355,3 +355,30 @@ def test_a_full_disk_is_one_line_and_leaves_nothing_half_written(tmp_path, capsy
         assert list(disk.iterdir()) == []  # the staged directory went with the failure
     finally:
         subprocess.run(["umount", str(disk)], check=True)
+
+
+def test_kill_9_of_a_sweep_resumes_to_the_uninterrupted_results(tmp_path):
+    """Issue #27, fault injection: a sweep killed with SIGKILL (its workers with it) after its first finished
+    point. The same command then resumes (taking over the dead process's lock), keeps the finished points,
+    takes no half-written file as done, and ends with the CSV of an uninterrupted run, byte for byte."""
+    sweep = _small_sweep(tmp_path)
+    sweep.write_text("name: kill_9\nbase_scenario: jump.yaml\ngravity_fractions: [0.0, 0.3, 0.6, 1.0]\n"
+                     "forward_distance_m: 1.0\n")
+    reference = tmp_path / "reference"
+    command = ["sweep", "energy", "--sweep", str(sweep), "--workers", "1"]
+    assert main([*command, "--out", str(reference)]) == 0
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(SMORS + [*command, "--out", str(out)], cwd=tmp_path, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    _wait_for(lambda: len(list(out.glob("points/*/*/done.json"))) >= 1, 180, "a first finished point")
+    os.killpg(proc.pid, signal.SIGKILL)  # the parent and its workers, at once
+    proc.wait(timeout=60)
+    _wait_for(lambda: not _children(proc.pid), 30, "the workers to die")
+    finished = len(list(out.glob("points/*/*/done.json")))
+    assert 1 <= finished < 4 and (out / ".smors.lock").exists()  # the crash left its lock behind
+    again = subprocess.run(SMORS + [*command, "--out", str(out)], cwd=tmp_path, capture_output=True, text=True,
+                           timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert "which is gone" in again.stderr and f"{finished} of 4 points already done" in again.stderr
+    assert (out / "energy.csv").read_bytes() == (reference / "energy.csv").read_bytes()
+    assert not (out / ".smors.lock").exists()
