@@ -103,6 +103,9 @@ def test_contact_law_lets_the_legs_carry_the_landing(efficient_run):
     rotor_z = s["rotor_force_N"][full, 2]
     assert 0.7 * weight < np.median(rotor_z) < 1.1 * weight and rotor_z.max() < 1.5 * weight
     assert s["ground_force_N"][full, 2].max() > 1.5 * weight
+    # the bounded allocation keeps every command within its limits through the landings (issue #27, 11: an
+    # out-of-limits check that ignored rotor 6 let 0.6% of the commands out, caught only by a tolerance)
+    assert not s["command_outside_limits"].any()
 
 
 def _drop_with_sensor(params, config, seed=0, duration=2.5):
