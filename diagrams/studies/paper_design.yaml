@@ -4,8 +4,9 @@
 # gravity fraction to about 0.70 of flight at full gravity).
 #
 # Second stage. paper_design_fig3.yaml searched the same parameters, within the same argued ranges,
-# for Fig. 3 alone; its Pareto front met Fig. 3 with margin (paper_fig3_error_ratio 0.57-0.96), but
-# on every front design checked the paper's gait was lost or struck the ground at full gravity. This
+# for Fig. 3 alone; 8 designs of its Pareto front met Fig. 3 with margin (paper_fig3_error_ratio
+# 0.57-0.96), but on each of the four checked the paper's gait was lost or struck the ground at full
+# gravity. This
 # stage starts from that front's design g028/p03 (ratio 0.585, 18.1 N, the lowest energy ratio along
 # the sweep of the four checked) and evaluates every design by three runs of 10 m each:
 #   fig3: gamma 0.3, the jump of Fig. 3 (its constraints);

@@ -22,8 +22,8 @@ overrides:
   # there (its score still ranks it by how long it lasted) rather than simulate it to its end.
   - "limits={max_position_error_m: 0.3, max_attitude_error_deg: 30.0, ground_strike: true, stop: true}"
   # The search starts from the transposed reading (the parameter below still searches both): in a first
-  # run of this study from the velocity reading, none of its 62 ok designs landed back arms first, so
-  # the search never left the infeasible reading's basin.
+  # run of this study from the velocity reading, none of the 62 ok designs that kept that reading
+  # landed back arms first, so the search never left the infeasible reading's basin.
   - "reference.attitude=velocity_transposed"
 design: !CmaEs
   parameters:
