@@ -122,7 +122,7 @@ def _text(value) -> str:
     return "" if value is None else str(value)
 
 
-def grouped_tables(metrics: dict, skip=("scenario_definition", "job")) -> str:
+def grouped_tables(metrics: dict, skip=("scenario_definition", "job", "comparisons")) -> str:
     """The metrics as one table per group: quantity, value [unit], meaning."""
     groups = {g: [] for g in GROUPS}
     for key in sorted(metrics):
