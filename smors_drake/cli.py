@@ -280,7 +280,15 @@ EXIT_HELP = """exit codes:
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
-    """Defaults shown; the description and epilog (exit codes) as written."""
+    """Defaults shown where there is one to show (not for a required option, a flag, an empty list or an
+    option whose help already says its default); the description and epilog (exit codes) as written."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if (action.required or action.default in (None, False, [], ()) or "(default" in text
+                or action.default is argparse.SUPPRESS):
+            return text
+        return super()._get_help_string(action)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -376,8 +384,9 @@ def make_parser() -> argparse.ArgumentParser:
     study.add_argument("--check", action="store_true", help="check the study and every point's scenario and exit; "
                        "writes nothing")
     study.set_defaults(func=_study)
-    rep = sub.add_parser("report", help="(re)write DIR/report.html from a run directory")
-    rep.add_argument("run_dir", help="a directory written by smors simulate, linearize or sweep")
+    rep = sub.add_parser("report", help="(re)write DIR/report.html from a run, sweep or study directory")
+    rep.add_argument("run_dir", help="a directory written by smors simulate, linearize, sweep energy or study, or "
+                                     "by a script of analysis/")
     rep.set_defaults(func=_report)
     return parser
 

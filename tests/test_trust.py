@@ -382,3 +382,20 @@ def test_kill_9_of_a_sweep_resumes_to_the_uninterrupted_results(tmp_path):
     assert "which is gone" in again.stderr and f"{finished} of 4 points already done" in again.stderr
     assert (out / "energy.csv").read_bytes() == (reference / "energy.csv").read_bytes()
     assert not (out / ".smors.lock").exists()
+
+
+def test_help_shows_defaults_without_argparse_noise(capsys):
+    """Issue #26: the help printed "(default: None)" for the required --out and "(default: all cores)
+    (default: None)" for --workers; `smors report --help` omitted study directories."""
+    for command in (["simulate"], ["sweep", "energy"], ["study"], ["linearize"], ["report"]):
+        with pytest.raises(SystemExit):
+            main([*command, "--help"])
+        text = capsys.readouterr().out
+        assert "(default: None)" not in text and "(default: False)" not in text and "(default: [])" not in text
+        if command == ["report"]:
+            assert "study" in text and "sweep" in text
+        if command == ["study"]:
+            assert "(default: all cores)" in text and "all cores) (default" not in text
+    with pytest.raises(SystemExit):
+        main(["sweep", "energy", "--help"])
+    assert "(default: diagrams/studies/energy_sweep_efficient.yaml)" in " ".join(capsys.readouterr().out.split())
