@@ -230,7 +230,7 @@ def _study(args) -> int:
     from smors_drake.jobs import study_definition as S
 
     _refuse_wrong_kind(args.study, ("study", "sweep"), "study")
-    if not S.is_study_file(args.study):  # an energy-sweep file: the sweep job
+    if file_kind(args.study) == "sweep":  # an energy-sweep file: the sweep job
         args.sweep = args.study
         return _sweep(args)
     study = S.load_study(args.study, args.set)  # bad input fails here, before any simulation

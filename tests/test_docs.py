@@ -104,7 +104,8 @@ def test_every_system_documents_its_ports(params):
 REPO = Path(__file__).resolve().parents[1]
 # a token naming a file of the repository: a path with at least one slash, ending in a known extension
 CITED = re.compile(r"(?<![\w./-])((?:\.\.?/)*[\w.-]+(?:/[\w.-]+)+\.(?:py|yaml|md|json|html|png|npz))(?![\w/])")
-# what runs write, not files of the repository: run directories, placeholders (DIR/, OUT/, POINT/, ...)
+# what runs write, not files of the repository: run directories (runs/, test-artifacts/), the files every run
+# writes, and placeholders: a first component in capitals (DIR/, OUT/, POINT/, RUN/) or a part in <angle brackets>
 RUN_OUTPUT_DIRS = ("runs/", "test-artifacts/")
 RUN_OUTPUT_FILES = {"metrics.json", "report.html", "replay.html", "log.npz", "linearization.npz",
                     "scenario.yaml", "vehicle.yaml", "sweep.yaml", "study.yaml", "done.json"}

@@ -74,21 +74,22 @@ def forward_acceleration_range(model: ReducedPccModel, q_arms, pitch_rad: float,
     return (float(lo), float(hi)) if lo <= hi else (float("nan"), float("nan"))
 
 
-def landing_pitch_authority(loaded) -> dict:
+def landing_pitch_authority(loaded, model=None, trim=None) -> dict:
     """What the paper's velocity-aligned attitude asks of a jump scenario's vehicle.
 
     The pitch at touch-down and take-off is atan(impact speed / forward speed) of the
     scenario's ball; returns it, the forward accelerations [m/s^2] the thrusts can give the
     vehicle pitched nose-up by it in the ball's flight (``forward_acceleration_range``, arms
     at the hover trim), and the band of pitches in which the vehicle can hold its speed there.
+    ``model``, ``trim``: the vehicle's reduced model and its hover trim at 1 m, if the caller has them.
     """
     from smors_drake.control.trajectories import DeformableBall
     from smors_drake.model.trim import solve_hover_trim
 
     params, g = loaded.params, loaded.scenario.plant.gravity_mps2
     ball = DeformableBall(loaded.scenario.reference, g)
-    model = ReducedPccModel(params, gravity_mps2=g)
-    trim = solve_hover_trim(params, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0], model=model)
+    model = ReducedPccModel(params, gravity_mps2=g) if model is None else model
+    trim = solve_hover_trim(params, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0], model=model) if trim is None else trim
     r = params.rotor
     pitch = float(np.arctan2(ball.impact_speed(), ball.c.forward_speed_mps))
     lo, hi = forward_acceleration_range(model, trim.state.q_arms, -pitch, -ball.g, r.thrust_min_N, r.thrust_max_N)

@@ -52,14 +52,13 @@ def contact_metrics(result) -> dict:
 def landing_headings_B(result, steps: list[int]) -> list[float]:
     """The azimuth [rad] of the hub's horizontal velocity in the hub frame at the given plant steps (the hub's
     attitude from the nearest logged state)."""
-    from smors_drake.so3 import rotations_from_quaternions
+    from smors_drake.model.kinematics import hub_pose
 
     s = result.series
     if not steps or len(result.times) == 0:
         return []
     rows = np.clip(np.searchsorted(result.times, s["time_s"][steps]), 0, len(result.times) - 1)
-    fq = result.built.handles.floating_joint.position_start()
-    R = rotations_from_quaternions(result.states[rows, fq:fq + 4])
+    _, R = hub_pose(result.built.handles, result.states[rows])
     v_B = np.einsum("nji,nj->ni", R, s["hub_velocity_mps"][steps])  # R_WB^T v_W
     return [float(np.arctan2(v[1], v[0])) for v in v_B]
 

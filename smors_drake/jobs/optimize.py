@@ -123,15 +123,7 @@ def _case_points(study, name, assignment, index) -> list:
     cases = study.design.cases
     if not cases:
         return [make_point(study, name, assignment, index)]
-    saved = study.config.overrides
-    points = []
-    try:
-        for case in cases:
-            study.config.overrides = [*saved, *case.overrides]
-            points.append(make_point(study, f"{name}/{case.label}", assignment, index))
-    finally:
-        study.config.overrides = saved
-    return points
+    return [make_point(study, f"{name}/{case.label}", assignment, index, case.overrides) for case in cases]
 
 
 def merged_row(study, name: str, case_rows: list[dict]) -> dict:
@@ -331,13 +323,8 @@ def _normalize(study, out, extra, engine, progress, recompute_changed) -> dict:
     """The objective of the base and best designs under ``normalize_by``, and each ratio."""
     d = study.design
     overrides = list(d.normalize_by)
-    saved = study.config.overrides
-    study.config.overrides = list(saved) + overrides
-    try:
-        todo = [make_point(study, f"normalize/{which}", extra[key]["x"], 0)
-                for which, key in (("base", "base_design"), ("best", "best")) if extra.get(key)]
-    finally:
-        study.config.overrides = saved
+    todo = [make_point(study, f"normalize/{which}", extra[key]["x"], 0, overrides)
+            for which, key in (("base", "base_design"), ("best", "best")) if extra.get(key)]
     rows, _ = run_points(todo, out, progress=progress, recompute_changed=recompute_changed, engine=engine)
     out_ = {"overrides": overrides}
     for row in rows:

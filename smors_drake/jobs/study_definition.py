@@ -163,14 +163,6 @@ class Study:
         return self.config.design
 
 
-def is_study_file(path) -> bool:
-    """True for a study file (a ``design``), False for an energy-sweep file (``gravity_fractions``)."""
-    from smors_drake.yaml_io import read_document
-
-    _, raw = read_document(path)
-    return isinstance(raw, dict) and "gravity_fractions" not in raw and "gaits" not in raw
-
-
 def yaml_value(value) -> str:
     """A value as the YAML text of a ``KEY=VALUE`` override."""
     if isinstance(value, bool):
@@ -411,9 +403,10 @@ def monte_carlo_assignments(mc: MonteCarlo, loaded) -> list[dict]:
     return out
 
 
-def point_overrides(study: Study, assignment: dict, index: int) -> list[str]:
-    """The overrides of one point: the study's, then its assignment, its seed and its duration."""
-    overrides = list(study.config.overrides)
+def point_overrides(study: Study, assignment: dict, index: int, extra=()) -> list[str]:
+    """The overrides of one point: the study's, ``extra`` (a case's, a normalisation's), then its assignment,
+    its seed and its duration."""
+    overrides = [*study.config.overrides, *extra]
     overrides += [f"{k}={v if isinstance(v, str) else yaml_value(v)}" for k, v in assignment.items()]
     if isinstance(study.design, MonteCarlo):
         overrides.append(f"random_seed={study.design.seed * 100003 % (2**31 - 1) + index}")
@@ -435,9 +428,10 @@ def _duration_override(study: Study, overrides: list[str], name: str) -> list[st
     return [f"duration_s={max(1, round(study.config.forward_distance_m / speed / h)) * h!r}"]
 
 
-def make_point(study: Study, name: str, assignment: dict, index: int) -> Point:
-    """One point, its scenario loaded and validated (errors name the study file and the point)."""
-    overrides = point_overrides(study, assignment, index)
+def make_point(study: Study, name: str, assignment: dict, index: int, extra=()) -> Point:
+    """One point, its scenario loaded and validated (errors name the study file and the point); ``extra``:
+    overrides after the study's, before the assignment (``point_overrides``)."""
+    overrides = point_overrides(study, assignment, index, extra)
     try:
         overrides += _duration_override(study, overrides, name)
         point = Point(name, str(study.base), overrides, study.config.write_replays,

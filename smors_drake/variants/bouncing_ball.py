@@ -98,7 +98,12 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
 
     def metrics(self, result) -> dict:
         from smors_drake.evaluation.actuation import landing_pitch_authority
+        from smors_drake.model.reduced import ReducedPccModel
+        from smors_drake.model.trim import solve_hover_trim
 
+        loaded = result.loaded
+        model = ReducedPccModel(loaded.params, gravity_mps2=loaded.scenario.plant.gravity_mps2)
+        trim = solve_hover_trim(loaded.params, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0], model=model)  # used twice
         ball = result.built.systems["ball"]
         s = result.series
         ratio = None
@@ -107,11 +112,11 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
                         float(s["attitude_error_deg"].max()) / paper.JUMP_PEAK_ATTITUDE_ERROR_DEG)
         return {
             "paper_fig3_error_ratio": ratio,
-            "energy_per_hover_energy": _energy_per_hover_energy(result),
+            "energy_per_hover_energy": _energy_per_hover_energy(result, trim),
             "reference_contact_intervals_s": [list(iv) for iv in ball.contact_intervals(result.sim_time_s)],
             "gravity_fraction": ball.c.gravity_fraction,
             "reference_distance_m": float(ball.c.forward_speed_mps * result.sim_time_s),
-            "paper_attitude_authority": landing_pitch_authority(result.loaded),
+            "paper_attitude_authority": landing_pitch_authority(loaded, model, trim),
             "vehicle_summary": result.loaded.params.summary(),
         }
 
@@ -133,23 +138,16 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
         return _jump_section(metrics)
 
 
-def _energy_per_hover_energy(result) -> float | None:
-    """The run's rotor energy over that of hovering for as long (momentum theory, the hover trim's thrusts at
-    the plant's gravity): the paper's Fig. 4 ratio from one run, since its reference, pure forward flight at
+def _energy_per_hover_energy(result, trim) -> float | None:
+    """The run's rotor energy over that of hovering for as long (momentum theory, the hover ``trim``'s thrusts
+    at the plant's gravity): the paper's Fig. 4 ratio from one run, since its reference, pure forward flight at
     gamma 0, costs the hover power (no drag is modelled; measured: within 0.1% of the gamma-0 run)."""
     from smors_drake.evaluation.metrics import propeller_energy_J
-    from smors_drake.model.trim import solve_hover_trim
     from smors_drake.systems.rotors import hover_power_W
 
-    loaded = result.loaded
     if result.sim_time_s <= 0:
         return None
-    try:
-        trim = solve_hover_trim(loaded.params, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0],
-                                gravity_mps2=loaded.scenario.plant.gravity_mps2)
-    except Exception:  # no hover trim within the limits: no ratio (the run itself is judged as it is)
-        return None
-    hover = float(np.sum(hover_power_W(np.asarray(trim.u[:6]), loaded.params)))
+    hover = float(np.sum(hover_power_W(np.asarray(trim.u[:6]), result.loaded.params)))
     return propeller_energy_J(result) / (hover * result.sim_time_s)
 
 
