@@ -129,3 +129,4 @@ def test_a_plugin_subclass_of_a_built_in_kind_round_trips_through_the_run_direct
     first, second = (json.loads((d / "metrics.json").read_text()) for d in (out, again))
     assert first["peak_position_error_m"] == second["peak_position_error_m"]
     assert first["reference_kind"] == second["reference_kind"] == "ReversedPitchBall"
+    np.testing.assert_array_equal(np.load(out / "log.npz")["state"], np.load(again / "log.npz")["state"])

@@ -228,8 +228,10 @@ def write_study_outputs(out) -> None:
         base = (metrics.get("base_design") or {}).get("objective")
         P.convergence_figure(metrics["convergence"], base, metrics["optimization"]["objective"],
                              out / "convergence.png")
+        where_base = ("dashed: the base design" if base is not None else
+                      "the base design was not feasible, so no line marks it")
         figures.append((out / "convergence.png", "CMA-ES: best feasible objective so far, and each generation's "
-                                                 "best and median, against evaluations; dashed: the base design."))
+                                                 f"best and median, against evaluations; {where_base}."))
         names = metrics["optimization"].get("pareto") or []
         if len(names) >= 2 and rows and P.pareto_figure(rows, metrics, out / "pareto.png"):
             figures.append((out / "pareto.png", f"Every evaluated design that ended ok: {names[0]} against "
