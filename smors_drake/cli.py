@@ -397,8 +397,11 @@ def main(argv=None) -> int:
 
     matplotlib.use("Agg")  # the command line writes files; it never opens a window
     args = make_parser().parse_args(argv)
+    from smors_drake.jobs.worker import one_blas_thread
+
     try:
-        return args.func(args)
+        with one_blas_thread():  # results independent of the core count (jobs.worker); forked workers inherit it
+            return args.func(args)
     except (ParameterError, RunDirectoryError) as e:
         print(f"smors: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT

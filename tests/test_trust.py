@@ -399,3 +399,84 @@ def test_help_shows_defaults_without_argparse_noise(capsys):
     with pytest.raises(SystemExit):
         main(["sweep", "energy", "--help"])
     assert "(default: diagrams/studies/energy_sweep_efficient.yaml)" in " ".join(capsys.readouterr().out.split())
+
+
+def _study_results(path: Path) -> list[dict]:
+    """A study's results.csv without what differs between two runs of the same points (timing, resumed)."""
+    import csv
+
+    with open(path) as f:
+        return [{k: v for k, v in r.items() if k not in ("wall_time_s", "realtime_factor", "resumed")}
+                for r in csv.DictReader(f)]
+
+
+def test_kill_9_of_a_cma_es_study_resumes_to_the_uninterrupted_results(tmp_path):
+    """Issue #27, fault injection: a `!CmaEs` study killed with SIGKILL (its two workers with it) after a first
+    finished design. The same command resumes (the dead process's lock taken over), replays the finished
+    designs into the optimiser, and ends with the results, the best design and the convergence of an
+    uninterrupted run."""
+    study = tmp_path / "cma.yaml"
+    study.write_text(f"name: kill_9_cma\nbase_scenario: {ROOT / 'diagrams/hover.yaml'}\n"
+                     "overrides: ['duration_s=0.4']\ndesign: !CmaEs\n  parameters:\n"
+                     "    - {key: vehicle.rotor.tilt_rad, lo: 0.45, hi: 0.9}\n"
+                     "    - {key: controller.gains.k_R, lo: 10.0, hi: 100.0}\n"
+                     "  objective: propeller_energy_J\n  evaluations: 9\n  population: 3\n  seed: 5\n")
+    command = ["study", str(study), "--workers", "2"]
+    reference = tmp_path / "reference"
+    assert main([*command, "--out", str(reference)]) == 0
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(SMORS + [*command, "--out", str(out)], cwd=tmp_path, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    _wait_for(lambda: len(list(out.glob("points/*/*/done.json"))) >= 1, 180, "a first finished design")
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=60)
+    _wait_for(lambda: not _children(proc.pid), 30, "the workers to die")
+    finished = len(list(out.glob("points/*/*/done.json")))
+    assert 1 <= finished < 9 and (out / ".smors.lock").exists() and not (out / "results.csv").exists()
+    again = subprocess.run(SMORS + [*command, "--out", str(out)], cwd=tmp_path, capture_output=True, text=True,
+                           timeout=300)
+    assert again.returncode == 0 and "Traceback" not in again.stderr, again.stderr
+    assert "which is gone" in again.stderr and f"{finished} of " in again.stderr
+    assert _study_results(out / "results.csv") == _study_results(reference / "results.csv")
+    best = [json.loads((d / "metrics.json").read_text())["best"] for d in (out, reference)]
+    for b in best:  # the best design's run, without its timing
+        b["row"] = {k: v for k, v in b["row"].items() if k not in ("wall_time_s", "realtime_factor", "resumed")}
+    assert best[0] == best[1] and best[0]["row"]["status"] == "ok"
+    assert not (out / ".smors.lock").exists()
+
+
+def test_kill_9_of_a_dask_worker_and_of_a_point_process_is_recovered_by_itself(tmp_path):
+    """Issue #27, fault injection: during `smors study --dask-local 2`, SIGKILL to one Dask worker (its nanny
+    starts a new one, the scheduler gives its point to a worker that lives) and to the other worker's point
+    process (the worker forks a new one and runs the point again). Measured: the study completes by itself,
+    exit 0, with the results of an uninterrupted run on the process pool, and leaves no process behind."""
+    pytest.importorskip("distributed")
+    study = tmp_path / "mc.yaml"
+    study.write_text(f"name: kill_9_dask\nbase_scenario: {ROOT / 'diagrams/hover.yaml'}\n"
+                     "overrides: ['duration_s=1.0']\ndesign: !MonteCarlo\n  samples: 6\n  seed: 3\n  keys:\n"
+                     "    - {key: true_vehicle.hub.mass_kg, kind: uniform, lo: 0.9, hi: 1.1, relative: true}\n")
+    reference = tmp_path / "reference"
+    assert main(["study", str(study), "--workers", "1", "--out", str(reference)]) == 0
+    out = tmp_path / "dask"
+    proc = subprocess.Popen(SMORS + ["study", str(study), "--dask-local", "2", "--out", str(out)], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True, text=True)
+
+    def workers() -> list[int]:  # the LocalCluster's worker processes, each with its kept point process
+        ps = subprocess.run(["ps", "-o", "pid=", "--ppid", str(proc.pid)], capture_output=True, text=True).stdout
+        return [int(p) for p in ps.split()]
+
+    def point_process(worker: int) -> list[int]:
+        ps = subprocess.run(["ps", "-o", "pid=", "--ppid", str(worker)], capture_output=True, text=True).stdout
+        return [int(p) for p in ps.split()]
+
+    _wait_for(lambda: len(list(out.glob("points/*/done.json"))) >= 1 and len(workers()) == 2
+              and all(point_process(w) for w in workers()), 180, "a first finished point on two warm workers")
+    first, second = workers()
+    os.kill(first, signal.SIGKILL)
+    os.kill(point_process(second)[0], signal.SIGKILL)
+    output, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 0 and "Traceback" not in output, output
+    assert "6 of 6 points, 6 ok" in output
+    assert _study_results(out / "results.csv") == _study_results(reference / "results.csv")
+    _wait_for(lambda: not _children(proc.pid), 30, "every process of the study to end")
+

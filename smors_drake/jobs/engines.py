@@ -188,6 +188,22 @@ def _dask_worker_setup() -> str:
     return "ready"
 
 
+def _worker_setup_plugin():
+    """``_dask_worker_setup`` as a Dask worker plugin: it runs on every worker, also on one that joins
+    later (a worker its nanny restarted after it died, measured by a SIGKILL in tests/test_trust.py);
+    ``client.run`` reaches only the workers of the moment. (Defined here: Dask is an optional extra.)"""
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class WorkerSetup(WorkerPlugin):
+        name = "smors-worker-setup"
+        idempotent = True
+
+        def setup(self, worker) -> None:
+            _dask_worker_setup()
+
+    return WorkerSetup()
+
+
 class DaskEngine(Engine):
     """Points as tasks on a Dask ``distributed`` cluster (an address, or a LocalCluster of N workers)."""
 
@@ -232,7 +248,7 @@ class DaskEngine(Engine):
                 self.client = Client(self.address, timeout=20)
             except OSError as e:
                 raise ParameterError(f"--scheduler {self.address}: cannot connect ({e})") from None
-        self.client.run(_dask_worker_setup)
+        self.client.register_plugin(_worker_setup_plugin())
 
     def close(self) -> None:
         for thing in (self.client, self.cluster):

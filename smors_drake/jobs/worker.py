@@ -10,6 +10,12 @@ A worker process ignores Ctrl-C (the parent decides) and dies with its parent
 (``worker_init``); it starts warm: ``warm_up_workers`` imports in the parent what every point
 needs and loads the compiled controller, ``warm_up_by_a_run`` runs one tiny point, so forked
 workers inherit both.
+
+Linear algebra runs on one BLAS thread (``one_blas_thread``), in every point and in every command:
+measured, OpenBLAS on two threads and on one gives a hover's sampled closed-loop eigenvalue that
+differs in the 14th digit (0.99712673123642 against ...643), so a point recomputed on a worker with
+another thread count (a Dask worker restarted by its nanny) did not reproduce its uninterrupted run
+bit for bit. The matrices are small (tens of rows) and the points already run one per core.
 """
 
 import dataclasses
@@ -71,8 +77,21 @@ def load_point(point: Point):
     return load_scenario(point.scenario, overrides=point.overrides)
 
 
+def one_blas_thread():
+    """A context in which numpy's and scipy's BLAS run on one thread, whatever the machine's core count
+    or the environment (``OPENBLAS_NUM_THREADS``) say: a result does not depend on where it ran."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 def run_point(point: Point, out: str) -> dict:
     """Run one point into its directory in this process; returns its row (metrics and hashes)."""
+    with one_blas_thread():  # a remote Dask worker was not forked from a process that set it
+        return _run_point(point, out)
+
+
+def _run_point(point: Point, out: str) -> dict:
     from smors_drake.jobs.simulate import simulate_to_dir
 
     target = point_dir(Path(out), point)
