@@ -91,8 +91,13 @@ def _report(args) -> int:
                                 "this directory (its scenario.yaml or study file reproduces it)") from None
     if not isinstance(metrics, dict):
         raise RunDirectoryError(f"{run_dir / 'metrics.json'}: not the metrics of a smors run, sweep or study")
+    from smors_drake.table_io import TableError
+
     try:
         print(write_report_for(run_dir))
+    except TableError as e:  # its results table broken: the command that wrote it rewrites it from its points
+        raise RunDirectoryError(f"{e}; rerun the command that wrote this directory into the same --out: it "
+                                "rewrites the table from its finished points") from None
     except ValueError as e:  # a job no writer knows
         raise RunDirectoryError(str(e)) from None
     return 0
@@ -206,7 +211,18 @@ def _prepare_out(out, definition, overwrite: bool, what: str, copy_name: str, ov
     if out.exists() and not out.is_dir():
         raise RunDirectoryError(f"{out} exists and is not a directory")
     if out.is_dir() and any(out.iterdir()):
-        same = previous.is_file() and previous.read_text() == definition_copy(definition, overrides)
+        expected = definition_copy(definition, overrides)
+        try:
+            held = previous.read_text() if previous.is_file() else None
+        except UnicodeDecodeError:
+            held = ""  # not text: as corrupted as a file cut short
+        # cut short (a prefix of this definition's copy; emptied too) or not text: resumed, since every finished
+        # point is still checked against this definition by its own fingerprint (jobs.points.check_resume)
+        corrupted = held is not None and held != expected and expected.startswith(held)
+        same = held == expected or corrupted
+        if corrupted and not overwrite:
+            print(f"smors: {previous} is corrupted (cut short or not text): resuming as this {what}, each finished "
+                  f"point checked against it by its own fingerprint; the copy is written again", file=sys.stderr)
         if overwrite:
             if create:
                 shutil.rmtree(out)  # only now: the new definition has been read and checked

@@ -45,7 +45,26 @@ def write_table(path, columns, rows: list[dict]) -> Path:
     return path
 
 
+class TableError(ValueError):
+    """A table that is not one this module wrote whole: cut short, emptied or overwritten (names the file)."""
+
+
 def read_table(path) -> list[dict]:
-    """The rows of a table as dicts of strings (column -> cell text, '' for none)."""
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+    """The rows of a table as dicts of strings (column -> cell text, '' for none). A file without its
+    header, not text, or with a row of another length than the header (cut short on the disk) is a
+    ``TableError`` naming the file and the line: a table is never read in part."""
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            rows = list(reader)
+            header = reader.fieldnames
+    except (UnicodeDecodeError, csv.Error) as e:
+        raise TableError(f"{path}: not a table ({e})") from None
+    if not header:
+        raise TableError(f"{path}: empty, without its header line")
+    for line, row in enumerate(rows, start=2):
+        if None in row or None in row.values():
+            n = len([v for k, v in row.items() if k is not None and v is not None]) + len(row.get(None) or [])
+            raise TableError(f"{path}: line {line} has {n} cells where the header has {len(header)}: the file "
+                             "is cut short or corrupted")
+    return rows

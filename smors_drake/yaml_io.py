@@ -165,8 +165,35 @@ def _parses(raw, kind) -> bool:
     return True
 
 
+# A run records its effective scenario.yaml and its vehicle.yaml whole: each opens with one of these lines and
+# closes with RECORD_END (a sweep's or study's copy of its definition closes with it too, jobs.rundir). Such
+# a file without its last line was cut short (a disk fault, a hand): read as it stands, its missing keys would
+# take their defaults and rerun another run without a word, so it is refused.
+RECORD_HEADERS = {
+    "scenario": "# The effective scenario of this run (overrides applied, every key); rerun it with\n"
+                "#   smors simulate scenario.yaml --out NEW\n",
+    "vehicle": "# Every vehicle parameter of this run.\n",
+}
+RECORD_END = "# End of this record (a copy without this last line was cut short).\n"
+
+
+def record_text(kind: str, body: str) -> str:
+    """A recorded file's text: its header, ``body``, RECORD_END."""
+    return RECORD_HEADERS[kind] + body + ("" if body.endswith("\n") else "\n") + RECORD_END
+
+
+def record_body(text: str) -> str:
+    """``text`` without a record's header and end lines (unchanged if it is not a record)."""
+    for header in RECORD_HEADERS.values():
+        if text.startswith(header):
+            text = text[len(header):]
+            break
+    return text[: -len(RECORD_END)] if text.endswith(RECORD_END) else text
+
+
 def read_document(path: str | os.PathLike) -> tuple[str, Any]:
-    """(text, raw document) of a YAML file, with variant tags as ``_tag`` keys; clear errors."""
+    """(text, raw document) of a YAML file, with variant tags as ``_tag`` keys; clear errors (a run's
+    record cut short among them)."""
     path = Path(path)
     if path.is_dir():
         raise ParameterError(f"{path}: is a directory, expected a YAML file")
@@ -176,6 +203,11 @@ def read_document(path: str | os.PathLike) -> tuple[str, Any]:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as e:
         raise ParameterError(f"{path}: cannot read: {e}") from None
+    first = text.split("\n", 1)[0]
+    if any(first == h.split("\n", 1)[0] for h in RECORD_HEADERS.values()) and not text.endswith(RECORD_END):
+        raise ParameterError(f"{path}: cut short: a run's recorded file ends with the line "
+                             f"'{RECORD_END.strip()}', which this one lacks (its missing keys would take their "
+                             "defaults); rerun from the scenario that made the run (its scenario_source.yaml)")
     return text, parse_text(text, str(path))
 
 

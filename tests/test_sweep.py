@@ -203,13 +203,12 @@ def test_a_changed_point_names_what_changed(tmp_path):
     """The fingerprint of a finished point (its metrics' parameter_hash) decides; the point's own
     vehicle.yaml tells a changed scenario from a changed vehicle (no simulation here)."""
     from smors_drake.jobs.points import changed_inputs
-    from smors_drake.jobs.simulate import VEHICLE_HEADER
     from smors_drake.jobs.worker import VERSION_KEY, package_version
-    from smors_drake.yaml_io import scenario_fingerprint, vehicle_yaml
+    from smors_drake.yaml_io import record_text, scenario_fingerprint, vehicle_yaml
 
     hover = ROOT / "diagrams" / "hover.yaml"
     before = load_scenario(hover)
-    (tmp_path / "vehicle.yaml").write_text(VEHICLE_HEADER + vehicle_yaml(before.params))
+    (tmp_path / "vehicle.yaml").write_text(record_text("vehicle", vehicle_yaml(before.params)))
     done = {"parameter_hash": scenario_fingerprint(before), VERSION_KEY: package_version()}
     assert changed_inputs(done, load_scenario(hover), tmp_path) == []
     assert changed_inputs(done, load_scenario(hover, overrides=["duration_s=0.5"]), tmp_path) == ["scenario"]

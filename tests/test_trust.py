@@ -480,3 +480,70 @@ def test_kill_9_of_a_dask_worker_and_of_a_point_process_is_recovered_by_itself(t
     assert _study_results(out / "results.csv") == _study_results(reference / "results.csv")
     _wait_for(lambda: not _children(proc.pid), 30, "every process of the study to end")
 
+
+CORRUPTIONS = ("cut in half", "emptied", "binary garbage")
+
+
+def _corrupt(path: Path, how: str) -> None:
+    data = path.read_bytes()
+    path.write_bytes({"cut in half": data[: len(data) // 2], "emptied": b"",
+                      "binary garbage": b"\x00\xff\x13garbage\x00" * 8}[how])
+
+
+@pytest.fixture(scope="module")
+def finished_dirs(tmp_path_factory):
+    """A finished run, sweep and study directory (small and quick), copied afresh for each corruption."""
+    root = tmp_path_factory.mktemp("finished")
+    assert main(["simulate", str(ROOT / "diagrams/hover.yaml"), "--out", str(root / "run"), "--duration", "0.05"]) == 0
+    sweep = root / "sweep.yaml"
+    sweep.write_text(f"name: corrupt\nbase_scenario: {ROOT / 'diagrams/jump.yaml'}\ngravity_fractions: [0.0, 0.5]\n"
+                     "forward_distance_m: 0.25\noverrides: ['compare_with=[]']\n")
+    assert main(["sweep", "energy", "--sweep", str(sweep), "--out", str(root / "sweep"), "--workers", "1"]) == 0
+    study = root / "study.yaml"
+    study.write_text(f"name: corrupt\nbase_scenario: {ROOT / 'diagrams/hover.yaml'}\noverrides: ['duration_s=0.05']\n"
+                     "design: !Grid\n  axes:\n    - {key: vehicle.rotor.tilt_rad, values: [0.55, 0.611]}\n")
+    assert main(["study", str(study), "--out", str(root / "study"), "--workers", "1"]) == 0
+    return root
+
+
+# (directory, file in it): what a crash, a disk fault or a hand can leave broken
+CORRUPTED = [("run", "metrics.json"), ("run", "log.npz"), ("run", "scenario.yaml"), ("run", "vehicle.yaml"),
+             ("run", "figures.json"),
+             ("sweep", "points/jump/gamma_0.500/done.json"), ("sweep", "sweep.yaml"), ("sweep", "metrics.json"),
+             ("sweep", "energy.csv"), ("study", "points/p0001/done.json"), ("study", "study.yaml"),
+             ("study", "metrics.json"), ("study", "results.csv")]
+
+
+@pytest.mark.parametrize("how", CORRUPTIONS)
+@pytest.mark.parametrize("kind,name", CORRUPTED)
+def test_a_corrupted_file_is_named_or_recomputed_never_a_traceback(kind, name, how, finished_dirs, tmp_path,
+                                                                     capsys):
+    """Issue #27, fault injection: a file of a finished run, sweep or study directory cut in half, emptied or
+    overwritten with garbage. `smors report DIR`, and the command that resumes the directory (a rerun of a
+    run's own scenario.yaml; the sweep or study into the same --out), either recompute what is broken and
+    exit 0, or exit 2 in one line naming the broken file; never a traceback, never a result taken from it."""
+    import shutil
+
+    d = tmp_path / kind
+    shutil.copytree(finished_dirs / kind, d)
+    _corrupt(d / name, how)
+    capsys.readouterr()
+    resume = {"run": ["simulate", str(d / "scenario.yaml"), "--out", str(tmp_path / "again")],
+              "sweep": ["sweep", "energy", "--sweep", str(finished_dirs / "sweep.yaml"), "--out", str(d),
+                        "--workers", "1"],
+              "study": ["study", str(finished_dirs / "study.yaml"), "--out", str(d), "--workers", "1"]}[kind]
+    for argv in (["report", str(d)], resume):
+        try:
+            code = main(argv)
+        except BaseException as e:  # noqa: BLE001 -- a traceback for the user
+            raise AssertionError(f"{argv[0]} after {name} {how}: {type(e).__name__}: {e}") from None
+        err = capsys.readouterr().err.strip().splitlines()
+        # named (2): what the command reads and cannot rebuild; recomputed (0): a point, a table or the summary
+        # that the finished points rebuild, a log the report does not read, a definition copy whose points
+        # are each checked by their own fingerprint
+        named = ({"metrics.json", "figures.json", "scenario.yaml", "energy.csv", "results.csv", "sweep.yaml",
+                  "study.yaml"} if argv[0] == "report" else {"scenario.yaml", "vehicle.yaml"})
+        expected = 2 if name.split("/")[-1] in named else 0
+        assert code == expected, (argv, code, err)
+        if code == 2:
+            assert len(err) == 1 and name.split("/")[-1] in err[0], (argv, err)

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from smors_drake.yaml_io import RECORD_END
+
 
 class RunDirectoryError(RuntimeError):
     """A run directory cannot be used (it holds results, or is not a directory)."""
@@ -92,7 +94,7 @@ def definition_copy(path, overrides=()) -> str:
     if overrides:
         text += ("\n# smors --set, after the file's overrides (rerun with the same --set to resume):\n"
                  + "".join(f"#   --set {item}\n" for item in overrides))
-    return text
+    return text + ("" if text.endswith("\n") else "\n") + RECORD_END
 
 
 LOCK_NAME = ".smors.lock"  # in a sweep's or study's directory while a process writes it: that process's pid

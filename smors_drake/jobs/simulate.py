@@ -24,21 +24,20 @@ from smors_drake.jobs.rundir import (
     write_state_log,
 )
 
-VEHICLE_HEADER = "# Every vehicle parameter of this run.\n"  # the first line of a run's vehicle.yaml
-
 
 def stored_vehicle_text(out: Path) -> str | None:
     """The vehicle YAML a run directory's vehicle.yaml holds (its header line removed), None without one."""
+    from smors_drake.yaml_io import record_body
+
     path = Path(out) / "vehicle.yaml"
     if not path.is_file():
         return None
-    text = path.read_text()
-    return text[len(VEHICLE_HEADER):] if text.startswith(VEHICLE_HEADER) else text
+    return record_body(path.read_text(errors="replace"))
 
 
 def write_effective_scenario(out: Path, loaded, source_text: str | None = None) -> None:
     """scenario.yaml (effective), vehicle.yaml, the plugin files and scenario_source.yaml in ``out``."""
-    from smors_drake.yaml_io import scenario_yaml, vehicle_yaml
+    from smors_drake.yaml_io import record_text, scenario_yaml, vehicle_yaml
 
     scenario = copy.deepcopy(loaded.scenario)
     scenario.vehicle_file = "vehicle.yaml"
@@ -49,10 +48,8 @@ def write_effective_scenario(out: Path, loaded, source_text: str | None = None) 
         shutil.copyfile(src, out / src.name)
         plugins.append(src.name)
     scenario.plugins = plugins
-    header = ("# The effective scenario of this run (overrides applied, every key); rerun it with\n"
-              "#   smors simulate scenario.yaml --out NEW\n")
-    (out / "scenario.yaml").write_text(header + scenario_yaml(scenario))
-    (out / "vehicle.yaml").write_text(VEHICLE_HEADER + vehicle_yaml(loaded.params))
+    (out / "scenario.yaml").write_text(record_text("scenario", scenario_yaml(scenario)))
+    (out / "vehicle.yaml").write_text(record_text("vehicle", vehicle_yaml(loaded.params)))
     if source_text is None and loaded.path is not None:
         source_text = Path(loaded.path).read_text()
     if source_text is not None:

@@ -14,6 +14,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from smors_drake.yaml_io import RECORD_END, ParameterError
+
 FIGURES_FILE = "figures.json"
 
 
@@ -45,7 +47,11 @@ def figures_html(run_dir: Path) -> str:
     captions = {}
     listing = run_dir / FIGURES_FILE
     if listing.exists():
-        captions = {e["file"]: e["caption"] for e in json.loads(listing.read_text())}
+        try:
+            captions = {e["file"]: e["caption"] for e in json.loads(listing.read_text())}
+        except (ValueError, TypeError, KeyError) as e:  # cut short or overwritten on the disk
+            raise ParameterError(f"{listing}: not the figure list a smors job writes ({e!r}); rerun the command "
+                                 "that wrote this directory") from None
     out = []
     for png in sorted(run_dir.glob("*.png")):
         data = base64.b64encode(png.read_bytes()).decode("ascii")
@@ -97,7 +103,15 @@ def write_report(run_dir, title: str, sections: list[str], definition_file: str 
     run_dir = Path(run_dir)
     metrics = json.loads((run_dir / "metrics.json").read_text())
     definition = run_dir / definition_file if definition_file else None
-    text = definition.read_text() if definition is not None and definition.exists() else ""
+    try:
+        text = definition.read_text() if definition is not None and definition.exists() else ""
+    except UnicodeDecodeError as e:
+        raise ParameterError(f"{definition}: not text ({e}); the report shows the definition that reproduces the "
+                             "run, and this one is corrupted: rerun the command that wrote this directory") from None
+    if definition is not None and definition.exists() and not text.endswith(RECORD_END):  # every job writes it whole
+        raise ParameterError(f"{definition}: cut short (it lacks its last line '{RECORD_END.strip()}'); the report "
+                             "shows the definition that reproduces the run: rerun the command that wrote this "
+                             "directory")
     shown = {k: v for k, v in metrics.items() if k != "scenario_definition"}
     replay = ""
     if (run_dir / "replay.html").exists():
