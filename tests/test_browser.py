@@ -89,3 +89,26 @@ def test_report_and_replay_in_a_real_browser(run_dir, tmp_path):
         assert float(np.std(image)) > 0.05
         assert len(np.unique((image * 32).astype(int).reshape(-1, 3), axis=0)) > 50
     assert float(np.abs(frames[0] - frames[1]).mean()) > 1e-3  # the animation plays
+
+
+def test_the_replay_explains_itself(run_dir, tmp_path):
+    """Issue #26: the replay was titled "Drake MeshCat", had no legend, no time and its playback hidden behind
+    "Open Controls". Its page now has the run's title, a legend of what it draws, and a visible time that
+    advances as it plays (read from the DOM after page time has passed); the report says what it shows."""
+    import re
+
+    dom = {}
+    for ms in (300, 600, 900):
+        proc = subprocess.run([CHROMIUM, *FLAGS, f"--virtual-time-budget={ms}", "--dump-dom",
+                               f"--user-data-dir={tmp_path / 'profile'}", (run_dir / "replay.html").as_uri()],
+                              capture_output=True, text=True, timeout=180)
+        dom[ms] = proc.stdout
+    page = dom[900]
+    assert "<title>SMORS replay: jump_efficient</title>" in page
+    for drawn in ("the reference path (blue line)", "the hub's path (grey line)", "red arrow, 2 cm per N",
+                  "constant-curvature arc (orange)"):
+        assert drawn in page.replace("&#x27;", "'"), drawn
+    times = [float(re.search(r'id="smors-time">t = ([0-9.]+) s / 1.50 s<', dom[ms]).group(1)) for ms in dom]
+    assert len(set(times)) >= 2 and all(0.0 <= t <= 1.5 for t in times), times  # playing; the readout follows
+    report = (run_dir / "report.html").read_text()
+    assert "It shows the vehicle" in report and "a time slider and the time" in report

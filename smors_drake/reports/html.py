@@ -115,8 +115,13 @@ def write_report(run_dir, title: str, sections: list[str], definition_file: str 
     shown = {k: v for k, v in metrics.items() if k != "scenario_definition"}
     replay = ""
     if (run_dir / "replay.html").exists():
-        replay = ('<p>3-D replay: <a href="replay.html">replay.html</a> (Meshcat, self-contained, opens '
-                  "offline in a browser).</p>")
+        from smors_drake.reports.replay import replay_legend
+
+        shows = replay_legend(run_dir / "replay.html")
+        replay = ('<p>3-D replay: <a href="replay.html">replay.html</a>, the run in Meshcat as one self-contained '
+                  "file that opens offline in a browser. "
+                  + (f"It shows {html.escape('; '.join(shows))}. " if shows else "")
+                  + "Its panel at the top left has the legend, play and pause, a time slider and the time.</p>")
     body = (
         f"<h1>{html.escape(title)}</h1>"
         f"<p>Status: <b>{html.escape(str(metrics.get('status', '')))}</b> "

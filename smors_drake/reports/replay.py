@@ -1,5 +1,8 @@
 """A Meshcat replay of a run, exported as one self-contained HTML file (no network)."""
 
+import html
+from pathlib import Path
+
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role, Sphere
 from pydrake.math import RigidTransform
@@ -24,6 +27,99 @@ FORCE_SCALE_M_PER_N = 0.02  # arrow length per newton of the ground's force on a
 FOLLOW_SPAN_M = 1.5  # a run whose hub moves farther than this is replayed with the view following it
 MAX_GROUND_LINES = 400  # the ground lines of a followed replay (a 200 m path at 0.5 m)
 OVERLAY = "/drake/smors_overlay"  # under /drake, so the view's shift moves it with the vehicle's world
+
+
+REPLAY_LEGEND_MARK = "smors-replay-legend:"  # the legend, as JSON in an HTML comment (the report reads it)
+
+
+def replay_overlay(title: str, subtitle: str, legend: list[tuple[str, str]], duration_s: float) -> str:
+    """The HTML of the replay's own panel (top left): its title, a legend of every drawn element and
+    playback that is always visible: play/pause, restart, a time slider and the time."""
+    import json
+
+    items = "".join(f'<div class="smors-item"><span class="smors-swatch" style="background:{colour}"></span>'
+                    f"{html.escape(text)}</div>" for colour, text in legend)
+    return f"""
+<!-- {REPLAY_LEGEND_MARK} {json.dumps([text for _, text in legend])} -->
+<div id="smors-overlay">
+  <div class="smors-title">{html.escape(title)}</div>
+  <div class="smors-subtitle">{html.escape(subtitle)}</div>
+  {items}
+  <div class="smors-controls">
+    <button id="smors-play" type="button">&#10074;&#10074; pause</button>
+    <button id="smors-restart" type="button">&#8634; restart</button>
+    <input id="smors-slider" type="range" min="0" max="{duration_s:.6g}" step="0.001" value="0">
+    <span id="smors-time">t = 0.00 s / {duration_s:.2f} s</span>
+  </div>
+  <div class="smors-hint">Drag to rotate, scroll to zoom, right-drag to pan; Meshcat's own menu: "Open Controls".</div>
+</div>
+<style>
+  #smors-overlay {{ position: fixed; top: 8px; left: 8px; z-index: 10; max-width: 430px; padding: 8px 10px;
+    background: rgba(255, 255, 255, 0.88); border-radius: 6px; font: 13px/1.35 sans-serif; color: #222; }}
+  .smors-title {{ font-weight: bold; font-size: 15px; }}
+  .smors-subtitle {{ color: #555; margin-bottom: 4px; }}
+  .smors-swatch {{ display: inline-block; width: 22px; height: 8px; margin-right: 6px; border-radius: 2px;
+    vertical-align: middle; }}
+  .smors-controls {{ margin-top: 6px; display: flex; align-items: center; gap: 6px; flex-wrap: wrap; }}
+  #smors-slider {{ width: 150px; }}
+  #smors-time {{ font-variant-numeric: tabular-nums; min-width: 120px; }}
+  .smors-hint {{ color: #666; font-size: 11px; margin-top: 4px; }}
+</style>
+<script>
+(function () {{
+  const duration = {duration_s:.6g};
+  const play = document.getElementById("smors-play"), restart = document.getElementById("smors-restart");
+  const slider = document.getElementById("smors-slider"), readout = document.getElementById("smors-time");
+  let dragging = false;
+  function animator() {{ return (typeof viewer !== "undefined") ? viewer.animator : null; }}
+  function show() {{
+    const a = animator();
+    if (!a) return;
+    const t = Math.min(a.time, duration);
+    if (!dragging) slider.value = t;
+    readout.textContent = "t = " + t.toFixed(2) + " s / " + duration.toFixed(2) + " s";
+    play.innerHTML = a.playing ? "&#10074;&#10074; pause" : "&#9654; play";
+  }}
+  play.addEventListener("click", function () {{
+    const a = animator();
+    if (!a) return;
+    if (a.playing) {{ a.pause(); }} else {{ a.play(); }}
+    show();
+  }});
+  restart.addEventListener("click", function () {{
+    const a = animator();
+    if (!a) return;
+    a.reset(); a.play(); show();
+  }});
+  slider.addEventListener("input", function () {{
+    const a = animator();
+    if (!a) return;
+    dragging = true;
+    if (a.playing) a.pause();
+    const t = parseFloat(slider.value);
+    a.seek(t); a.display_progress(t); show();
+  }});
+  slider.addEventListener("change", function () {{ dragging = false; }});
+  setInterval(show, 100);
+}})();
+</script>
+"""
+
+
+def replay_legend(path) -> list[str]:
+    """The legend a replay.html was written with (what it draws), [] for one without."""
+    import json
+    import re
+
+    try:
+        text = open(path, encoding="utf-8", errors="replace").read()
+    except OSError:
+        return []
+    found = re.search(r"<!-- " + re.escape(REPLAY_LEGEND_MARK) + r" (.*?) -->", text)
+    try:
+        return [str(x) for x in json.loads(found.group(1))] if found else []
+    except ValueError:
+        return []
 
 
 def _arrow_transform(point, force):
@@ -95,6 +191,7 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     hub_path = result.states[:, fq + 4 : fq + 7] if len(result.states) else np.zeros((1, 3))
     follow = float(np.ptp(hub_path[:, 0]) + np.ptp(hub_path[:, 1])) > FOLLOW_SPAN_M
     start = hub_path[0]
+    legend = [("#9a9a9a", "the vehicle: hub, rigid arms and rotor discs (its illustration geometry)")]
     if follow:  # a 3/4 view 1.8 m from the vehicle, kept while the world moves under it
         meshcat.SetCameraPose(start + np.array([-1.0, -1.5, 0.8]), start + np.array([0.0, 0.0, -0.1]))
         meshcat.SetProperty("/Grid", "visible", False)  # the grid would stand still while the world moves
@@ -104,11 +201,13 @@ def write_replay(result, path, fps: float = 30.0) -> None:
         for x in lines[:: max(1, int(np.ceil(len(lines) / MAX_GROUND_LINES)))]:
             meshcat.SetLine(f"{OVERLAY}/ground_lines/x{x:+.1f}", np.array([[x, x], [-2.0, 2.0], [0.002, 0.002]]),
                             1.0, Rgba(0.5, 0.5, 0.45, 1.0))
+        legend.append(("#807f73", "ground lines every 0.5 m: the view follows the hub, the world moves under it"))
     else:
         mid = 0.5 * (hub_path.min(axis=0) + hub_path.max(axis=0))
         meshcat.SetCameraPose(mid + np.array([-1.2, -1.8, 1.0]), mid)
     if len(t) > 1:
         meshcat.SetLine(f"{OVERLAY}/hub_path", np.ascontiguousarray(hub_path.T), 1.0, Rgba(0.4, 0.4, 0.4, 1.0))
+        legend.append(("#666666", "the hub's path (grey line)"))
     ref = result.signals.get("reference")
     if ref is not None and len(ref):
         p_d = REFERENCE.get(ref, "p_d")
@@ -116,10 +215,17 @@ def write_replay(result, path, fps: float = 30.0) -> None:
         radius = loaded.scenario.reference.replay_marker_radius_m() if loaded.scenario.reference else 0.02
         meshcat.SetObject(f"{OVERLAY}/reference_point", Sphere(radius),
                           Rgba(0.1, 0.3, 0.9, 0.8 if radius <= 0.05 else 0.2))  # a ball: translucent
+        legend.append(("#1a4de6", "the reference path (blue line)"))
+        legend.append(("rgba(26, 77, 230, 0.35)" if radius > 0.05 else "#1a4de6",
+                       f"the reference's ball, {radius:.3g} m radius (translucent blue): the reference point rides it"
+                       if radius > 0.05 else "the reference point (blue sphere)"))
     tips = result.built.systems.get("tip_contact_forces")
     samples = tips.samples if tips is not None else []
     sample_times = np.array([s[0] for s in samples])
     red = Rgba(0.9, 0.1, 0.1, 1.0)
+    if samples:
+        legend.append(("#e61a1a", f"the ground's force on each soft-arm tip (red arrow, {100 * FORCE_SCALE_M_PER_N:g} "
+                                  "cm per N)"))
     for k in range(3 if samples else 0):  # unit arrows (1 m along +z), scaled per frame
         meshcat.SetObject(f"{OVERLAY}/tip_forces/tip{k}/shaft", Cylinder(0.006, 1.0), red)
         meshcat.SetTransform(f"{OVERLAY}/tip_forces/tip{k}/shaft", RigidTransform([0.0, 0.0, 0.5]))
@@ -127,6 +233,7 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     assert recording is not None
     orange = Rgba(0.95, 0.55, 0.1, 1.0)
     if soft:  # each soft segment as beads along its arc, animated with the recording
+        legend.append(("#f28c1a", "the soft arms: beads along each PCC segment's constant-curvature arc (orange)"))
         for s in handles.segments:
             for b in range(ARC_BEADS):
                 meshcat.SetObject(f"{OVERLAY}/arcs/arm{s.arm}_seg{s.j}/bead{b}", Sphere(params.soft_arm.beam_radius_m),
@@ -163,5 +270,11 @@ def write_replay(result, path, fps: float = 30.0) -> None:
                                            X_WS @ RigidTransform(point))
     visualizer.StopRecording()
     visualizer.PublishRecording()
+    scenario = loaded.scenario
+    source = Path(loaded.path).name if loaded.path is not None else "a scenario built in Python"
+    title = f"SMORS replay: {scenario.name or source}"
+    subtitle = f"{source}, {float(t[-1]):.2f} s simulated, status {result.status}"
+    page = meshcat.StaticHtml().replace("<title>Drake MeshCat</title>", f"<title>{html.escape(title)}</title>", 1)
+    page = page.replace("</body>", replay_overlay(title, subtitle, legend, float(t[-1])) + "</body>", 1)
     with open(path, "w") as f:
-        f.write(meshcat.StaticHtml())
+        f.write(page)
