@@ -3,6 +3,8 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
+from smors_drake.plots.check import save_figure
+
 
 def actuation_figure(grid: dict, path, rest=None, singular=()) -> None:
     """Heat map of the condition number over (q_1, q_2) and its profile over q_1."""
@@ -30,5 +32,4 @@ def actuation_figure(grid: dict, path, rest=None, singular=()) -> None:
     if singular:
         ax1.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

@@ -6,6 +6,7 @@ import numpy as np
 from smors_drake.evaluation.metrics import hub_position, hub_rotations, segment_series, tracking_errors
 from smors_drake.layout import REFERENCE
 from smors_drake.pcc import SOFT_ARMS
+from smors_drake.plots.check import save_figure
 from smors_drake.so3 import attitude_error, rpy_from_rotation
 
 
@@ -61,13 +62,7 @@ def jump_figure(result, metrics: dict, stem) -> list:
                  f"{ball.forward_speed_mps:g} m/s forward, attitude '{ball.attitude}'"
                  + (", contact law on" if law is not None and law.enabled else ""), fontsize=9)
     fig.tight_layout()
-    paths = []
-    for ext in ("png", "svg"):
-        path = f"{stem}.{ext}"
-        fig.savefig(path, dpi=110)
-        paths.append(path)
-    plt.close(fig)
-    return paths
+    return save_figure(fig, f"{stem}.png", f"{stem}.svg")
 
 
 def side_view_figure(result, metrics: dict, path) -> None:
@@ -103,5 +98,4 @@ def side_view_figure(result, metrics: dict, path) -> None:
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title(f"Side view (height exaggerated {exaggeration:g}x): the hub against its reference and the soft-arm "
                  "tips (arms 3 and 5 overlap in this view; ground grey)", fontsize=9)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

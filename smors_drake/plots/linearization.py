@@ -4,6 +4,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from smors_drake.evaluation.linearization import HoverLinearization
+from smors_drake.plots.check import save_figure
 
 
 def pole_map_figure(lin: HoverLinearization, lqr_eigs, z_sampled, path) -> None:
@@ -30,8 +31,7 @@ def pole_map_figure(lin: HoverLinearization, lqr_eigs, z_sampled, path) -> None:
     ax2.set_ylabel("Im(z)")
     ax2.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def sweep_figure(result: dict, path) -> None:
@@ -61,5 +61,4 @@ def sweep_figure(result: dict, path) -> None:
         ax.set_ylabel("segment-1 rest curvature q0_1 [rad]")
         ax.set_title(title + "\n(blank: no hover trim)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

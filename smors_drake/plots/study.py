@@ -9,6 +9,8 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 
+from smors_drake.plots.check import save_figure
+
 RESPONSES = (("peak_position_error_m", "peak |e_p| [m]"), ("peak_attitude_error_deg", "peak e_R [deg]"),
              ("propeller_energy_J", "rotor energy [J]"))
 
@@ -53,8 +55,7 @@ def grid_figure(rows: list[dict], keys: list[str], path) -> bool:
         axes[0].legend(fontsize=7)
     fig.suptitle("Grid: the responses of the ok points along the first numeric axis (red x: not ok, stopped "
                  "where it failed)", fontsize=9)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
     return True
 
 
@@ -74,8 +75,7 @@ def monte_carlo_figure(rows: list[dict], path) -> None:
         ax.grid(alpha=0.3)
     fig.suptitle(f"Monte Carlo: {len(ok)} of {len(rows)} points ok; lines at the 5th, 50th and 95th percentiles",
                  fontsize=9)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def sensitivity_figure(rows: list[dict], keys: list[str], path, metric="peak_position_error_m",
@@ -102,8 +102,7 @@ def sensitivity_figure(rows: list[dict], keys: list[str], path, metric="peak_pos
         ax.axis("off")
     fig.suptitle(f"Sensitivity: {label} of every ok point against each sampled key (red x on top: not ok)",
                  fontsize=9)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
     return True
 
 
@@ -122,8 +121,7 @@ def convergence_figure(convergence: list[dict], base_objective, objective: str, 
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("CMA-ES convergence (infeasible designs are left out)", fontsize=9)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def pareto_figure(rows: list[dict], metrics: dict, path) -> bool:
@@ -166,6 +164,5 @@ def pareto_figure(rows: list[dict], metrics: dict, path) -> bool:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
     ax.set_title(f"{len(ok)} ok designs of {len(rows)}", fontsize=9)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
     return True

@@ -4,6 +4,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from smors_drake.paper import ENERGY_NORMALIZED_AT_FULL_GRAVITY as PAPER_NORMALIZED_AT_100
+from smors_drake.plots.check import save_figure
 
 _COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown")
 _MARKERS = {"lost_tracking": ("X", "lost tracking"), "ground_strike": ("v", "ground strike"),
@@ -59,8 +60,7 @@ def energy_figure(rows: list[dict], path, gaits: list[str]) -> None:
     ax.set_title("Energy of jumping versus flying over the same distance (paper, Fig. 4)", fontsize=9)
     ax2.set_title("The three measures (same normalisation; ok points only)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def impulse_figure(rows: list[dict], path, gaits: list[str]) -> None:
@@ -90,5 +90,4 @@ def impulse_figure(rows: list[dict], path, gaits: list[str]) -> None:
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=4)
     fig.tight_layout(rect=(0, 0.07, 1, 1))
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
