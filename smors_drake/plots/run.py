@@ -6,6 +6,8 @@ import numpy as np
 from smors_drake.evaluation.metrics import hub_position, hub_rotations, segment_series, tracking_errors
 from smors_drake.layout import REFERENCE
 from smors_drake.model.reduced import ARM_COORDINATE_NAMES
+from smors_drake.plots.check import save_figure
+from smors_drake.plots.style import legend_above, plain_numbers
 from smors_drake.so3 import rpy_from_rotation
 
 
@@ -18,8 +20,13 @@ def passive_run_figure(result, path) -> None:
     n = (3 if residuals else 2) if handles.is_soft else 1
     fig, axes = plt.subplots(n, 1, figsize=(8, 2.6 * n), sharex=True, squeeze=False)
     axes = axes[:, 0]
-    axes[0].plot(t, p[:, 2], color="k")
-    axes[0].set_ylabel("hub height z [m]")
+    z0 = float(p[0, 2]) if len(p) else 0.0
+    if len(p) and np.ptp(p[:, 2]) < 0.01:  # a hover: its height moves by micrometres, shown as such
+        axes[0].plot(t, 1000.0 * (p[:, 2] - z0), color="k")
+        axes[0].set_ylabel(f"hub height z - z(0) [mm]\n(z(0) = {z0:.3f} m)")
+    else:
+        axes[0].plot(t, p[:, 2], color="k")
+        axes[0].set_ylabel("hub height z [m]")
     axes[0].set_title(f"{result.loaded.scenario.name}: {result.loaded.scenario.description}", fontsize=9)
     if handles.is_soft:
         seg = segment_series(handles, x)
@@ -35,11 +42,12 @@ def passive_run_figure(result, path) -> None:
         axes[2].set_ylabel("PCC residual\n(floored at 1e-12)")
         axes[2].legend(fontsize=7)
     axes[-1].set_xlabel("time [s]")
+    for ax in axes[:2]:
+        plain_numbers(ax)
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def closed_loop_figure(result, path) -> None:
@@ -53,7 +61,7 @@ def closed_loop_figure(result, path) -> None:
     err = tracking_errors(result)
     u = result.signals["control"]
     thrust = result.signals["thrust"]
-    fig, axes = plt.subplots(3, 2, figsize=(12, 8.5), sharex=True)
+    fig, axes = plt.subplots(3, 2, figsize=(12, 8.8), sharex=True, constrained_layout=True)
     colors = ["tab:red", "tab:green", "tab:blue"]
     for k, axis in enumerate("xyz"):
         axes[0, 0].plot(t, p[:, k], color=colors[k], label=f"{axis}")
@@ -77,11 +85,9 @@ def closed_loop_figure(result, path) -> None:
     ax2.set_ylabel("tendon torque [N m]")
     for ax in axes.flat:
         ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[1]:
-            ax.legend(fontsize=7, ncol=3)
+        plain_numbers(ax)
+        legend_above(ax)  # above the panel: a legend inside sat on the dashed desired line
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     fig.suptitle(f"{result.loaded.scenario.name}: {result.loaded.scenario.description}", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
