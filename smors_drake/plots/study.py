@@ -5,9 +5,11 @@ apart: they never join a curve or a histogram.
 """
 
 import math
+import re
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.lines import Line2D
 
 from smors_drake.plots.check import save_figure
 
@@ -26,35 +28,119 @@ def _numeric_key(rows, key) -> bool:
     return all(math.isfinite(_float(r.get(key))) for r in rows)
 
 
+# The marker of a point that is not ok, by its status (the rest: a square)
+_NOT_OK = {"lost_tracking": "x", "ground_strike": "v", "diverged": "*", "refused": "s", "failed": "D"}
+_STYLES = (("-", "o"), ("--", "s"), (":", "^"), ("-.", "D"))
+
+
+def primary_axis(rows: list[dict], keys: list[str]) -> str | None:
+    """The grid axis a figure puts on x: the numeric key with the most values, the first declared of
+    equals (None when no key is numeric)."""
+    numeric = [k for k in keys if _numeric_key(rows, k)]
+    if not numeric:
+        return None
+    return max(numeric, key=lambda k: (len({_float(r[k]) for r in rows}), -keys.index(k)))
+
+
+def _ordered(rows, key) -> list:
+    """The values of ``key`` in ``rows``: ascending if numeric, else in the order they first appear."""
+    values = list(dict.fromkeys(r.get(key) for r in rows))
+    return sorted(values, key=_float) if _numeric_key(rows, key) else values
+
+
+def _name(key) -> str:
+    return key.rsplit(".", 1)[-1]
+
+
+def _short(value) -> str:
+    """A grid value as a label: a list of equal entries as the one entry ("[36.0, 36.0, 36.0]" -> "36.0")."""
+    return re.sub(r"\[([^\[\],]+)(?:, \1)+\]", r"\1", str(value))
+
+
 def grid_figure(rows: list[dict], keys: list[str], path) -> bool:
-    """Each response against the first numeric axis, one line per combination of the other axes;
-    not-ok points as red crosses at their value. False when no axis is numeric."""
-    axis = next((k for k in keys if _numeric_key(rows, k)), None)
+    """Each response of the ok points against the primary axis (``primary_axis``), one line per combination
+    of the other axes: colour (a sequential colormap) over the other axis with the most values, line style
+    over the rest. A response no ok point has is left out; with none at all, the figure maps each point's
+    status instead. Not-ok points are marked on a strip at the top. False when no axis is numeric."""
+    axis = primary_axis(rows, keys)
     if axis is None:
         return False
     others = [k for k in keys if k != axis]
+    colour_key = max(others, key=lambda k: (len(_ordered(rows, k)), -others.index(k))) if others else None
+    style_keys = [k for k in others if k != colour_key]
+    colour_values = _ordered(rows, colour_key) if colour_key else [None]
+    shades = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, len(colour_values)) if len(colour_values) > 1
+                                     else [0.35])
+    style_values = list(dict.fromkeys(tuple(r.get(k) for k in style_keys) for r in rows))
+    style_values.sort(key=lambda v: [_float(x) if _numeric_key(rows, k) else _ordered(rows, k).index(x)
+                                     for k, x in zip(style_keys, v, strict=True)])
+
+    def look(r) -> dict:
+        c = colour_values.index(r.get(colour_key)) if colour_key else 0
+        ls, marker = _STYLES[style_values.index(tuple(r.get(k) for k in style_keys)) % len(_STYLES)]
+        return {"color": shades[c], "ls": ls, "marker": marker}
+
     groups = {}
     for r in rows:
         groups.setdefault(tuple(r.get(k) for k in others), []).append(r)
-    fig, axes = plt.subplots(1, len(RESPONSES), figsize=(4.2 * len(RESPONSES), 3.6), constrained_layout=True)
+    ok = [r for r in rows if r["status"] == "ok"]
     bad = [r for r in rows if r["status"] != "ok"]
-    for ax, (metric, label) in zip(axes, RESPONSES, strict=True):
-        for group, members in groups.items():
-            members = sorted(members, key=lambda r: _float(r[axis]))
-            ok = [r for r in members if r["status"] == "ok"]
-            name = ", ".join(f"{k.rsplit('.', 1)[-1]}={v}" for k, v in zip(others, group, strict=True)) or None
-            ax.plot([_float(r[axis]) for r in ok], [_float(r.get(metric)) for r in ok], "o-", label=name)
-        if bad:  # on a strip at the top: their metrics (if any) stop where they failed
-            ax.plot([_float(r[axis]) for r in bad], [1.02] * len(bad), "x", color="#b00", markersize=9,
-                    transform=ax.get_xaxis_transform(), clip_on=False, label="not ok (" + ", ".join(
-                        sorted({r["status"] for r in bad})) + ")")
+    panels = [(m, label) for m, label in RESPONSES if any(math.isfinite(_float(r.get(m))) for r in ok)]
+    fig, axes = plt.subplots(1, max(1, len(panels)), figsize=(4.0 * len(panels) + 3.6 if panels else 9.0,
+                                                              3.8 if panels else 1.2 + 0.45 * len(groups)),
+                             constrained_layout=True, squeeze=False)
+    axes = axes[0]
+    if panels:
+        for ax, (metric, label) in zip(axes, panels, strict=True):
+            for members in groups.values():
+                members = sorted((r for r in members if r["status"] == "ok"), key=lambda r: _float(r[axis]))
+                if members:
+                    ax.plot([_float(r[axis]) for r in members], [_float(r.get(metric)) for r in members],
+                            ms=5, lw=1.4, **look(members[0]))
+            for status in sorted({r["status"] for r in bad}):  # their metrics stop where they failed
+                ax.plot([_float(r[axis]) for r in bad if r["status"] == status],
+                        [0.955] * sum(r["status"] == status for r in bad), _NOT_OK.get(status, "s"), color="#b00",
+                        ms=7, mfc="none" if status != "lost_tracking" else "#b00",
+                        transform=ax.get_xaxis_transform())
+            ax.set_ymargin(0.16)  # room for the not-ok strip inside the top of the axes
+            ax.set_ylabel(label)
+        title = f"Grid: the responses of the ok points along {_name(axis)}"
+    else:  # nothing ok: where each point stopped, one row per combination of the other axes
+        ax = axes[0]
+        series = sorted(groups, key=lambda g: (colour_values.index(g[others.index(colour_key)]) if colour_key
+                                               else 0, style_values.index(tuple(g[others.index(k)]
+                                                                                for k in style_keys))))
+        for y, group in enumerate(series):
+            for r in groups[group]:
+                ax.plot(_float(r[axis]), y, _NOT_OK.get(r["status"], "s"), ms=9, color="#b00", mew=1.6,
+                        mfc="none" if r["status"] != "lost_tracking" else "#b00")
+        ax.set_yticks(range(len(series)), ["\n".join(f"{_name(k)} = {_short(v)}" for k, v in
+                                                      zip(others, g, strict=True)) for g in series], fontsize=7)
+        ax.set_ylim(len(series) - 0.5, -0.5)
+        ax.set_title("no point ok, so no response to plot: how each point ended", fontsize=9)
+        title = f"Grid: {len(bad)} of {len(rows)} points not ok, along {_name(axis)}"
+    for ax in axes:
         ax.set_xlabel(axis)
-        ax.set_ylabel(label)
+        ax.set_xmargin(0.08)
         ax.grid(alpha=0.3)
-    if any(ax.get_legend_handles_labels()[0] for ax in axes):
-        axes[0].legend(fontsize=7)
-    fig.suptitle("Grid: the responses of the ok points along the first numeric axis (red x: not ok, stopped "
-                 "where it failed)", fontsize=9)
+    handles = []
+    if panels:
+        for value, shade in zip(colour_values, shades, strict=True):
+            if colour_key:
+                handles.append(Line2D([], [], color=shade, lw=2.5, label=f"{_name(colour_key)} = {_short(value)}"))
+        for value in style_values:
+            if style_keys:
+                ls, marker = _STYLES[style_values.index(value) % len(_STYLES)]
+                label = ", ".join(f"{_name(k)} = {_short(v)}" for k, v in zip(style_keys, value, strict=True))
+                handles.append(Line2D([], [], color="0.3", ls=ls, marker=marker, ms=5, label=label))
+    for status in sorted({r["status"] for r in bad}):
+        handles.append(Line2D([], [], ls="none", marker=_NOT_OK.get(status, "s"), color="#b00", ms=7,
+                              mfc="none" if status != "lost_tracking" else "#b00",
+                              label=f"not ok: {status.replace('_', ' ')}" + (" (strip at the top)" if panels
+                                                                              else "")))
+    if handles:  # beside the panels: inside, 15 entries hid the first panel and its y label
+        fig.legend(handles=handles, loc="outside right upper", fontsize=8, frameon=False, handlelength=2.2)
+    fig.suptitle(title + " (the axis with the most values)", fontsize=9)
     save_figure(fig, path)
     return True
 

@@ -216,7 +216,11 @@ def write_study_outputs(out) -> None:
         old.unlink()
     if rows and metrics["design"] == "Grid" and P.grid_figure(rows, keys, out / "grid.png"):
         figures.append((out / "grid.png", "Peak position and attitude errors and rotor energy of the ok points "
-                                          "along the first numeric axis; not-ok points as red crosses."))
+                                          "along the numeric axis with the most values, one line per "
+                                          "combination of the other axes (colour: the one with the most values); "
+                                          "not-ok points marked by status on a strip at the top. A response no "
+                                          "ok point has is left out; with no ok point the figure shows how each "
+                                          "point ended."))
     if rows and metrics["design"] == "MonteCarlo":
         P.monte_carlo_figure(rows, out / "spread.png")
         figures.append((out / "spread.png", "Histograms of the ok points' peak errors and rotor energy with their "
