@@ -66,7 +66,8 @@ def energy_figure(rows: list[dict], path, gaits: list[str]) -> None:
 def impulse_figure(rows: list[dict], path, gaits: list[str]) -> None:
     """Stacked shares of the weight's impulse M g T per point: rotors in flight, rotors in contact,
     ground; one panel per gait (points that are not ok are hatched)."""
-    fig, axes = plt.subplots(1, len(gaits), figsize=(5.5 * len(gaits), 4.2), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(1, len(gaits), figsize=(5.5 * len(gaits) + 0.8, 4.6), squeeze=False, sharey=True,
+                             constrained_layout=True)
     parts = (("rotor_impulse_flight_share", "rotors in flight", "tab:blue"),
              ("rotor_impulse_contact_share", "rotors in contact", "tab:orange"),
              ("ground_impulse_share", "ground", "tab:green"))
@@ -88,6 +89,7 @@ def impulse_figure(rows: list[dict], path, gaits: list[str]) -> None:
         ax.grid(alpha=0.3, axis="y")
     axes[0, 0].set_ylabel("share of the weight's impulse")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=4)
-    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    # below the panels, in as many columns as fit their width (four in one row clipped "ground" of one gait)
+    fig.legend(handles, labels, fontsize=8, loc="outside lower center", ncol=2 if len(gaits) == 1 else 4,
+               frameon=False)
     save_figure(fig, path)
