@@ -1,4 +1,4 @@
-"""The paper's Fig. 3 (six panels) for a jumping run."""
+"""The paper's Fig. 3 (six panels, the propeller forces split over two axes) and the side view of a jumping run."""
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -7,11 +7,28 @@ from smors_drake.evaluation.metrics import hub_position, hub_rotations, segment_
 from smors_drake.layout import REFERENCE
 from smors_drake.pcc import SOFT_ARMS
 from smors_drake.plots.check import save_figure
+from smors_drake.plots.style import legend_above
 from smors_drake.so3 import attitude_error, rpy_from_rotation
+
+# One colour per rotor i (and its arm), the same in every panel
+ROTOR_COLORS = {1: "tab:blue", 3: "tab:orange", 5: "tab:green", 2: "tab:red", 4: "tab:purple", 6: "tab:brown"}
+
+
+def moving_window(v: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(mean, min, max) of ``v`` over a centred window of ``window`` samples, shrunk at the ends (no dip)."""
+    if window <= 1 or len(v) < window:
+        return v, v, v
+    from numpy.lib.stride_tricks import sliding_window_view
+
+    half = window // 2
+    padded = np.concatenate([np.full(half, np.nan), v, np.full(window - 1 - half, np.nan)])
+    w = sliding_window_view(padded, window)
+    return np.nanmean(w, axis=1), np.nanmin(w, axis=1), np.nanmax(w, axis=1)
 
 
 def jump_figure(result, metrics: dict, stem) -> list:
-    """The paper's six-panel Fig. 3 as ``stem``.png and ``stem``.svg; contacts shaded red."""
+    """The paper's six-panel Fig. 3 as ``stem``.png and ``stem``.svg (panel f on two axes: the soft and the
+    rigid arms' rotors); contacts shaded red."""
     handles = result.built.handles
     t, x = result.times, result.states
     ref = result.signals["reference"]
@@ -24,7 +41,7 @@ def jump_figure(result, metrics: dict, stem) -> list:
     e_R = attitude_error(R, R_d)
     curv = segment_series(handles, x)["curvature"]
     thrust = result.signals["thrust"]
-    fig, axes = plt.subplots(6, 1, figsize=(9, 15), sharex=True)
+    fig, axes = plt.subplots(7, 1, figsize=(10, 17), sharex=True, constrained_layout=True)
     c3 = ["tab:red", "tab:green", "tab:blue"]
     for k, name in ((1, "y"), (2, "z")):  # x runs to ~10 m: it has the side view; here the bounces are visible
         axes[0].plot(t, p[:, k], color=c3[k], label=f"{name}")
@@ -37,65 +54,69 @@ def jump_figure(result, metrics: dict, stem) -> list:
     axes[2].plot(err["time_s"], err["position_error_m"], color="k", lw=1.2, label="|e_p|")
     axes[3].plot(err["time_s"], err["attitude_error_deg"], color="k", lw=1.2, label="angle")
     for k, i in enumerate(SOFT_ARMS):
-        axes[4].plot(t, np.degrees(curv[:, 2 * k]), label=f"arm {i}")
+        axes[4].plot(t, np.degrees(curv[:, 2 * k]), color=ROTOR_COLORS[i], label=f"arm {i}")
+    # f) one panel for the soft arms' rotors, one for the rigid arms': per rotor its 10 ms average as a
+    # line and the range it swept in those 10 ms as a band of the same colour (the thrust chatters
+    # between its limits in contact; twelve raw and averaged lines in one panel were a tangle)
     window = max(1, int(round(0.01 / max(np.median(np.diff(t)), 1e-9)))) if len(t) > 1 else 1
-    kernel = np.ones(window) / window
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for i in range(6):  # the applied thrusts faint, their 10 ms moving average bold (the raw data is in the log)
-        axes[5].plot(t, thrust[:, i], color=colors[i], lw=0.5, alpha=0.25)
-        smooth = (np.convolve(thrust[:, i], kernel, mode="same") / np.convolve(np.ones(len(t)), kernel, mode="same")
-                  if len(t) >= window else thrust[:, i])  # divided by the window's coverage: no dip at the ends
-        axes[5].plot(t, smooth, color=colors[i], lw=1.3, label=f"f{i + 1}", ls="-" if i % 2 == 0 else "--")
+    for ax, arms in ((axes[5], SOFT_ARMS), (axes[6], tuple(i for i in range(1, 7) if i not in SOFT_ARMS))):
+        for i in arms:
+            mean, low, high = moving_window(thrust[:, i - 1], window)
+            ax.fill_between(t, low, high, color=ROTOR_COLORS[i], alpha=0.18, lw=0)
+            ax.plot(t, mean, color=ROTOR_COLORS[i], lw=1.4, label=f"f{i}")
     labels = ["a) hub height z and lateral y [m]\n(x: side view)", "b) orientation [deg]", "c) position error [m]",
               "d) attitude error [deg]", "e) segment-1 bending q_1 of each\nsoft arm = its propeller's tilt [deg]",
-              "f) propeller forces [N]\n(bold: 10 ms average)"]
+              "f) propeller forces, soft arms [N]\n(line: 10 ms mean; band: range)",
+              "f) propeller forces, rigid arms [N]\n(line: 10 ms mean; band: range)"]
     for ax, label in zip(axes, labels, strict=True):
         for start, end in metrics["contact_intervals_s"]:
             ax.axvspan(start, end, color="red", alpha=0.15, lw=0)
         ax.set_ylabel(label, fontsize=8)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=6, ncol=6, loc="upper right")
+        legend_above(ax)  # above the panel, off the data
     axes[-1].set_xlabel("time [s]   (red: any soft-arm tip on the ground)")
     ball = result.loaded.scenario.reference
     law = getattr(result.loaded.scenario.controller, "contact_law", None)
     fig.suptitle(f"{result.loaded.scenario.name}: bouncing ball at {100 * ball.gravity_fraction:.0f}% gravity, "
                  f"{ball.forward_speed_mps:g} m/s forward, attitude '{ball.attitude}'"
                  + (", contact law on" if law is not None and law.enabled else ""), fontsize=9)
-    fig.tight_layout()
     return save_figure(fig, f"{stem}.png", f"{stem}.svg")
 
 
 def side_view_figure(result, metrics: dict, path) -> None:
     """The path seen from the side (x against z): the hub, the reference (the ball's centre), the soft-arm
-    tips, the ground, and where the tips touched down; the height exaggerated 3x."""
+    tips, the ground, and where the tips touched down; the height exaggerated (3x at least, more when the
+    path is long) so the plot is no thin strip."""
     from smors_drake.model.kinematics import world_points
 
     handles = result.built.handles
     t, x = result.times, result.states
     p, p_d = hub_position(handles, x), REFERENCE.get(result.signals["reference"], "p_d")
     tips = world_points(handles, x)["p_WT"]
-    exaggeration = 3.0  # vertical: the bounces are ~0.2 m over ~10 m
-    x_range = max(float(np.ptp(np.concatenate([p[:, 0], p_d[:, 0]]))), 0.5)
-    z_range = max(float(np.max(np.concatenate([p[:, 2], p_d[:, 2]]))), 0.2) + 0.05
-    height = min(6.0, max(2.4, 9.0 * exaggeration * z_range / x_range + 1.4))
-    fig, ax = plt.subplots(figsize=(12, height), constrained_layout=True)
+    x_range = max(float(np.ptp(np.concatenate([p[:, 0], p_d[:, 0]]))), 0.5) + 0.4
+    z_range = max(float(np.max(np.concatenate([p[:, 2], p_d[:, 2]]))), 0.2) + 0.1
+    # the smallest of these that makes the plot at least a quarter as high as it is wide
+    exaggeration = next((e for e in (3, 4, 5, 6, 8, 10) if e * z_range >= 0.25 * x_range), 10)
+    fig, ax = plt.subplots(figsize=(12, 1.4 + 10.4 * min(exaggeration * z_range / x_range, 0.5)),
+                           constrained_layout=True)
     ax.axhline(0.0, color="0.3", lw=1.5)
     ax.fill_between([min(p[:, 0].min(), p_d[:, 0].min()) - 0.2, max(p[:, 0].max(), p_d[:, 0].max()) + 0.2], -0.05,
                     0.0, color="0.85", lw=0)
-    ax.plot(p_d[:, 0], p_d[:, 2], "--", color="tab:blue", lw=1, label="reference (ball centre)")
-    ax.plot(p[:, 0], p[:, 2], color="tab:blue", lw=1.6, label="hub")
+    ax.plot(p_d[:, 0], p_d[:, 2], "--", color="tab:blue", lw=1.2, label="reference (ball centre)")
+    ax.plot(p[:, 0], p[:, 2], color="tab:blue", lw=2.0, label="hub")
     for k, arm in enumerate(SOFT_ARMS):
-        ax.plot(tips[:, k, 0], tips[:, k, 2], lw=0.7, alpha=0.7, label=f"tip of arm {arm}")
+        ax.plot(tips[:, k, 0], tips[:, k, 2], lw=1.0, alpha=0.8, color=ROTOR_COLORS[arm], label=f"tip of arm {arm}")
     for start, _ in metrics.get("contact_intervals_s", []):
         k = int(np.searchsorted(t, start))
         if k < len(t):
-            ax.plot(p[k, 0], p[k, 2], "v", color="red", markersize=7)
+            ax.plot(p[k, 0], p[k, 2], "v", color="red", markersize=8)
     ax.plot([], [], "v", color="red", label="touch-down (hub)")
     ax.set_aspect(exaggeration)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("z [m]")
+    ax.set_xlabel("x [m]", fontsize=11)
+    ax.set_ylabel("z [m]", fontsize=11)
+    ax.tick_params(labelsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.set_title(f"Side view (height exaggerated {exaggeration:g}x): the hub against its reference and the soft-arm "
-                 "tips (arms 3 and 5 overlap in this view; ground grey)", fontsize=9)
+    fig.legend(loc="outside lower center", ncol=6, fontsize=10, frameon=False)
+    ax.set_title(f"Side view, height exaggerated {exaggeration:g}x: the hub against its reference and the "
+                 "soft-arm tips\n(arms 3 and 5 overlap in this view; ground grey)", fontsize=11)
     save_figure(fig, path)

@@ -128,10 +128,12 @@ class BouncingBall(BouncingBallConfig, ReferenceVariant):
         return [(paths[0], "The paper's Fig. 3 for this run: a) hub height and lateral position against the "
                            "reference (x is in the side view), b) orientation, c) position error, d) attitude "
                            "error, e) each soft arm's segment-1 bending (its propeller's tilt), f) propeller "
-                           "forces (bold: 10 ms average; faint: as applied per step); red: any soft-arm tip on "
-                           "the ground."),
-                (out / "side_view.png", "Side view (height exaggerated 3x): the hub's path against the reference "
-                                        "(the ball's centre), the soft-arm tips, and each touch-down.")]
+                           "forces, the soft arms' rotors and the rigid arms' on two axes (line: 10 ms mean; "
+                           "band: the range in those 10 ms, as applied per step); red: any soft-arm tip on the "
+                           "ground."),
+                (out / "side_view.png", "Side view (height exaggerated, 3x or more as its title says): the hub's "
+                                        "path against the reference (the ball's centre), the soft-arm tips, and "
+                                        "each touch-down.")]
 
     @classmethod
     def report_section(cls, metrics, run_dir) -> str:
