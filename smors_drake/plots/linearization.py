@@ -70,7 +70,8 @@ def sweep_figure(result: dict, path) -> None:
                     if np.isfinite(data[a, b]):  # white on the dark cells
                         r, g, bl, _ = im.cmap(im.norm(data[a, b]))
                         ink = "white" if 0.299 * r + 0.587 * g + 0.114 * bl < 0.5 else "black"
-                        ax.text(xx, yy, f"{data[a, b]:.3g}", ha="center", va="center", fontsize=size, color=ink)
+                        ax.text(xx, yy, f"{data[a, b]:.3g}".replace("e+0", "e").replace("e-0", "e-"), ha="center",
+                                va="center", fontsize=size, color=ink)  # 2.24e4: fits its cell
         else:
             im = ax.pcolormesh(x, y, data, shading="auto", cmap=cmap)
         fig.colorbar(im, ax=ax)
