@@ -4,6 +4,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from smors_drake.paper import ENERGY_NORMALIZED_AT_FULL_GRAVITY as PAPER_NORMALIZED_AT_100
+from smors_drake.plots.check import save_figure
 
 _COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown")
 _MARKERS = {"lost_tracking": ("X", "lost tracking"), "ground_strike": ("v", "ground strike"),
@@ -59,14 +60,14 @@ def energy_figure(rows: list[dict], path, gaits: list[str]) -> None:
     ax.set_title("Energy of jumping versus flying over the same distance (paper, Fig. 4)", fontsize=9)
     ax2.set_title("The three measures (same normalisation; ok points only)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def impulse_figure(rows: list[dict], path, gaits: list[str]) -> None:
     """Stacked shares of the weight's impulse M g T per point: rotors in flight, rotors in contact,
     ground; one panel per gait (points that are not ok are hatched)."""
-    fig, axes = plt.subplots(1, len(gaits), figsize=(5.5 * len(gaits), 4.2), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(1, len(gaits), figsize=(5.5 * len(gaits) + 0.8, 4.6), squeeze=False, sharey=True,
+                             constrained_layout=True)
     parts = (("rotor_impulse_flight_share", "rotors in flight", "tab:blue"),
              ("rotor_impulse_contact_share", "rotors in contact", "tab:orange"),
              ("ground_impulse_share", "ground", "tab:green"))
@@ -88,7 +89,7 @@ def impulse_figure(rows: list[dict], path, gaits: list[str]) -> None:
         ax.grid(alpha=0.3, axis="y")
     axes[0, 0].set_ylabel("share of the weight's impulse")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=4)
-    fig.tight_layout(rect=(0, 0.07, 1, 1))
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    # below the panels, in as many columns as fit their width (four in one row clipped "ground" of one gait)
+    fig.legend(handles, labels, fontsize=8, loc="outside lower center", ncol=2 if len(gaits) == 1 else 4,
+               frameon=False)
+    save_figure(fig, path)
