@@ -1,11 +1,12 @@
 """Bad input never shows a traceback (property-based, hypothesis).
 
-Valid vehicle, scenario and sweep files are mutated (a key dropped, a wrong type, null, NaN or
+Valid vehicle, scenario, sweep and study files (a !Grid, a !MonteCarlo and a !CmaEs with every part of
+their schema) are mutated (a key dropped, a wrong type, null, NaN or
 inf, a wrong list length, an unknown key, a section replaced by a scalar, a value far out of
 range, garbage or empty YAML) and fed to the command line with ``--check`` (load, validate and
-build, write nothing); random command lines too. Every case must exit 0 or 2, and a 2 must be
+build, write nothing); random command lines too, and random ``--set`` on sweeps and studies. Every case must exit 0 or 2, and a 2 must be
 one line naming the file or the argument; a mutation that makes the input invalid must never
-be accepted; an earlier run directory is never touched. Deterministic (``derandomize``), ~30 s.
+be accepted; an earlier run directory is never touched. Deterministic (``derandomize``), ~60 s on 2 cores.
 """
 
 import copy
@@ -193,6 +194,129 @@ def test_mutated_sweeps(data, tmp_path_factory, capsys):
         if code == 0:
             STATS["silent_acceptances"] += 1
         assert code == 2, (target, kind, "accepted")
+
+
+# Small studies of every design kind, on the hover scenario (quick to validate), with every part of the schema:
+# Grid axes of values and choices and report_smallest_ok; Monte Carlo kinds, relative, per_element, also_keys;
+# CMA-ES parameters with choices, cases, constraints, a Pareto front, normalize_by.
+STUDIES = {
+    "grid.yaml": """name: fuzz_grid
+description: a grid
+base_scenario: ../hover.yaml
+overrides: ["duration_s=0.2"]
+design: !Grid
+  axes:
+    - {key: vehicle.rotor.tilt_rad, values: [0.55, 0.611]}
+    - key: controller.gains
+      choices: ["{k_R: [36.0, 36.0, 36.0]}", "{k_R: [144.0, 144.0, 144.0]}"]
+  report_smallest_ok: vehicle.rotor.tilt_rad
+""",
+    "monte_carlo.yaml": """name: fuzz_mc
+base_scenario: ../hover.yaml
+overrides: ["duration_s=0.2", "wind_gust.duration_s=0.1"]
+design: !MonteCarlo
+  samples: 3
+  seed: 7
+  keys:
+    - {key: true_vehicle.hub.mass_kg, kind: uniform, lo: 0.9, hi: 1.1, relative: true}
+    - {key: true_vehicle.hub.com_offset_m, kind: normal, mean: 0.0, std: 0.002, lo: -0.005, hi: 0.005,
+       per_element: true}
+    - {key: vehicle.contact.dynamic_friction, kind: loguniform, lo: 0.1, hi: 1.0,
+       also_keys: [vehicle.contact.static_friction]}
+""",
+    "cma_es.yaml": """name: fuzz_cma
+base_scenario: ../hover.yaml
+overrides: ["duration_s=0.2"]
+forward_distance_m: 0.0
+design: !CmaEs
+  parameters:
+    - {key: vehicle.rotor.tilt_rad, lo: 0.45, hi: 0.9}
+    - {key: controller.gains.k_R, lo: 10.0, hi: 100.0}
+    - {key: controller.allocation, choices: [pseudoinverse, bounded]}
+  cases:
+    - {label: light, overrides: ["true_vehicle.hub.mass_kg=1.1"]}
+    - {label: heavy, overrides: ["true_vehicle.hub.mass_kg=1.3"]}
+  objective: heavy.propeller_energy_J
+  constraints: [{metric: light.peak_position_error_m, max: 0.5}, {metric: heavy.peak_position_error_m, max: 0.5}]
+  pareto: [heavy.propeller_energy_J, light.peak_position_error_m]
+  evaluations: 12
+  population: 4
+  sigma0: 0.2
+  seed: 3
+  normalize_by: ["true_vehicle.hub.mass_kg=1.2"]
+""",
+}
+
+
+@pytest.fixture(scope="module")
+def study_folder(tmp_path_factory):
+    """A copy of diagrams/ (the bases a study names) with the small studies in its studies/ folder."""
+    import shutil
+
+    folder = tmp_path_factory.mktemp("studies") / "diagrams"
+    shutil.copytree(ROOT / "diagrams", folder)
+    for name, text in STUDIES.items():
+        (folder / "studies" / name).write_text(text)
+    return folder / "studies"
+
+
+def test_the_small_studies_are_valid(study_folder, capsys):
+    """The fuzz below mutates valid studies: each is accepted as written."""
+    for name in STUDIES:
+        assert _run(["study", str(study_folder / name), "--out", str(study_folder / "out"), "--check"], capsys)[0] == 0
+
+
+@settings(max_examples=60, **SETTINGS)
+@given(data=st.data())
+def test_mutated_studies(data, study_folder, capsys):
+    name = data.draw(st.sampled_from(sorted(STUDIES)))
+    doc, invalid, target, kind = _case(data, study_folder / name)
+    f = study_folder / f"mutated_{name}"
+    f.write_text(yaml_dump(doc))
+    out = study_folder / "out"
+    code, err = _run(["study", str(f), "--out", str(out), "--check"], capsys)
+    if code == 2:
+        assert str(f) in err or "smors: error:" in err
+    if invalid and target[-1] not in ("name", "description", "label"):
+        if code == 0:
+            STATS["silent_acceptances"] += 1
+        assert code == 2, (name, target, kind, "accepted")
+    assert not out.exists()
+
+
+# --set on sweeps and studies: valid ones, and ones that must be refused (no such key, out of range, a wrong
+# type, a key the design itself sets: the gravity fraction of a sweep, a grid axis, a CMA-ES case's key)
+GOOD_SETS = ["vehicle.hub.mass_kg=1.25", "controller.gains.k_p=[5.0, 5.0, 5.0]", "wind_gust.duration_s=0.1"]
+BAD_SETS = ["vehicle.hub.mass_kg=heavy", "vehicle.hub.mass_kg=-1", "no_such_key=1", "vehicle.rotor.tilt_rad=3.5",
+            "controller=!NoSuchController {}", "duration_s=nan", "controller.gains.k_p=[1.0]"]
+DESIGN_SETS = {"sweep": "reference.gravity_fraction=0.5", "grid.yaml": "vehicle.rotor.tilt_rad=0.7",
+               "monte_carlo.yaml": "true_vehicle.hub.mass_kg=1.0", "cma_es.yaml": "true_vehicle.hub.mass_kg=1.0"}
+
+
+@settings(max_examples=30, **SETTINGS)
+@given(target=st.sampled_from(["sweep", *sorted(STUDIES)]),
+       sets=st.lists(st.sampled_from(GOOD_SETS + BAD_SETS + ["DESIGN"]), min_size=1, max_size=3))
+def test_random_sets_on_sweeps_and_studies(target, sets, study_folder, capsys):
+    sets = [DESIGN_SETS[target] if s == "DESIGN" else s for s in sets]
+    out = study_folder / "set_out"
+    if target == "sweep":
+        argv = ["sweep", "energy", "--sweep", str(ROOT / "diagrams/studies/energy_sweep.yaml")]
+    else:
+        argv = ["study", str(study_folder / target)]
+    argv += ["--out", str(out), "--check"]
+    for s in sets:
+        argv += ["--set", s]
+    code, err = _run(argv, capsys)
+    # a later --set of the same key replaces an earlier one (the last wins, as in a scenario's overrides)
+    last = {s.split("=", 1)[0]: s for s in sets}.values()
+    bad = [s for s in last if s in BAD_SETS or s == DESIGN_SETS[target]]
+    if bad:
+        if code == 0:
+            STATS["silent_acceptances"] += 1
+        assert code == 2, (target, sets, "accepted")
+    else:
+        assert code == 0, (target, sets, err)
+    assert not out.exists()
 
 
 GARBAGE = st.sampled_from(["", "   \n", "{", "a: [1, 2", ": - :", "\t\tbad", "- 1\n- 2\n", "42", "null",
