@@ -128,9 +128,22 @@ def check_initial_state(loaded: LoadedScenario, trim: Trim | None) -> None:
                              "allowed: every part above z = 0")
 
 
-def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
+def build_diagram(loaded: LoadedScenario, meshcat=None) -> BuiltDiagram:
     """The scenario's diagram: the plant kind's part, then each variant part, then the actuators of a
-    commanded vehicle."""
+    commanded vehicle.
+
+    ``meshcat``: a ``pydrake.geometry.Meshcat`` to show the run in live (e.g. ``StartMeshcat()`` in a
+    notebook); its ``MeshcatVisualizer`` is ``systems["meshcat_visualizer"]`` (``StartRecording()`` before
+    the run, ``PublishRecording()`` after it, for a replay in that browser tab). Without one, a scenario
+    with ``meshcat: true`` starts its own. The diagram's systems are ``systems``, by name.
+
+    Example::
+
+        from smors_drake import build_diagram, load_scenario
+
+        built = build_diagram(load_scenario("diagrams/hover.yaml"))
+        print(built.diagram.get_name(), sorted(built.systems))
+    """
     s = loaded.scenario
     builder = DiagramBuilder()
     h = loaded.time_step_s
@@ -179,11 +192,11 @@ def build_diagram(loaded: LoadedScenario) -> BuiltDiagram:
     for name, port in ctx.logged.items():
         loggers[name] = LogVectorOutput(port, builder, publish_period=h)
         loggers[name].set_name(f"{name}_logger")
-    if s.meshcat:
+    if s.meshcat or meshcat is not None:
         from pydrake.geometry import Meshcat, MeshcatVisualizer
 
-        meshcat = Meshcat()
-        MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
+        meshcat = meshcat if meshcat is not None else Meshcat()
+        ctx.systems["meshcat_visualizer"] = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
         ctx.systems["meshcat"] = meshcat
     logger = LogVectorOutput(part.state, builder, publish_period=h)
     logger.set_name("state_logger")

@@ -357,7 +357,20 @@ def _vehicle_path(scenario: Scenario, path: Path) -> Path | None:
 def load_scenario(path, duration_s: float | None = None, time_step_s: float | None = None,
                   overrides=None) -> LoadedScenario:
     """Load (on its ``base_scenario``, if it names one), override (command line: duration, step, ``key=value``
-    pairs) and validate a scenario."""
+    pairs) and validate a scenario.
+
+    The result holds typed dataclasses: ``scenario`` (``Scenario``: plant, controller, reference, limits,
+    ...) and ``params`` (``VehicleParams``: the vehicle). Overrides are checked like ``--set``; a field
+    set by hand afterwards is not.
+
+    Example::
+
+        from smors_drake import load_scenario
+
+        loaded = load_scenario("diagrams/step.yaml", duration_s=2.0, overrides=["vehicle.hub.mass_kg=1.3"])
+        loaded.scenario.controller.gains.k_p = [4.0, 4.0, 4.0]
+        print(loaded.params.hub.mass_kg, loaded.scenario.reference)
+    """
     path = Path(path)
     scenario = _load_layered(path, ())
     scenario_overrides, vehicle_overrides, true_overrides = split_overrides(overrides)

@@ -92,9 +92,17 @@ def _concatenate(chunks: list[dict]) -> dict:
 
 
 def run(loaded: LoadedScenario, built: BuiltDiagram | None = None, progress=None) -> SimResult:
-    """Simulate ``loaded`` for its duration (see the module docstring for how it ends).
+    """Simulate ``loaded`` for its duration (see the module docstring for how it ends); writes nothing.
 
-    ``progress``: optional callable(t_reached, duration) called at every check.
+    ``built``: its diagram (``build_diagram``), built here if not given. ``progress``: optional
+    callable(t_reached, duration) called at every check. ``smors_drake.simulate_scenario`` is this function.
+
+    Example::
+
+        from smors_drake import load_scenario, simulate_scenario
+
+        result = simulate_scenario(load_scenario("diagrams/step.yaml", duration_s=1.0))
+        print(result.status, result.series["position_error_m"].max())
     """
     built = built or build_diagram(loaded)
     with _deferred_interrupt() as interrupt:

@@ -2,10 +2,14 @@
 
 Every ``import``/``from ... import`` of ``smors_drake`` is read with ``ast`` (wherever it stands: inside a
 function too). Importing ``a.b.c`` also runs the package ``a.b``'s ``__init__``, so that counts as an
-import of ``a.b`` (except from inside ``a.b``, which its own ``__init__`` may load).
+import of ``a.b`` (except from inside ``a.b``, which its own ``__init__`` may load). The package's public
+names (``smors_drake._EXPORTS``) are imported at their first use, not by its ``__init__``: they are the
+imports of a node of their own, ``PUBLIC``, which a module imports by ``from smors_drake import NAME``.
 """
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "smors_drake"
@@ -26,21 +30,35 @@ def modules() -> dict:
     return out
 
 
+PUBLIC = "smors_drake.__all__"  # the package's public names, as one node of the graph
+
+
+def lazy_exports() -> dict:
+    """``smors_drake._EXPORTS`` (public name -> its module), read from the package's ``__init__``."""
+    for node in ast.parse((PACKAGE / "__init__.py").read_text()).body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "_EXPORTS" for t in node.targets):
+            return ast.literal_eval(node.value)
+    return {}
+
+
 def import_graph(mods: dict) -> dict:
-    """module -> the package modules it imports (anywhere in its file)."""
+    """module -> the package modules it imports (anywhere in its file; the package's lazy exports too)."""
 
     def resolve(name):
         while name and name not in mods:
             name = name.rpartition(".")[0]
         return name
 
-    graph = {m: set() for m in mods}
+    exports = lazy_exports()
+    graph = {m: set() for m in mods} | {PUBLIC: set(exports.values())}
     for m, file in mods.items():
         for node in ast.walk(ast.parse(file.read_text())):
             if isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
                 targets = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+                if node.module == "smors_drake" and any(a.name in exports for a in node.names):
+                    graph[m].add(PUBLIC)
             else:
                 continue
             for target in targets:
@@ -118,3 +136,25 @@ def test_the_checker_sees_a_circle_inside_a_function():
     graph = import_graph(mods)
     assert "smors_drake.variants" in graph["smors_drake.scenario"]  # a module-level import, seen
     assert "smors_drake.model.trim" in graph["smors_drake.variants.bouncing_ball"]  # one inside a method, seen
+    assert "smors_drake.simulate" in graph[PUBLIC]  # a lazy export, seen
+
+
+def test_the_public_names_are_imported_at_their_first_use():
+    """``import smors_drake`` loads neither pydrake nor a module of the package; each name of ``__all__`` is
+    what its module defines (its own docstring, with an example)."""
+    code = "import sys, smors_drake; print(sorted(m for m in sys.modules if m.startswith(('pydrake', 'smors_drake.'))))"
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                            cwd=PACKAGE.parent).stdout.strip()
+    assert loaded == "[]", loaded
+    import importlib
+
+    import smors_drake
+
+    assert set(smors_drake.__all__) == set(lazy_exports())
+    for name in smors_drake.__all__:
+        obj = getattr(smors_drake, name)
+        module = importlib.import_module(lazy_exports()[name])
+        assert obj is getattr(module, smors_drake._RENAMED.get(name, name)), name
+        if callable(obj) and not isinstance(obj, type):
+            assert "Example::" in (obj.__doc__ or ""), f"{name}: no example in its docstring"
+    assert smors_drake.simulate_scenario is importlib.import_module("smors_drake.simulate").run

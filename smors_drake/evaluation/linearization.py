@@ -84,7 +84,17 @@ def hover_state(trim: Trim) -> np.ndarray:
 
 def linearize_hover(params: VehicleParams, gains: ControllerGains, p_WB=(0.0, 0.0, 1.0), tip_depth_m=None,
                     x_offset=None, gravity_mps2: float = STANDARD_GRAVITY_MPS2) -> HoverLinearization:
-    """Trim, then open- and closed-loop linear models at hover (level, at rest)."""
+    """Trim, then open- and closed-loop linear models at hover (level, at rest), in the 24 minimal states
+    ``model.reduced_system.STATE_NAMES`` (``smors linearize`` writes the same with its analyses).
+
+    Example::
+
+        from smors_drake import linearize_hover, load_scenario
+
+        loaded = load_scenario("diagrams/hover.yaml")
+        lin = linearize_hover(loaded.params, loaded.scenario.controller.gains, p_WB=(0.0, 0.0, 1.0))
+        print(lin.eig_closed_loop.real.max())  # < 0: the continuous closed loop is stable
+    """
     trim = solve_hover_trim(params, list(p_WB), [1.0, 0.0, 0.0, 0.0], tip_depth_m, gravity_mps2=gravity_mps2)
     x0 = hover_state(trim)
     if x_offset is not None:

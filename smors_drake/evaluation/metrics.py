@@ -202,7 +202,15 @@ def residual_warning(m: dict, params) -> None:
 
 
 def run_metrics(result) -> dict:
-    """Everything a run's metrics.json holds (see the module docstring)."""
+    """Everything a run's metrics.json holds (see the module docstring).
+
+    Example::
+
+        from smors_drake import load_scenario, run_metrics, simulate_scenario
+
+        metrics = run_metrics(simulate_scenario(load_scenario("diagrams/step.yaml", duration_s=1.0)))
+        print(metrics["status"], metrics["peak_position_error_m"])
+    """
     from smors_drake.evaluation.contact import contact_masks, contact_metrics
 
     m = closed_loop_metrics(result)

@@ -206,7 +206,17 @@ def sweep_metrics(cfg: EnergySweepConfig, gaits, rows: list[dict], interrupted: 
 def run_energy_sweep(sweep_file, out, workers: int | None = None, progress=None,
                      recompute_changed: bool = False, engine=None, overrides=()) -> tuple[list[dict], bool]:
     """Run (or resume) the sweep (on ``engine``, default a pool of ``workers``; ``overrides`` after the
-    file's); returns (its CSV rows, interrupted). Writes sweep.yaml and energy.csv."""
+    file's); returns (its CSV rows, interrupted). Writes sweep.yaml and energy.csv into ``out``, and a run
+    directory per point (``write_sweep_outputs`` adds the figures and the report of ``smors sweep energy``).
+
+    Example::
+
+        from smors_drake import run_energy_sweep
+
+        # the paper's Fig. 4: 11 points of 4 s each (analysis/tutorial.ipynb runs a 3-point one)
+        rows, interrupted = run_energy_sweep("diagrams/studies/energy_sweep.yaml", "runs/sweep", workers=2)
+        print([(r["gravity_fraction"], r["energy_normalized"]) for r in rows])
+    """
     from smors_drake.jobs.rundir import definition_copy
 
     cfg, gaits = load_sweep(sweep_file, overrides)
