@@ -29,6 +29,7 @@ _EXPORTS = {
     "linearize_hover": "smors_drake.evaluation.linearization",
     "HoverLinearization": "smors_drake.evaluation.linearization",
     "run_energy_sweep": "smors_drake.jobs.sweep",
+    "ParameterError": "smors_drake.yaml_io",  # a bad file, key or value (a ValueError; names file and key)
 }
 # a public name that differs from its name in its module (``smors_drake.simulate`` is the module itself)
 _RENAMED = {"simulate_scenario": "run"}
