@@ -1,12 +1,12 @@
 """Bad input never shows a traceback (property-based, hypothesis).
 
-Valid vehicle, scenario, sweep and study files (a !Grid, a !MonteCarlo and a !CmaEs with every part of
-their schema) are mutated (a key dropped, a wrong type, null, NaN or
-inf, a wrong list length, an unknown key, a section replaced by a scalar, a value far out of
-range, garbage or empty YAML) and fed to the command line with ``--check`` (load, validate and
-build, write nothing); random command lines too, and random ``--set`` on sweeps and studies. Every case must exit 0 or 2, and a 2 must be
-one line naming the file or the argument; a mutation that makes the input invalid must never
-be accepted; an earlier run directory is never touched. Deterministic (``derandomize``), ~60 s on 2 cores.
+Valid vehicle, scenario, sweep and study files (a !Grid, a !MonteCarlo and a !CmaEs with every part
+of their schema) are mutated (a key dropped, a wrong type, null, NaN or inf, a wrong list length, an
+unknown key, a section replaced by a scalar, a value far out of range, garbage or empty YAML) and fed
+to the command line with ``--check`` (load, validate and build, write nothing); random command lines
+too, and random ``--set`` on sweeps and studies. Every case must exit 0 or 2, and a 2 must be one line
+naming the file or the argument; a mutation that makes the input invalid must never be accepted; an
+earlier run directory is never touched. Deterministic (``derandomize``), ~60 s on 2 cores.
 """
 
 import copy
