@@ -20,6 +20,7 @@ acts from t_k, at every plant step), which is started at the command of the init
 """
 
 import dataclasses
+import re
 
 import numpy as np
 from pydrake.math import RotationMatrix
@@ -216,3 +217,88 @@ def set_initial_state(built: BuiltDiagram, context, state: ReducedState) -> None
         # (saturated) command of the initial state.
         sc = system.GetMyMutableContextFromRoot(context)
         sc.SetDiscreteState(system.get_input_port().Eval(sc))
+
+
+# The report's overview of a diagram: its systems collected in these blocks (by name: a name equal to an entry,
+# or starting with one that ends in "_", or ending with one that starts with "_"); a system of no block is a
+# block of its own, and an unnamed one (Drake's "drake/systems/...@address") joins the block it feeds.
+OVERVIEW_BLOCKS = {
+    "plant": ("plant", "scene_graph", "reduced_plant", "reduced_state", "to_plant_state", "spatial_forces",
+              "plant_state_to_geometry_pose", "pcc_chord_"),
+    "reference": ("_reference", "free_flight", "altitude_hold"),
+    "controller": ("controller", "control_split", "control_hold"),
+    "actuators": ("rotor_saturation", "tendon_saturation", "motor_lag", "propellers", "tendons",
+                  "generalized_force_sum", "applied_inputs", "no_inputs"),
+    "sensing": ("tip_contact_forces", "tip_contact_sensor", "no_tip_contact", "state_estimate_noise"),
+    "disturbance": ("wind_gust",),
+    "loggers": ("_logger",),
+}
+
+
+def _block_of(name: str) -> str | None:
+    for block, entries in OVERVIEW_BLOCKS.items():
+        for e in entries:
+            if name == e or (e.endswith("_") and name.startswith(e)) or (e.startswith("_") and name.endswith(e)):
+                return block
+    return None
+
+
+def overview_dot(diagram) -> str:
+    """A Graphviz DOT of ``diagram`` with its subsystems collapsed into the blocks of ``OVERVIEW_BLOCKS``:
+    one node per block (its systems listed small), one edge per pair of connected blocks labelled with the
+    signals it carries (output port names). The full graph is ``GetGraphvizString``."""
+    systems = diagram.GetSystems()
+    connections = diagram.connection_map()  # (input system, input index) -> (output system, output index)
+    block = {}
+    for s in systems:
+        b = _block_of(s.get_name())
+        if b is not None or "@" not in s.get_name():
+            block[s.get_name()] = b or s.get_name()
+    for _ in range(len(systems)):  # unnamed systems join the block they feed (chains of them too)
+        for (to, _i), (frm, _o) in connections.items():
+            if frm.get_name() not in block and to.get_name() in block:
+                block[frm.get_name()] = block[to.get_name()]
+    for s in systems:
+        block.setdefault(s.get_name(), s.get_name())
+    members: dict[str, list[str]] = {}
+    for s in systems:
+        name = s.get_name()
+        members.setdefault(block[name], []).append(type(s).__name__ if "@" in name else name)
+    edges: dict[tuple[str, str], list[str]] = {}
+    for (to, _i), (frm, o) in sorted(connections.items(), key=lambda kv: (kv[1][0].get_name(), int(kv[1][1]))):
+        _i = int(_i)
+        a, b = block[frm.get_name()], block[to.get_name()]
+        if a != b:
+            signals = edges.setdefault((a, b), [])
+            port = frm.get_output_port(o).get_name()
+            if re.fullmatch(r"[yu]\d*", port):  # a primitive's port name says nothing: the receiving port's
+                port = to.get_input_port(_i).get_name()
+                if re.fullmatch(r"[yu]\d*", port):
+                    port = frm.get_name() if "@" not in frm.get_name() else type(frm).__name__
+            if port not in signals:
+                signals.append(port)
+    order = [b for b in OVERVIEW_BLOCKS if b in members] + sorted(b for b in members if b not in OVERVIEW_BLOCKS)
+
+    def quoted(text: str) -> str:
+        return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+    lines = ["digraph overview {", "  rankdir=TB; nodesep=0.4; ranksep=0.45;",
+             '  node [shape=box, style="rounded,filled", fillcolor="#eef3fb", fontname="sans-serif", fontsize=12];',
+             '  edge [fontname="sans-serif", fontsize=9, color="#555555"];']
+    for b in order:
+        names = members[b]
+        shown = ", ".join(names[:4]) + (f" +{len(names) - 4} more" if len(names) > 4 else "")
+        label = f"<<b>{b}</b><br/><font point-size='9'>{_html_escape(shown)}</font>>"
+        lines.append(f"  {quoted(b)} [label={label}];")
+    for (a, b), signals in edges.items():
+        text = ", ".join(signals[:3]) + (f" +{len(signals) - 3}" if len(signals) > 3 else "")
+        style = ', style=dashed, color="#999999", fontcolor="#777777"' if b == "loggers" else ""
+        lines.append(f"  {quoted(a)} -> {quoted(b)} [label={quoted(text)}{style}];")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def _html_escape(text: str) -> str:
+    import html
+
+    return html.escape(text, quote=False)

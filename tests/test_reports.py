@@ -51,3 +51,38 @@ def test_a_complete_sweep_of_lost_points_does_not_read_as_ok():
     failed = {"status": "incomplete", "points": 2, "points_finished": 2, "statuses": {"ok": 1, "failed": 1}}
     assert "every point ran; 1 of 2 points are not ok" in points_judgement(failed)
     assert points_judgement({"status": "ok"}) == ""  # a single run: its status says it all
+
+
+def test_the_diagram_overview_collapses_every_system_into_one_block(tmp_path):
+    """Issue #26: the report's diagram was the full graph in a 450 px box, readable only in fragments. The
+    overview collapses the subsystems into blocks: every system of the diagram sits in exactly one block
+    (none lost, none twice), the closed loop's signals name its edges, and the report shows the overview
+    with the full graph one click away (diagram.svg)."""
+    import re
+    import shutil
+
+    from smors_drake.cli import main
+    from smors_drake.diagram import build_diagram, overview_dot
+    from smors_drake.scenario import load_scenario
+
+    root = Path(__file__).resolve().parents[1]
+    built = build_diagram(load_scenario(root / "diagrams/hover.yaml"))
+    dot = overview_dot(built.diagram)
+    nodes = dict(re.findall(r'^  "([^"]+)" \[label=<<b>[^<]+</b><br/><font [^>]+>([^<]*)</font>>\];$', dot, re.M))
+    assert set(nodes) == {"plant", "reference", "controller", "actuators", "sensing", "loggers"}, nodes
+    def count(members: str) -> int:  # "a, b, c, d +2 more" lists 6 systems
+        more = re.search(r" \+(\d+) more$", members)
+        return len(members.split(", ")) + (int(more.group(1)) if more else 0)
+
+    assert sum(count(m) for m in nodes.values()) == len(built.diagram.GetSystems())
+    edges = set(re.findall(r'^  "([^"]+)" -> "([^"]+)" \[label="([^"]*)"', dot, re.M))
+    labels = {(a, b): label for a, b, label in edges}
+    assert "state" in labels[("plant", "controller")] and labels[("reference", "controller")] == "reference"
+    assert any(a == "actuators" and b == "plant" for a, b, _ in edges)
+    if shutil.which("dot") is None:
+        pytest.skip("Graphviz is not installed: the report's picture is not drawn")
+    out = tmp_path / "run"
+    assert main(["simulate", str(root / "diagrams/hover.yaml"), "--out", str(out), "--duration", "0.02"]) == 0
+    report = (out / "report.html").read_text()
+    assert 'alt="diagram overview"' in report and 'href="diagram.svg"' in report
+    assert (out / "diagram.svg").read_bytes().startswith(b"<?xml")

@@ -86,6 +86,9 @@ def write_run_outputs(out: Path, result, replay: bool = True, csv: bool = False,
     if csv:
         timed("log.csv", lambda: write_csv_log(out, result))
     timed("diagram.dot", lambda: (out / "diagram.dot").write_text(result.built.diagram.GetGraphvizString(max_depth=1)))
+    from smors_drake.diagram import overview_dot
+
+    timed("diagram_overview.dot", lambda: (out / "diagram_overview.dot").write_text(overview_dot(result.built.diagram)))
     s = result.loaded.scenario
     source = s.reference if s.reference is not None else s.controller
     figures = timed("figures", lambda: source.figures(result, metrics, out))
@@ -206,7 +209,7 @@ def _keep_the_run(stage: Path, written: dict, log, out: Path, plugins=()) -> Non
     """Ctrl-C while the outputs were written, after log.npz and metrics.json: remove what is not complete
     (a half-written figure or replay) and say in run.log what is kept and how to get the rest.
     ``plugins``: the scenario's plugin files (copied beside scenario.yaml, which names them)."""
-    keep = (KEPT_ON_INTERRUPT | {name for name in ("log.csv", "diagram.dot") if name in written}
+    keep = (KEPT_ON_INTERRUPT | {name for name in ("log.csv", "diagram.dot", "diagram_overview.dot") if name in written}
             | {Path(name).name for name in plugins})  # scenario.yaml names them: the rerun needs them
     for path in stage.iterdir():
         if path.name not in keep:

@@ -63,8 +63,10 @@ def figures_html(run_dir: Path) -> str:
 
 
 def diagram_section(run_dir: Path) -> str:
-    """The Diagram picture (Graphviz SVG), or a note where Graphviz is missing."""
-    dot_file = run_dir / "diagram.dot"
+    """The Diagram: an overview with its subsystems collapsed into blocks (``diagram.overview_dot``), fitted to
+    the page, and the full graph (``GetGraphvizString``, depth 1) as ``diagram.svg`` beside the report, one
+    click away at its natural size; a note where Graphviz is missing."""
+    dot_file, overview_file = run_dir / "diagram.dot", run_dir / "diagram_overview.dot"
     if not dot_file.exists():
         return ""
     dot = shutil.which("dot")
@@ -73,15 +75,25 @@ def diagram_section(run_dir: Path) -> str:
                 "(install it, e.g. <code>apt-get install graphviz</code>, and run <code>smors report</code> "
                 "again). Its DOT source is in <code>diagram.dot</code>.</p>")
     try:
-        svg = subprocess.run([dot, "-Tsvg", str(dot_file)], capture_output=True, check=True, timeout=60).stdout
+        full = subprocess.run([dot, "-Tsvg", str(dot_file)], capture_output=True, check=True, timeout=60).stdout
+        overview = (subprocess.run([dot, "-Tsvg", str(overview_file)], capture_output=True, check=True,
+                                   timeout=60).stdout if overview_file.exists() else None)
     except (subprocess.SubprocessError, OSError) as e:  # a report never fails a run: say what went wrong
         return (f"<h2>Diagram</h2><p><b>Graphviz 'dot' failed</b> ({html.escape(str(e)[:200])}); the DOT source is "
                 "in <code>diagram.dot</code> (<code>smors report</code> redraws it).</p>")
-    data = base64.b64encode(svg).decode("ascii")
-    return ("<h2>Diagram</h2><p>The simulated Drake Diagram (<code>GetGraphvizString</code>, depth 1, left to "
-            "right), at its own size: scroll it, or open it alone in a new tab to zoom.</p>"
-            "<div style='overflow:auto;max-height:36em;border:1px solid #ccc'>"
-            f'<img src="data:image/svg+xml;base64,{data}" alt="diagram" style="max-width:none"></div>')
+    (run_dir / "diagram.svg").write_bytes(full)
+    link = ('<a href="diagram.svg">diagram.svg</a>, the full Drake Diagram (<code>GetGraphvizString</code>, depth '
+            "1: every system with its ports) at its natural size")
+    if overview is None:  # a run directory written before the overview: the full graph, scrollable
+        data = base64.b64encode(full).decode("ascii")
+        return (f"<h2>Diagram</h2><p>{link}; here scrollable.</p>"
+                "<div style='overflow:auto;max-height:36em;border:1px solid #ccc'>"
+                f'<img src="data:image/svg+xml;base64,{data}" alt="diagram" style="max-width:none"></div>')
+    data = base64.b64encode(overview).decode("ascii")
+    return ("<h2>Diagram</h2><p>The simulated Drake Diagram with its subsystems collapsed into blocks (each lists "
+            "its systems; an edge names the signals it carries; dashed: what is logged). The full graph: "
+            f"{link}.</p>"
+            f'<img src="data:image/svg+xml;base64,{data}" alt="diagram overview" style="max-width:100%">')
 
 
 def write_page(run_dir: Path, title: str, body: str) -> Path:
