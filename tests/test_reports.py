@@ -86,3 +86,22 @@ def test_the_diagram_overview_collapses_every_system_into_one_block(tmp_path):
     report = (out / "report.html").read_text()
     assert 'alt="diagram overview"' in report and 'href="diagram.svg"' in report
     assert (out / "diagram.svg").read_bytes().startswith(b"<?xml")
+
+
+def test_structured_metrics_are_tables_or_sentences_and_nan_is_none():
+    """Issue #26: a study report ended with `smallest_ok` as ~20 lines of raw nested lists, a sweep report
+    showed `hold_speed_pitch_band_deg: [nan, nan]`. A flat mapping is a sentence, anything nested a table,
+    NaN and None are "none"; the authority's texts say why there is none."""
+    from smors_drake.evaluation.actuation import acceleration_range_text, hold_band_text
+    from smors_drake.reports.catalog import value_html
+
+    assert value_html({"ok": 3, "lost_tracking": 1}) == "ok: 3; lost_tracking: 1"
+    assert value_html([float("nan"), None, 1.5]) == "[none, none, 1.5]"
+    nested = value_html({"groups": [{"others": {"k": "a"}, "along": [[0.55, "ok", 1e-5], [0.6, "ok", 2e-5]]}]})
+    assert nested.startswith("<table") and "[[" not in nested and "<td>0.55</td><td>ok</td>" in nested
+    assert "nan" not in grouped_tables({"authority": {"jump": {"at_full_gravity": {
+        "hold_speed_pitch_band_deg": None, "takeoff_forward_acceleration_range_mps2": [float("nan")] * 2}}}})
+    assert hold_band_text(None) == "for no pitch within +-40 deg"
+    assert hold_band_text([-19.0, 26.5]) == "for pitches within -19.0..26.5 deg"
+    assert "cannot even balance the weight" in acceleration_range_text(None)
+    assert acceleration_range_text([-7.9, -0.51]) == "only forward accelerations in [-7.90, -0.51] m/s^2"

@@ -93,12 +93,31 @@ def landing_pitch_authority(loaded, model=None, trim=None) -> dict:
     r = params.rotor
     pitch = float(np.arctan2(ball.impact_speed(), ball.c.forward_speed_mps))
     lo, hi = forward_acceleration_range(model, trim.state.q_arms, -pitch, -ball.g, r.thrust_min_N, r.thrust_max_N)
-    pitches = np.radians(np.arange(-40.0, 40.01, 0.5))
+    pitches = np.radians(np.arange(-HOLD_PITCHES_DEG, HOLD_PITCHES_DEG + 0.01, 0.5))
     holds = []
     for p in pitches:
         a, b = forward_acceleration_range(model, trim.state.q_arms, p, -ball.g, r.thrust_min_N, r.thrust_max_N)
         holds.append(bool(np.isfinite(a) and a <= 0.0 <= b))
-    band = np.degrees(pitches[np.array(holds)]) if any(holds) else np.array([np.nan])
+    band = np.degrees(pitches[np.array(holds)])
     return {"gravity_fraction": ball.c.gravity_fraction, "landing_pitch_deg": float(np.degrees(pitch)),
-            "takeoff_forward_acceleration_range_mps2": [lo, hi],
-            "hold_speed_pitch_band_deg": [float(band.min()), float(band.max())]}
+            # None: no thrusts within their limits balance the weight at that pitch (see the texts below)
+            "takeoff_forward_acceleration_range_mps2": [lo, hi] if np.isfinite(lo) else None,
+            "hold_speed_pitch_band_deg": [float(band.min()), float(band.max())] if len(band) else None}
+
+
+HOLD_PITCHES_DEG = 40.0  # the pitches searched for the hold band: -40..40 deg in 0.5 deg steps
+
+
+def acceleration_range_text(r) -> str:
+    """``takeoff_forward_acceleration_range_mps2`` in words (a range, or why there is none)."""
+    if r is None or not all(np.isfinite(r)):
+        return ("no forward acceleration at all: within their limits the thrusts cannot even balance the weight "
+                "at that pitch")
+    return f"only forward accelerations in [{r[0]:.2f}, {r[1]:.2f}] m/s^2"
+
+
+def hold_band_text(band) -> str:
+    """``hold_speed_pitch_band_deg`` in words (a band, or why there is none)."""
+    if band is None or not all(np.isfinite(band)):
+        return f"for no pitch within +-{HOLD_PITCHES_DEG:.0f} deg"
+    return f"for pitches within {band[0]:.1f}..{band[1]:.1f} deg"

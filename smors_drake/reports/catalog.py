@@ -5,9 +5,10 @@ hidden; ``tests/test_reports.py`` checks that every metric a run writes is catal
 """
 
 import html
+import math
 
 GROUPS = ("run", "tracking", "contact and impulse", "energy and actuation", "model fidelity", "controller",
-          "reference", "linearisation", "other")
+          "reference", "linearisation", "study or sweep", "other")
 
 # key: (group, unit, meaning)
 METRICS = {
@@ -107,6 +108,30 @@ METRICS = {
     "settings_used": ("linearisation", "", "the scenario settings the linearisation used"),
     "settings_not_used": ("linearisation", "", "the scenario settings it did not use, and why"),
     "sweep_max_real_closed_loop_max": ("linearisation", "1/s", "least stable point of the curvature x tilt sweep"),
+    # a study's and a sweep's own metrics.json (smors study, smors sweep energy)
+    "study": ("study or sweep", "", "the study's name"),
+    "sweep": ("study or sweep", "", "the sweep's name"),
+    "description": ("study or sweep", "", "what the study asks"),
+    "design": ("study or sweep", "", "the design's kind: Grid, MonteCarlo or CmaEs"),
+    "keys": ("study or sweep", "", "the keys the design sets, per point"),
+    "base_scenario": ("study or sweep", "", "the scenario every point is built on"),
+    "overrides": ("study or sweep", "", "KEY=VALUE applied to every point (the file's, then --set)"),
+    "engine": ("study or sweep", "", "where the points ran"),
+    "points": ("study or sweep", "", "points of the design"),
+    "points_finished": ("study or sweep", "", "points with a result (run now or resumed)"),
+    "points_run_now": ("study or sweep", "", "points this invocation ran (the others resumed)"),
+    "points_wall_time_sum_s": ("study or sweep", "s", "the points' wall times added up (over all workers)"),
+    "statuses": ("study or sweep", "", "how many points ended how"),
+    "success_rate": ("study or sweep", "", "fraction of the finished points that are ok"),
+    "gait_scenarios": ("study or sweep", "", "the scenario of each gait"),
+    "gaits": ("study or sweep", "", "per gait: its points, how they ended, the energy at full gravity and its "
+                                    "largest rise between neighbours, its worst errors"),
+    "paper_energy_normalized_at_gamma1": ("study or sweep", "", "the paper's Fig. 4 at full gravity (~0.70)"),
+    "vehicle": ("study or sweep", "", "the vehicle's numbers the report cites"),
+    "authority": ("study or sweep", "", "per gait: what the paper's velocity-aligned attitude asks at take-off "
+                                        "(landing pitch; the forward accelerations the thrusts can give, none if "
+                                        "they cannot balance the weight there; the pitches at which the vehicle "
+                                        "can hold its speed, none if no pitch within +-40 deg can)"),
 }
 
 
@@ -122,6 +147,43 @@ def _text(value) -> str:
     return "" if value is None else str(value)
 
 
+def _scalar_html(value) -> str:
+    if isinstance(value, float) and not math.isfinite(value):
+        return "none" if math.isnan(value) else html.escape(_text(value))
+    return "none" if value is None else html.escape(_text(value))
+
+
+def _has_unit(value) -> bool:  # a number or a short list of numbers (not none, a text or a table)
+    if isinstance(value, list | tuple):
+        return bool(value) and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _is_scalar(value) -> bool:
+    return not isinstance(value, dict | list | tuple)
+
+
+def value_html(value) -> str:
+    """A metric's value for a table cell: a number or a short list as text, a flat mapping as a sentence
+    ("ok: 3; lost_tracking: 1"), anything nested as a table of its own (rows: keys or items); NaN and None
+    as "none" (the metric's meaning says when it has none)."""
+    if _is_scalar(value):
+        return _scalar_html(value)
+    if isinstance(value, dict):
+        if len(value) <= 6 and all(_is_scalar(v) or (isinstance(v, list | tuple) and len(v) <= 3 and
+                                                      all(_is_scalar(x) for x in v)) for v in value.values()):
+            return "; ".join(f"{html.escape(str(k))}: {value_html(v)}" for k, v in value.items())
+        rows = "".join(f"<tr><td>{html.escape(str(k))}</td><td>{value_html(v)}</td></tr>" for k, v in value.items())
+        return f"<table class='nested'>{rows}</table>"
+    if all(_is_scalar(v) for v in value):
+        shown = [_scalar_html(v) for v in value[:12]]
+        return "[" + ", ".join(shown) + (f", ... ({len(value)} in all)" if len(value) > 12 else "") + "]"
+    rows = "".join("<tr>" + ("".join(f"<td>{_scalar_html(x)}</td>" for x in v) if isinstance(v, list | tuple)
+                             and all(_is_scalar(x) for x in v) else f"<td>{value_html(v)}</td>") + "</tr>"
+                   for v in value)
+    return f"<table class='nested'>{rows}</table>"
+
+
 def grouped_tables(metrics: dict, skip=("scenario_definition", "job", "comparisons")) -> str:
     """The metrics as one table per group: quantity, value [unit], meaning."""
     groups = {g: [] for g in GROUPS}
@@ -135,10 +197,10 @@ def grouped_tables(metrics: dict, skip=("scenario_definition", "job", "compariso
         if not rows:
             continue
         body = "".join(
-            f"<tr><td><code>{html.escape(k)}</code></td><td>{html.escape(_text(metrics[k]))}"
-            f"{' ' + html.escape(u) if u and metrics[k] is not None and not isinstance(metrics[k], str | dict) else ''}"
+            f"<tr><td><code>{html.escape(k)}</code></td><td>{value_html(metrics[k])}"
+            f"{' ' + html.escape(u) if u and _has_unit(metrics[k]) else ''}"
             "</td>"
             f"<td>{html.escape(m)}</td></tr>" for k, u, m in rows)
-        out.append(f"<h3>{html.escape(group.capitalize())}</h3><table><tr><th>quantity</th><th>value</th>"
-                   f"<th>meaning</th></tr>{body}</table>")
+        out.append(f"<h3>{html.escape(group.capitalize())}</h3><table class='metrics'><tr><th>quantity</th>"
+                   f"<th>value</th><th>meaning</th></tr>{body}</table>")
     return "".join(out)

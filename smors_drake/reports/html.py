@@ -99,7 +99,10 @@ def diagram_section(run_dir: Path) -> str:
 def write_page(run_dir: Path, title: str, body: str) -> Path:
     """Write ``run_dir/report.html`` from a title and an HTML body."""
     style = ("body{font-family:sans-serif;max-width:60em;margin:2em auto}"
-             "td{padding:2px 10px;border-bottom:1px solid #ddd}img{max-width:100%}")
+             "td{padding:2px 10px;border-bottom:1px solid #ddd;vertical-align:top}img{max-width:100%}"
+             "table.metrics{width:100%}table.metrics>tbody>tr>td:nth-child(3){min-width:14em}"
+             "table.metrics>tbody>tr>td:first-child{overflow-wrap:anywhere;min-width:11em;max-width:16em}"
+             "table.nested td{border-bottom:1px solid #eee;padding:0 6px;font-size:92%}")
     page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{style}</style></head><body>{body}</body></html>")
     out = Path(run_dir) / "report.html"
@@ -107,9 +110,10 @@ def write_page(run_dir: Path, title: str, body: str) -> Path:
     return out
 
 
-def write_report(run_dir, title: str, sections: list[str], definition_file: str | None = None) -> Path:
-    """``run_dir/report.html``: title, status, ``sections``, metrics (grouped, with units and meanings),
-    figures, diagram, definition."""
+def write_report(run_dir, title: str, sections: list[str], definition_file: str | None = None,
+                 rendered=()) -> Path:
+    """``run_dir/report.html``: title, status, ``sections``, metrics (grouped, with units and meanings; less
+    the keys ``rendered`` by the sections), figures, diagram, definition."""
     from smors_drake.reports.catalog import grouped_tables
 
     run_dir = Path(run_dir)
@@ -124,7 +128,7 @@ def write_report(run_dir, title: str, sections: list[str], definition_file: str 
         raise ParameterError(f"{definition}: cut short (it lacks its last line '{RECORD_END.strip()}'); the report "
                              "shows the definition that reproduces the run: rerun the command that wrote this "
                              "directory")
-    shown = {k: v for k, v in metrics.items() if k != "scenario_definition"}
+    shown = {k: v for k, v in metrics.items() if k != "scenario_definition" and k not in rendered}
     replay = ""
     if (run_dir / "replay.html").exists():
         from smors_drake.reports.replay import replay_legend

@@ -200,7 +200,10 @@ def write_design_study_report(out) -> Path:
     rows = read_table(out / "results.csv") if (out / "results.csv").exists() else []
     sections = [_summary(metrics), _smallest_section(metrics), _optimization_section(metrics),
                 _points_table(out, rows, metrics.get("keys", []))]
-    return write_report(out, f"SMORS study: {metrics.get('study', out.name)}", sections, "study.yaml")
+    return write_report(out, f"SMORS study: {metrics.get('study', out.name)}", sections, "study.yaml",
+                        # the sections above give these as tables and sentences (the convergence as a figure)
+                        rendered=("smallest_ok", "ok_summary", "optimization", "best", "base_design", "normalized",
+                                  "pareto_front", "convergence"))
 
 
 def write_study_outputs(out) -> None:

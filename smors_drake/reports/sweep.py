@@ -80,15 +80,17 @@ def _observations(metrics: dict) -> str:
     if paper_like:
         gait = paper_like[0]
         a, f = authority[gait]["at_scenario_gravity"], authority[gait]["at_full_gravity"]
-        lo, hi = a["takeoff_forward_acceleration_range_mps2"]
-        band = a["hold_speed_pitch_band_deg"]
-        hold = "cannot even hold its forward speed" if hi < 0 or lo > 0 else "can still hold its forward speed"
+        from smors_drake.evaluation.actuation import acceleration_range_text, hold_band_text
+
+        r = a["takeoff_forward_acceleration_range_mps2"]
+        hold = ("cannot even hold its forward speed" if r is None or r[1] < 0 or r[0] > 0
+                else "can still hold its forward speed")
         why.append(f"<b>Why the paper's attitude fails here.</b> <b>{html.escape(gait)}</b> follows the paper's "
                    f"velocity-aligned attitude, which asks for a pitch of +-{a['landing_pitch_deg']:.1f} deg at "
                    f"touch-down and take-off at gamma {a['gravity_fraction']:g} (+-{f['landing_pitch_deg']:.1f} deg "
                    "at full gravity), swung through within each contact. Pitched nose-up by that much in the "
-                   f"ball's flight, the six thrusts give only forward accelerations in [{lo:.2f}, {hi:.2f}] m/s^2: "
-                   f"the vehicle {hold}; in that flight it can for pitches within {band[0]:.1f}..{band[1]:.1f} deg "
+                   f"ball's flight, the six thrusts give {acceleration_range_text(r)}: "
+                   f"the vehicle {hold}; in that flight it can {hold_band_text(a['hold_speed_pitch_band_deg'])} "
                    "(<code>analysis/jump_authority.py</code>). The saturated allocation then trades tracking and "
                    "energy for staying within the limits.")
     shares = _ground_shares(metrics.get("_rows", []))

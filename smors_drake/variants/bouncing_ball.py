@@ -182,16 +182,18 @@ def _attitude_paragraph(metrics: dict) -> str:
             f"would swing the pitch through +-{pitch:.0f} deg within each short contact: the legs land and push off "
             "level."
         )
-    lo, hi = a.get("takeoff_forward_acceleration_range_mps2", [float("nan")] * 2)
-    band = a.get("hold_speed_pitch_band_deg", [float("nan")] * 2)
+    from smors_drake.evaluation.actuation import acceleration_range_text, hold_band_text
+
+    accelerations = acceleration_range_text(a.get("takeoff_forward_acceleration_range_mps2"))
+    holds = hold_band_text(a.get("hold_speed_pitch_band_deg"))
     return (
         f"(1) The paper's desired attitude follows the ball's velocity, so the hub is asked to pitch by about "
         f"{pitch:.1f} deg nose-down before each landing and nose-up after it, at rates the "
         f"{v.get('tilt_deg', float('nan')):.0f} deg rotor tilts cannot follow while the ball decelerates; the "
         "bounded allocation then keeps the commands within limits at the price of tracking, and most of the peak "
-        "position error is along-track lag. Nose-up at take-off the thrusts give only forward accelerations in "
-        f"[{lo:.2f}, {hi:.2f}] m/s^2; the vehicle can hold its speed only for pitches within {band[0]:.1f}.."
-        f"{band[1]:.1f} deg (analysis/jump_authority.py). Pitched nose-down, it lands on its front arm first. "
+        f"position error is along-track lag. Nose-up at take-off the thrusts give {accelerations}; the vehicle "
+        f"can hold its speed only {holds} (analysis/jump_authority.py). Pitched nose-down, it lands on its front "
+        "arm first. "
         "diagrams/jump_level.yaml and diagrams/jump_efficient.yaml level the attitude instead."
     )
 
