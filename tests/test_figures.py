@@ -146,6 +146,7 @@ def test_study_figures(tmp_path):
             for k in range(40)]
     P.monte_carlo_figure(rows, tmp_path / "spread.png")
     assert P.sensitivity_figure(rows, ["a", "b"], tmp_path / "sensitivity.png")
+    assert P.sensitivity_figure(rows, ["a"], tmp_path / "sensitivity_one.png")  # one key: a narrow figure
     convergence = [{"evaluations": 8 * (k + 1), "best_so_far": 1.0 / (k + 1), "best": 1.1 / (k + 1),
                     "median": 1.5 / (k + 1)} for k in range(12)]
     P.convergence_figure(convergence, 1.2, "peak_position_error_m", tmp_path / "convergence.png")

@@ -6,6 +6,7 @@ apart: they never join a curve or a histogram.
 
 import math
 import re
+import textwrap
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -186,8 +187,8 @@ def sensitivity_figure(rows: list[dict], keys: list[str], path, metric="peak_pos
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
-    fig.suptitle(f"Sensitivity: {label} of every ok point against each sampled key (red x on top: not ok)",
-                 fontsize=9)
+    title = f"Sensitivity: {label} of every ok point against each sampled key (red x on top: not ok)"
+    fig.suptitle("\n".join(textwrap.wrap(title, width=int(14 * 3.6 * cols))), fontsize=9)  # ~14 chars per inch
     save_figure(fig, path)
     return True
 
