@@ -168,12 +168,15 @@ def _parses(raw, kind) -> bool:
 # A run records its effective scenario.yaml and its vehicle.yaml whole: each opens with one of these lines and
 # closes with RECORD_END (a sweep's or study's copy of its definition closes with it too, jobs.rundir). Such
 # a file without its last line was cut short (a disk fault, a hand): read as it stands, its missing keys would
-# take their defaults and rerun another run without a word, so it is refused.
+# take their defaults and rerun another run without a word, so it is refused. The headers say "whole to its
+# end line"; a run written before the end line existed (OLD_RECORD_HEADERS) is read as it stands.
 RECORD_HEADERS = {
-    "scenario": "# The effective scenario of this run (overrides applied, every key); rerun it with\n"
-                "#   smors simulate scenario.yaml --out NEW\n",
-    "vehicle": "# Every vehicle parameter of this run.\n",
+    "scenario": "# The effective scenario of this run (overrides applied, every key; whole to its end line); rerun "
+                "it with\n#   smors simulate scenario.yaml --out NEW\n",
+    "vehicle": "# Every vehicle parameter of this run (whole to its end line).\n",
 }
+OLD_RECORD_HEADERS = ("# The effective scenario of this run (overrides applied, every key); rerun it with\n"
+                      "#   smors simulate scenario.yaml --out NEW\n", "# Every vehicle parameter of this run.\n")
 RECORD_END = "# End of this record (a copy without this last line was cut short).\n"
 
 
@@ -184,7 +187,7 @@ def record_text(kind: str, body: str) -> str:
 
 def record_body(text: str) -> str:
     """``text`` without a record's header and end lines (unchanged if it is not a record)."""
-    for header in RECORD_HEADERS.values():
+    for header in (*RECORD_HEADERS.values(), *OLD_RECORD_HEADERS):
         if text.startswith(header):
             text = text[len(header):]
             break

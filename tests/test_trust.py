@@ -541,9 +541,29 @@ def test_a_corrupted_file_is_named_or_recomputed_never_a_traceback(kind, name, h
         # named (2): what the command reads and cannot rebuild; recomputed (0): a point, a table or the summary
         # that the finished points rebuild, a log the report does not read, a definition copy whose points
         # are each checked by their own fingerprint
-        named = ({"metrics.json", "figures.json", "scenario.yaml", "energy.csv", "results.csv", "sweep.yaml",
-                  "study.yaml"} if argv[0] == "report" else {"scenario.yaml", "vehicle.yaml"})
+        # (the report shows a definition without its end line with a warning, one that is not text it refuses)
+        named = ({"metrics.json", "figures.json", "energy.csv", "results.csv"}
+                 | ({"scenario.yaml", "sweep.yaml", "study.yaml"} if how == "binary garbage" else set())
+                 if argv[0] == "report" else {"scenario.yaml", "vehicle.yaml"})
         expected = 2 if name.split("/")[-1] in named else 0
         assert code == expected, (argv, code, err)
+        if argv[0] == "report" and code == 0 and name in ("scenario.yaml", "sweep.yaml", "study.yaml"):
+            assert f"{name} lacks its last line" in (d / "report.html").read_text()
         if code == 2:
             assert len(err) == 1 and name.split("/")[-1] in err[0], (argv, err)
+
+
+def test_a_record_written_before_the_end_line_still_reruns(tmp_path):
+    """A run directory written before its records gained their end line (the old header) reruns as before; the
+    same text under the new header, which promises the end line, is refused as cut short."""
+    from smors_drake.scenario import load_scenario
+    from smors_drake.yaml_io import OLD_RECORD_HEADERS, RECORD_HEADERS, read_document
+
+    body = (ROOT / "diagrams/hover.yaml").read_text()
+    old = tmp_path / "old.yaml"
+    old.write_text(OLD_RECORD_HEADERS[0] + body)
+    assert load_scenario(old).scenario.name == "hover"
+    new = tmp_path / "new.yaml"
+    new.write_text(RECORD_HEADERS["scenario"] + body)
+    with pytest.raises(Exception, match="cut short"):
+        read_document(new)

@@ -124,10 +124,12 @@ def write_report(run_dir, title: str, sections: list[str], definition_file: str 
     except UnicodeDecodeError as e:
         raise ParameterError(f"{definition}: not text ({e}); the report shows the definition that reproduces the "
                              "run, and this one is corrupted: rerun the command that wrote this directory") from None
-    if definition is not None and definition.exists() and not text.endswith(RECORD_END):  # every job writes it whole
-        raise ParameterError(f"{definition}: cut short (it lacks its last line '{RECORD_END.strip()}'); the report "
-                             "shows the definition that reproduces the run: rerun the command that wrote this "
-                             "directory")
+    cut = ""  # a definition without its end line: cut short, or written before the end line existed
+    if definition is not None and definition.exists() and not text.endswith(RECORD_END):
+        cut = (f"<p><b>{html.escape(definition_file)} lacks its last line</b> ('{html.escape(RECORD_END.strip())}'): "
+               "it was cut short, or written by a smors-drake before 2026-12-20. What it holds is shown as it stands"
+               + ("" if text.strip() else " (nothing)") + "; the command that wrote this directory writes it whole."
+               "</p>")
     shown = {k: v for k, v in metrics.items() if k != "scenario_definition" and k not in rendered}
     replay = ""
     if (run_dir / "replay.html").exists():
@@ -145,7 +147,8 @@ def write_report(run_dir, title: str, sections: list[str], definition_file: str 
         + replay + "".join(sections)
         + "<h2>Metrics</h2>" + grouped_tables(shown) + "<h2>Figures</h2>" + figures_html(run_dir)
         + diagram_section(run_dir)
-        + (f"<h2>Definition ({html.escape(definition_file)})</h2><pre>" + html.escape(text) + "</pre>" if text else "")
+        + (f"<h2>Definition ({html.escape(definition_file)})</h2>{cut}<pre>" + html.escape(text) + "</pre>"
+           if text or cut else "")
     )
     return write_page(run_dir, title, body)
 
