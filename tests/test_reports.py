@@ -105,3 +105,16 @@ def test_structured_metrics_are_tables_or_sentences_and_nan_is_none():
     assert hold_band_text([-19.0, 26.5]) == "for pitches within -19.0..26.5 deg"
     assert "cannot even balance the weight" in acceleration_range_text(None)
     assert acceleration_range_text([-7.9, -0.51]) == "only forward accelerations in [-7.90, -0.51] m/s^2"
+
+
+def test_a_design_dict_is_split_into_columns():
+    """Issue #26: a gains choice ("{k_R: [36.0, 36.0, 36.0], k_w: [12.0, 12.0, 12.0]}") wrapped over four lines
+    in each row of a study's points table; it is one column per entry, a list of equal elements one value."""
+    from smors_drake.reports.study import design_columns
+
+    gains = "controller.gains"
+    rows = [{gains: "{k_R: [36.0, 36.0, 36.0], k_w: [12.0, 12.0, 12.0]}", "vehicle.rotor.tilt_rad": "0.45"},
+            {gains: "{k_R: [144.0, 144.0, 144.0], k_w: [24.0, 24.0, 24.0]}", "vehicle.rotor.tilt_rad": "0.8"}]
+    columns = design_columns(rows, ["controller.gains", "vehicle.rotor.tilt_rad"])
+    assert [c for c, _ in columns] == ["controller.gains.k_R", "controller.gains.k_w", "vehicle.rotor.tilt_rad"]
+    assert [[cell(r) for _, cell in columns] for r in rows] == [["36", "12", "0.45"], ["144", "24", "0.8"]]

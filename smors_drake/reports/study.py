@@ -12,6 +12,7 @@ from pathlib import Path
 from smors_drake import paper
 from smors_drake.reports.html import write_figure_list, write_report
 from smors_drake.table_io import read_table
+from smors_drake.yaml_io import ParameterError
 
 POINT_COLUMNS = (("status", None), ("peak_position_error_m", ".3f"), ("peak_attitude_error_deg", ".1f"),
                  ("propeller_energy_J", ".1f"), ("distance_travelled_m", ".2f"))
@@ -47,8 +48,38 @@ def short_names(keys: list[str]) -> list[str]:
     return out
 
 
+def _mapping(value):
+    """A point's key value that is a YAML flow mapping (a choice such as "{k_R: [36.0, 36.0, 36.0]}"), else None."""
+    if not (isinstance(value, str) and value.startswith("{")):
+        return None
+    try:
+        from smors_drake.yaml_io import parse_text
+
+        parsed = parse_text(value, "results.csv")
+    except ParameterError:
+        return None
+    return parsed if isinstance(parsed, dict) else None
+
+
+def design_columns(rows: list[dict], keys: list[str]) -> list[tuple[str, object]]:
+    """(column key, cell getter) of the design keys: a key whose values are mappings (a gains choice) is split
+    into one column per entry (``controller.gains.k_R``), so no cell holds a dict."""
+    columns = []
+    for key in keys:
+        maps = [_mapping(r.get(key)) for r in rows]
+        if rows and all(m is not None for m in maps):
+            entries = list(dict.fromkeys(k for m in maps for k in m))
+            columns += [(f"{key}.{e}", lambda r, key=key, e=e: _cell(json.dumps(_mapping(r.get(key)).get(e))))
+                        for e in entries]
+        else:
+            columns.append((key, lambda r, key=key: _cell(r.get(key))))
+    return columns
+
+
 def _points_table(out: Path, rows: list[dict], keys: list[str]) -> str:
-    names = [html.escape(n).replace(".", ".<wbr>").replace("_", "_<wbr>") for n in short_names(keys)]
+    columns = design_columns(rows, keys)
+    names = [html.escape(n).replace(".", ".<wbr>").replace("_", "_<wbr>")
+             for n in short_names([c for c, _ in columns])]
     head = "".join(f"<th>{n}</th>" for n in ["point", *names]) + (
         "<th>status</th><th>peak |e_p| [m]</th><th>peak e_R [deg]</th><th>rotor energy [J]</th>"
         "<th>distance [m]</th><th>why not ok</th>")
@@ -59,7 +90,7 @@ def _points_table(out: Path, rows: list[dict], keys: list[str]) -> str:
         if report.exists():
             status = f"<a href='{html.escape(str(report.relative_to(out)))}'>{status}</a>"
         style = "" if r["status"] == "ok" else " style='color:#b00'"
-        cells = [f"<td>{html.escape(r['name'])}</td>"] + [f"<td>{_cell(r.get(k))}</td>" for k in keys]
+        cells = [f"<td>{html.escape(r['name'])}</td>"] + [f"<td>{cell(r)}</td>" for _, cell in columns]
         cells.append(f"<td{style}>{status}</td>")
         cells += [f"<td>{_f(r.get(k), fmt)}</td>" for k, fmt in POINT_COLUMNS[1:]]
         cells.append(f"<td style='min-width:360px'>{html.escape((r.get('error') or '')[:160])}</td>")
