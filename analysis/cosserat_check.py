@@ -9,8 +9,10 @@ parameters and the PCC side are in ``analysis/cosserat_rod.py``. Writes DIR/summ
   cantilever (the arm's EI, line density, length) under a small tip load against P L^3 / (3 EI), and its first
   bending mode against (1.875^2 / (2 pi)) sqrt(EI / (rho A L^4)); each at n and 2n cells;
 * ``discretisation_change``: every compared quantity's relative change when the cells are doubled;
-* ``cases``: the static arm under gravity (hub clamped at pitches -90..90 deg) and the unloaded rest shape,
-  PCC against the rod: tip position (per arm length, and per the rod's sag from the rest shape) and tip angle.
+* ``cases``: the static arm under gravity (hub clamped at pitches -90..90 deg), the unloaded rest shape, and a
+  sweep of vertical tip forces up to the largest of the default jump's landings (hub level, with gravity),
+  PCC against the rod: tip position (per arm length), tip angle, and the tip's displacement and rotation from
+  the rest shape (per the rod's).
 
 Exit status 0, or 3 when a closed-form check or the discretisation fails its bound (2% and 1%).
 """
@@ -34,6 +36,11 @@ from smors_drake.params import STANDARD_GRAVITY_MPS2, load_vehicle  # noqa: E402
 PITCHES_DEG = (0.0, 30.0, -30.0, 90.0, -90.0)  # hub pitch R_y: > 0 tips arm 1's root down, 90 hangs it
 CHECK_CELLS = 20  # the closed-form checks' cells (and twice that for their discretisation change)
 TIP_LOAD_N = 0.05  # small: deflection 1.7e-3 of the length, so the linear closed form holds
+# N, the largest tip force of the default jump's landings: |F| of arm 1's tip, 56.5 N up and 11.3 N back
+# (`smors simulate diagrams/jump.yaml`, log.npz signal_tip_contact, measured 2026-12-20). The sweep applies it
+# as a vertical force, up to this magnitude, on the level hub's arm with gravity.
+LANDING_TIP_FORCE_N = 57.6
+TIP_FORCES_N = (2.0, 5.0, 10.0, 20.0, 40.0, LANDING_TIP_FORCE_N)
 CLOSED_FORM_BOUND = 0.02
 DISCRETISATION_BOUND = 0.01
 
@@ -73,14 +80,18 @@ def run(out: Path, per10: int, vehicle=None) -> int:
     from smors_drake.model.reduced import ReducedPccModel
 
     model = ReducedPccModel(params, gravity_mps2=STANDARD_GRAVITY_MPS2)
-    cases, shapes = [], []
+    cases, shapes, sweep_shapes = [], [], []
     specs = [(0.0, 0.0, "rest shape, no gravity (PCC is exact here: a check of the mapping)")]
     specs += [(p, STANDARD_GRAVITY_MPS2, _case_name(p)) for p in PITCHES_DEG]
+    specs = [(*sp, None) for sp in specs]
+    specs += [(0.0, STANDARD_GRAVITY_MPS2, f"tip force {f:g} N up, gravity, hub level", f) for f in TIP_FORCES_N]
     rests = {n: cr.rod_rest_tip(params, n) for n in (per10, 2 * per10)}
-    for pitch, g, name in specs:
-        coarse = cr.gravity_case(params, math.radians(pitch), per10, g=g, model=model, rod_rest=rests[per10])
+    for pitch, g, name, f_up in specs:
+        force = None if f_up is None else [0.0, 0.0, f_up]
+        coarse = cr.gravity_case(params, math.radians(pitch), per10, g=g, model=model, rod_rest=rests[per10],
+                                 tip_force_A=force, duration_s=0.3 if f_up is None else 0.5)
         fine = cr.gravity_case(params, math.radians(pitch), 2 * per10, g=g, model=model,
-                               rod_rest=rests[2 * per10])
+                               rod_rest=rests[2 * per10], tip_force_A=force, duration_s=0.3 if f_up is None else 0.5)
         key = name.split(" (")[0]
         change[f"{key}: tip position per arm length"] = float(
             np.linalg.norm(np.subtract([coarse["continuum"]["tip_x_m"], coarse["continuum"]["tip_z_m"]],
@@ -91,9 +102,13 @@ def run(out: Path, per10: int, vehicle=None) -> int:
             cc, cf = coarse["continuum"], fine["continuum"]
             change[f"{key}: tip displacement"] = _rel(cc["tip_displacement_m"], cf["tip_displacement_m"])
             change[f"{key}: tip rotation"] = _rel(cc["tip_rotation_deg"], cf["tip_rotation_deg"])
-        cases.append({"name": name, "hub_pitch_deg": pitch, "gravity_mps2": g, "pcc": coarse["pcc"],
+        cases.append({"name": name, "hub_pitch_deg": pitch, "gravity_mps2": g, "tip_force_up_N": f_up or 0.0,
+                      "pcc": coarse["pcc"],
                       "continuum": coarse["continuum"], "relative_error": coarse["relative_error"]})
-        shapes.append((name, pitch, coarse["pcc_shape"], coarse["rod_shape"]))
+        if f_up is None:
+            shapes.append((name, pitch, coarse["pcc_shape"], coarse["rod_shape"]))
+        else:
+            sweep_shapes.append((f_up, coarse["pcc_shape"], coarse["rod_shape"]))
 
     failures = [f"{k} run at {run['n_cells']} cells: {run['relative_error']:.3g}" for k in ("tip_load", "first_mode")
                 for run in checks[k]["runs"] if run["relative_error"] > CLOSED_FORM_BOUND]
@@ -114,7 +129,8 @@ def run(out: Path, per10: int, vehicle=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
     _figures(out, shapes, fm[0], params)
-    _error_figure(out, cases)
+    _error_figure(out, [c for c in cases if not c["tip_force_up_N"]])
+    _sweep_figure(out, [c for c in cases if c["tip_force_up_N"]], sweep_shapes)
     _print(summary)
     return 3 if failures else 0
 
@@ -181,6 +197,38 @@ def _error_figure(out, cases):
     fig.suptitle("Arm 1 under gravity, hub clamped: PCC against the rod (labels: PCC's relative error)", fontsize=10)
     fig.tight_layout()
     fig.savefig(out / "gravity_errors.png", dpi=120)
+    plt.close(fig)
+
+
+def _sweep_figure(out, cases, shapes):
+    """The tip-force sweep: shapes, and PCC's relative errors against the force."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    ax = axes[0]
+    for k, (f, p_pcc, p_rod) in enumerate(shapes):
+        ax.plot(p_rod[0], p_rod[2], "-", color=f"C{k}", lw=3, alpha=0.35)
+        ax.plot(p_pcc[:, 0], p_pcc[:, 2], "--", color=f"C{k}", lw=1.2, label=f"{f:g} N")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x_A [m]")
+    ax.set_ylabel("z_A [m]")
+    ax.set_title("shapes: rod (thick), PCC (dashed)", fontsize=9)
+    ax.legend(fontsize=7, title="tip force up", title_fontsize=7)
+    ax.grid(alpha=0.3)
+    ax = axes[1]
+    f = [c["tip_force_up_N"] for c in cases]
+    for key, label in (("tip_displacement", "tip displacement (per the rod's)"),
+                       ("tip_rotation", "tip rotation (per the rod's)"),
+                       ("tip_position_per_arm_length", "tip position (per arm length)")):
+        ax.plot(f, [100 * c["relative_error"][key] for c in cases], "o-", label=label)
+    ax.axhline(5, color="k", lw=0.8, ls=":")
+    ax.set_xlabel("tip force up [N] (with gravity, hub level)")
+    ax.set_ylabel("PCC's relative error [%]")
+    ax.set_title("PCC against the rod", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "tip_force_sweep.png", dpi=120)
     plt.close(fig)
 
 

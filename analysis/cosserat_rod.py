@@ -297,11 +297,19 @@ def zero_crossing_frequency(t: np.ndarray, y: np.ndarray) -> float:
 
 
 # ----------------------------------------------------------------------------- the PCC side
-def pcc_static(params, pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2, model=None) -> np.ndarray:
+def pcc_tip_jacobian(params, q1: float, q2: float, h: float = 1e-6) -> np.ndarray:
+    """d p_tip / d(q_1, q_2) (3 x 2) in A [m/rad], central differences of the closed-form tip."""
+    cols = [(pcc_tip(params, q1 + h * e[0], q2 + h * e[1])[0] - pcc_tip(params, q1 - h * e[0], q2 - h * e[1])[0])
+            / (2 * h) for e in ((1.0, 0.0), (0.0, 1.0))]
+    return np.column_stack(cols)
+
+
+def pcc_static(params, pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2, model=None, tip_force_A=None) -> np.ndarray:
     """Curvatures (q_1, q_2) [rad] of soft arm 1 in the reduced PCC model's static equilibrium under gravity with
-    the hub clamped at R_WB = R_y(pitch): the arm rows of g_q(q) + K (q - q0) = 0 (the hub rows are the holding
-    reaction). g_q is the model's own, so its masses are where the PCC plant puts them: each segment's mass at
-    its chord midpoint, the rotor at the end of segment 1, the tip pad at the end of segment 2."""
+    the hub clamped at R_WB = R_y(pitch): the arm rows of g_q(q) + K (q - q0) = J_tip^T F = 0 (the hub rows are
+    the holding reaction). g_q is the model's own, so its masses are where the PCC plant puts them: each segment's
+    mass at its chord midpoint, the rotor at the end of segment 1, the tip pad at the end of segment 2.
+    ``tip_force_A``: a force [N] on arm 1's tip, in A (J_tip^T F its generalised force)."""
     from scipy.optimize import fsolve
 
     from smors_drake.model.reduced import ReducedPccModel, ReducedState
@@ -312,7 +320,10 @@ def pcc_static(params, pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2, model
 
     def arm_forces(q):
         model.set_state(ReducedState(np.zeros(3), quat, q))
-        return (model.gravity() + model.elastic())[6:]
+        f = (model.gravity() + model.elastic())[6:]
+        if tip_force_A is not None:
+            f[:2] -= pcc_tip_jacobian(params, q[0], q[1]).T @ np.asarray(tip_force_A, float)
+        return f
 
     with warnings.catch_warnings():  # fsolve warns when xtol is beyond reach; the residual below judges
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -396,26 +407,27 @@ def rod_rest_tip(params, elements_per_10cm: int) -> tuple[np.ndarray, float]:
 
 
 def gravity_case(params, pitch_rad: float, elements_per_10cm: int, duration_s: float = 0.3,
-                 g: float = STANDARD_GRAVITY_MPS2, model=None, rod_rest=None) -> dict:
+                 g: float = STANDARD_GRAVITY_MPS2, model=None, rod_rest=None, tip_force_A=None) -> dict:
     """The static arm under gravity with the hub clamped at pitch ``pitch_rad``: PCC (q_1, q_2) against the rod
     (started in the PCC equilibrium's shape and settled by damping). ``g = 0`` is the unloaded rest shape, which
     PCC describes exactly (piecewise-constant rest curvature): a check of the mapping.
 
     Relative errors: the tip position per arm length and the tip angle per the rod's; and, against the load's
     own effect, the tip displacement (from each model's rest shape) per the rod's, and likewise the tip rotation.
-    ``rod_rest``: ``rod_rest_tip`` at the same cells (computed when None).
+    ``rod_rest``: ``rod_rest_tip`` at the same cells (computed when None). ``tip_force_A``: a force [N] on the
+    tip in A besides gravity (a landing's ground reaction is +z).
     """
     s1, s2 = params.segments
     L = s1.length_m + s2.length_m
     if g == 0.0:
         q1, q2 = s1.rest_curvature_rad, s2.rest_curvature_rad
     else:
-        q1, q2 = pcc_static(params, pitch_rad, g, model)
+        q1, q2 = pcc_static(params, pitch_rad, g, model, tip_force_A)
     p_pcc, phi_pcc = pcc_tip(params, q1, q2)
     spec = arm_spec(params, elements_per_10cm)
     start = np.where(np.arange(spec.n_cells) < round(s1.length_m / spec.dl), q1 / s1.length_m, q2 / s2.length_m)
     run = simulate(spec, duration_s, stable_dt(spec, 0.5), gravity=gravity_in_arm_frame(pitch_rad, g),
-                   damping_per_s=damping_for_statics(spec), initial_kappa_per_m=start)
+                   tip_force=tip_force_A, damping_per_s=damping_for_statics(spec), initial_kappa_per_m=start)
     p_rod, phi_rod = run.tip[-1], tip_angle(run)
     p_pcc_rest, phi_pcc_rest = pcc_tip(params, s1.rest_curvature_rad, s2.rest_curvature_rad)
     p_rod_rest, phi_rod_rest = rod_rest_tip(params, elements_per_10cm) if rod_rest is None else rod_rest
