@@ -82,6 +82,7 @@ class RodSpec:
 
 
 def uniform_spec(n_cells: int, length_m: float, radius_m: float, EI: float, line_density: float) -> RodSpec:
+    """A uniform straight rod (the closed-form checks' cantilever), no point masses."""
     return RodSpec(length_m, radius_m, np.full(n_cells, EI), np.full(n_cells, line_density), np.zeros(n_cells), {})
 
 
@@ -361,7 +362,9 @@ def pcc_arm_points(params, q1: float, q2: float, n: int = 40) -> np.ndarray:
 # ----------------------------------------------------------------------------- the checks and the cases
 def damping_for_statics(spec: RodSpec) -> float:
     """gamma = 2 omega_1 of the uniform beam with the spec's mean EI and line density (its point masses left out):
-    about critical damping of the first mode, the slowest to settle."""
+    about critical damping of the first mode, the slowest to settle. The arm's own first mode, with its rotor and
+    tip, is lower, so this overdamps it somewhat; measured, the default arm's tip after 0.3 s (level hub, gravity)
+    is within 3e-6 m of where 1.0 s leaves it."""
     EI, rho_a = float(spec.EI_Nm2.mean()), float(spec.line_density_kg_per_m.mean())
     return 2 * 2 * math.pi * cantilever_first_frequency(spec.length_m, EI, rho_a)
 
