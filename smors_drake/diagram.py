@@ -20,6 +20,7 @@ acts from t_k, at every plant step), which is started at the command of the init
 """
 
 import dataclasses
+import html
 import re
 
 import numpy as np
@@ -265,14 +266,13 @@ def overview_dot(diagram) -> str:
         name = s.get_name()
         members.setdefault(block[name], []).append(type(s).__name__ if "@" in name else name)
     edges: dict[tuple[str, str], list[str]] = {}
-    for (to, _i), (frm, o) in sorted(connections.items(), key=lambda kv: (kv[1][0].get_name(), int(kv[1][1]))):
-        _i = int(_i)
+    for (to, i), (frm, o) in sorted(connections.items(), key=lambda kv: (kv[1][0].get_name(), int(kv[1][1]))):
         a, b = block[frm.get_name()], block[to.get_name()]
         if a != b:
             signals = edges.setdefault((a, b), [])
             port = frm.get_output_port(o).get_name()
             if re.fullmatch(r"[yu]\d*", port):  # a primitive's port name says nothing: the receiving port's
-                port = to.get_input_port(_i).get_name()
+                port = to.get_input_port(int(i)).get_name()
                 if re.fullmatch(r"[yu]\d*", port):
                     port = frm.get_name() if "@" not in frm.get_name() else type(frm).__name__
             if port not in signals:
@@ -288,7 +288,7 @@ def overview_dot(diagram) -> str:
     for b in order:
         names = members[b]
         shown = ", ".join(names[:4]) + (f" +{len(names) - 4} more" if len(names) > 4 else "")
-        label = f"<<b>{b}</b><br/><font point-size='9'>{_html_escape(shown)}</font>>"
+        label = f"<<b>{b}</b><br/><font point-size='9'>{html.escape(shown, quote=False)}</font>>"
         lines.append(f"  {quoted(b)} [label={label}];")
     for (a, b), signals in edges.items():
         text = ", ".join(signals[:3]) + (f" +{len(signals) - 3}" if len(signals) > 3 else "")
@@ -296,9 +296,3 @@ def overview_dot(diagram) -> str:
         lines.append(f"  {quoted(a)} -> {quoted(b)} [label={quoted(text)}{style}];")
     lines.append("}")
     return "\n".join(lines) + "\n"
-
-
-def _html_escape(text: str) -> str:
-    import html
-
-    return html.escape(text, quote=False)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_study import _results  # a study's results.csv without its timing columns
 
 from smors_drake.cli import main
 
@@ -401,15 +402,6 @@ def test_help_shows_defaults_without_argparse_noise(capsys):
     assert "(default: diagrams/studies/energy_sweep_efficient.yaml)" in " ".join(capsys.readouterr().out.split())
 
 
-def _study_results(path: Path) -> list[dict]:
-    """A study's results.csv without what differs between two runs of the same points (timing, resumed)."""
-    import csv
-
-    with open(path) as f:
-        return [{k: v for k, v in r.items() if k not in ("wall_time_s", "realtime_factor", "resumed")}
-                for r in csv.DictReader(f)]
-
-
 def test_kill_9_of_a_cma_es_study_resumes_to_the_uninterrupted_results(tmp_path):
     """Issue #27, fault injection: a `!CmaEs` study killed with SIGKILL (its two workers with it) after a first
     finished design. The same command resumes (the dead process's lock taken over), replays the finished
@@ -437,7 +429,7 @@ def test_kill_9_of_a_cma_es_study_resumes_to_the_uninterrupted_results(tmp_path)
                            timeout=300)
     assert again.returncode == 0 and "Traceback" not in again.stderr, again.stderr
     assert "which is gone" in again.stderr and f"{finished} of " in again.stderr
-    assert _study_results(out / "results.csv") == _study_results(reference / "results.csv")
+    assert _results(out / "results.csv") == _results(reference / "results.csv")
     best = [json.loads((d / "metrics.json").read_text())["best"] for d in (out, reference)]
     for b in best:  # the best design's run, without its timing
         b["row"] = {k: v for k, v in b["row"].items() if k not in ("wall_time_s", "realtime_factor", "resumed")}
@@ -477,7 +469,7 @@ def test_kill_9_of_a_dask_worker_and_of_a_point_process_is_recovered_by_itself(t
     output, _ = proc.communicate(timeout=300)
     assert proc.returncode == 0 and "Traceback" not in output, output
     assert "6 of 6 points, 6 ok" in output
-    assert _study_results(out / "results.csv") == _study_results(reference / "results.csv")
+    assert _results(out / "results.csv") == _results(reference / "results.csv")
     _wait_for(lambda: not _children(proc.pid), 30, "every process of the study to end")
 
 
