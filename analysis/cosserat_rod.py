@@ -187,18 +187,26 @@ class RodRun:
     max_speed: float  # largest node speed at the end [m/s]
     max_axial_strain: float
     wall_s: float
+    angles: np.ndarray  # (len(t), n+1) each element's tangent angle below x [rad] (``element_angles``)
 
 
 def simulate(spec: RodSpec, duration_s: float, dt_s: float, gravity=None, tip_force=None,
              damping_per_s: float = 0.0, initial_kappa_per_m=None, initial_velocity=None,
-             record_every: int = 0) -> RodRun:
+             record_every: int = 0, tip_torque_Nm=None, initial_directors_position=None) -> RodRun:
     """Integrate the clamped rod (PositionVerlet).
 
     ``damping_per_s``: AnalyticalLinearDamper's uniform constant gamma (v' = -gamma v on every node and element
     rate, integrated exactly, so it costs no stability): for statics, ~2x the first mode's angular frequency
     (about critical for it, the higher modes decay at gamma / 2 anyway); 0 for the free oscillation.
     ``initial_velocity``: (3, n+2) node velocities at t = 0 (an impulse). The tip is s = L, the midpoint of the
-    last element (RodSpec), and a tip force acts there (half on each of its nodes).
+    last element (RodSpec), and a tip force acts there (half on each of its nodes). ``tip_force`` is a 3-vector
+    in A or a function of time returning one (a landing's force history).
+    ``tip_torque_Nm``: a couple about +y of A on the last element, in the q > 0 sense (it curls the arm
+    downwards), constant or a function of time: the tendon. The PCC model's tendon torque tau is the generalised
+    force tau on both curvatures of its arm (``ReducedPccModel.input_matrix``), which is exactly the virtual work
+    tau d(q_1 + q_2) of a couple tau at the tip: a tendon anchored at the tip, its moment tau along the whole arm
+    (its axial compression left out, as PCC's inextensible arm does).
+    ``initial_directors_position``: (position, directors) to start from (a settled equilibrium).
     """
     import time
 
@@ -210,10 +218,25 @@ def simulate(spec: RodSpec, duration_s: float, dt_s: float, gravity=None, tip_fo
     class _TipForce(ea.NoForces):
         def __init__(self, force):
             super().__init__()
-            self.half = 0.5 * np.asarray(force, float)
+            if callable(force):
+                self.force = force
+            else:
+                constant = np.asarray(force, float)
+                self.force = lambda t: constant
 
         def apply_forces(self, system, time=0.0):
-            system.external_forces[:, -2:] += self.half[:, None]
+            system.external_forces[:, -2:] += 0.5 * np.asarray(self.force(time), float)[:, None]
+
+    class _TipCouple(ea.NoForces):
+        """A couple about +y of A on the last element. PyElastica's external torques are in the material frame:
+        for the planar rod d2 = -y (DIRECTION, NORMAL), so +y is component 1 with the sign BEND_SIGN."""
+
+        def __init__(self, torque):
+            super().__init__()
+            self.torque = torque if callable(torque) else (lambda t, m=float(torque): m)
+
+        def apply_torques(self, system, time=0.0):
+            system.external_torques[1, -1] += BEND_SIGN * float(self.torque(time))
 
     sim = _Sim()
     rod = build_rod(spec, initial_kappa_per_m)
@@ -223,9 +246,14 @@ def simulate(spec: RodSpec, duration_s: float, dt_s: float, gravity=None, tip_fo
         sim.add_forcing_to(rod).using(ea.GravityForces, acc_gravity=np.asarray(gravity, float))
     if tip_force is not None:
         sim.add_forcing_to(rod).using(_TipForce, force=tip_force)
+    if tip_torque_Nm is not None:
+        sim.add_forcing_to(rod).using(_TipCouple, torque=tip_torque_Nm)
     if damping_per_s > 0:
         sim.dampen(rod).using(ea.AnalyticalLinearDamper, uniform_damping_constant=damping_per_s, time_step=dt_s)
     sim.finalize()
+    if initial_directors_position is not None:
+        rod.position_collection[:] = initial_directors_position[0]
+        rod.director_collection[:] = initial_directors_position[1]
     if initial_velocity is not None:
         rod.velocity_collection[:] = initial_velocity
     stepper = ea.PositionVerlet()
@@ -233,7 +261,7 @@ def simulate(spec: RodSpec, duration_s: float, dt_s: float, gravity=None, tip_fo
     def tip():
         return 0.5 * (rod.position_collection[:, -1] + rod.position_collection[:, -2])
 
-    ts, tips = [0.0], [tip()]
+    ts, tips, angles = [0.0], [tip()], [element_angles(rod.director_collection)]
     t = 0.0
     t0 = time.perf_counter()
     for k in range(1, n_steps + 1):
@@ -241,14 +269,16 @@ def simulate(spec: RodSpec, duration_s: float, dt_s: float, gravity=None, tip_fo
         if record_every and k % record_every == 0:
             ts.append(t)
             tips.append(tip())
+            angles.append(element_angles(rod.director_collection))
     wall = time.perf_counter() - t0
     if not np.all(np.isfinite(rod.position_collection)):
         raise FloatingPointError(f"the rod diverged (dt {dt_s:g} s too large?)")
     strain = np.linalg.norm(np.diff(rod.position_collection, axis=1), axis=0) / rod.rest_lengths - 1.0
     if not record_every:
-        ts, tips = [t], [tip()]
+        ts, tips, angles = [t], [tip()], [element_angles(rod.director_collection)]
     return RodRun(np.array(ts), np.array(tips), rod.position_collection.copy(), rod.director_collection.copy(),
-                  float(np.linalg.norm(rod.velocity_collection, axis=0).max()), float(np.abs(strain).max()), wall)
+                  float(np.linalg.norm(rod.velocity_collection, axis=0).max()), float(np.abs(strain).max()), wall,
+                  np.array(angles))
 
 
 def stable_dt(spec: RodSpec, safety: float = 0.25) -> float:
@@ -257,6 +287,22 @@ def stable_dt(spec: RodSpec, safety: float = 0.25) -> float:
     E = float(spec.EI_Nm2.max()) / (area**2 / (4 * math.pi))
     rho = float(spec.line_density_kg_per_m.min()) / area
     return safety * spec.dl * math.sqrt(rho / E)
+
+
+def element_angles(directors: np.ndarray) -> np.ndarray:
+    """Each element's tangent angle below the arm's x axis [rad] (n + 1), unwrapped: element k's midpoint is at
+    s = k dl, so the difference of elements k and j is the bend angle of the arc [j dl, k dl] (PCC's q)."""
+    d3 = directors[2]
+    return np.unwrap(np.arctan2(-d3[2], d3[0]))
+
+
+def segment_bends(spec: RodSpec, angles: np.ndarray, boundaries_m=None) -> list[float]:
+    """The rod's bend angle over each PCC segment's span [rad] (what PCC calls q_i) from its element angles;
+    ``boundaries_m``: the segments' ends along the arc (default: the spec's two segments, its rotor point)."""
+    if boundaries_m is None:
+        boundaries_m = [min(spec.point_masses), spec.length_m]
+    idx = [0] + [round(b / spec.dl) for b in boundaries_m]
+    return [float(angles[j] - angles[i]) for i, j in zip(idx[:-1], idx[1:], strict=True)]
 
 
 def tip_angle(run: RodRun) -> float:
@@ -305,12 +351,14 @@ def pcc_tip_jacobian(params, q1: float, q2: float, h: float = 1e-6) -> np.ndarra
     return np.column_stack(cols)
 
 
-def pcc_static(params, pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2, model=None, tip_force_A=None) -> np.ndarray:
+def pcc_static(params, pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2, model=None, tip_force_A=None,
+               tendon_Nm: float = 0.0) -> np.ndarray:
     """Curvatures (q_1, q_2) [rad] of soft arm 1 in the reduced PCC model's static equilibrium under gravity with
     the hub clamped at R_WB = R_y(pitch): the arm rows of g_q(q) + K (q - q0) = J_tip^T F = 0 (the hub rows are
     the holding reaction). g_q is the model's own, so its masses are where the PCC plant puts them: each segment's
     mass at its chord midpoint, the rotor at the end of segment 1, the tip pad at the end of segment 2.
-    ``tip_force_A``: a force [N] on arm 1's tip, in A (J_tip^T F its generalised force)."""
+    ``tip_force_A``: a force [N] on arm 1's tip, in A (J_tip^T F its generalised force); ``tendon_Nm``: arm 1's
+    tendon torque (the generalised force tau on q_1 and q_2, the model's input matrix)."""
     from scipy.optimize import fsolve
 
     from smors_drake.model.reduced import ReducedPccModel, ReducedState
@@ -324,6 +372,7 @@ def pcc_static(params, pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2, model
         f = (model.gravity() + model.elastic())[6:]
         if tip_force_A is not None:
             f[:2] -= pcc_tip_jacobian(params, q[0], q[1]).T @ np.asarray(tip_force_A, float)
+        f[:2] -= tendon_Nm
         return f
 
     with warnings.catch_warnings():  # fsolve warns when xtol is beyond reach; the residual below judges
@@ -410,7 +459,8 @@ def rod_rest_tip(params, elements_per_10cm: int) -> tuple[np.ndarray, float]:
 
 
 def gravity_case(params, pitch_rad: float, elements_per_10cm: int, duration_s: float = 0.3,
-                 g: float = STANDARD_GRAVITY_MPS2, model=None, rod_rest=None, tip_force_A=None) -> dict:
+                 g: float = STANDARD_GRAVITY_MPS2, model=None, rod_rest=None, tip_force_A=None,
+                 tendon_Nm: float = 0.0) -> dict:
     """The static arm under gravity with the hub clamped at pitch ``pitch_rad``: PCC (q_1, q_2) against the rod
     (started in the PCC equilibrium's shape and settled by damping). ``g = 0`` is the unloaded rest shape, which
     PCC describes exactly (piecewise-constant rest curvature): a check of the mapping.
@@ -418,19 +468,21 @@ def gravity_case(params, pitch_rad: float, elements_per_10cm: int, duration_s: f
     Relative errors: the tip position per arm length and the tip angle per the rod's; and, against the load's
     own effect, the tip displacement (from each model's rest shape) per the rod's, and likewise the tip rotation.
     ``rod_rest``: ``rod_rest_tip`` at the same cells (computed when None). ``tip_force_A``: a force [N] on the
-    tip in A besides gravity (a landing's ground reaction is +z).
+    tip in A besides gravity (a landing's ground reaction is +z). ``tendon_Nm``: the tendon's torque (a couple
+    at the tip in the rod, ``simulate``).
     """
     s1, s2 = params.segments
     L = s1.length_m + s2.length_m
     if g == 0.0:
         q1, q2 = s1.rest_curvature_rad, s2.rest_curvature_rad
     else:
-        q1, q2 = pcc_static(params, pitch_rad, g, model, tip_force_A)
+        q1, q2 = pcc_static(params, pitch_rad, g, model, tip_force_A, tendon_Nm)
     p_pcc, phi_pcc = pcc_tip(params, q1, q2)
     spec = arm_spec(params, elements_per_10cm)
     start = np.where(np.arange(spec.n_cells) < round(s1.length_m / spec.dl), q1 / s1.length_m, q2 / s2.length_m)
     run = simulate(spec, duration_s, stable_dt(spec, 0.5), gravity=gravity_in_arm_frame(pitch_rad, g),
-                   tip_force=tip_force_A, damping_per_s=damping_for_statics(spec), initial_kappa_per_m=start)
+                   tip_force=tip_force_A, damping_per_s=damping_for_statics(spec), initial_kappa_per_m=start,
+                   tip_torque_Nm=tendon_Nm or None)
     p_rod, phi_rod = run.tip[-1], tip_angle(run)
     p_pcc_rest, phi_pcc_rest = pcc_tip(params, s1.rest_curvature_rad, s2.rest_curvature_rad)
     p_rod_rest, phi_rod_rest = rod_rest_tip(params, elements_per_10cm) if rod_rest is None else rod_rest
@@ -441,8 +493,11 @@ def gravity_case(params, pitch_rad: float, elements_per_10cm: int, duration_s: f
         "pcc": {"q1_rad": float(q1), "q2_rad": float(q2), "tip_x_m": float(p_pcc[0]), "tip_z_m": float(p_pcc[2]),
                 "tip_angle_deg": math.degrees(phi_pcc), "tip_displacement_m": float(np.linalg.norm(disp_pcc)),
                 "tip_rotation_deg": math.degrees(rot_pcc)},
-        "continuum": {"n_cells": spec.n_cells, "tip_x_m": float(p_rod[0]), "tip_z_m": float(p_rod[2]),
+        "continuum": {"n_cells": spec.n_cells,
+                      **dict(zip(("q1_rad", "q2_rad"), segment_bends(spec, run.angles[-1]), strict=True)),
+                      "tip_x_m": float(p_rod[0]), "tip_z_m": float(p_rod[2]),
                       "tip_angle_deg": math.degrees(phi_rod), "tip_displacement_m": float(np.linalg.norm(disp_rod)),
+                      "tip_displacement_xz_m": [float(disp_rod[0]), float(disp_rod[2])],
                       "tip_rotation_deg": math.degrees(rot_rod), "max_axial_strain": run.max_axial_strain,
                       "residual_speed_mps": run.max_speed, "wall_s": run.wall_s},
         "relative_error": {
@@ -455,3 +510,217 @@ def gravity_case(params, pitch_rad: float, elements_per_10cm: int, duration_s: f
         "rod_shape": run.position,
         "pcc_shape": pcc_arm_points(params, q1, q2),
     }
+
+
+# ----------------------------------------------------------------------------- dynamics: modes and a landing
+def _level_state(params, q_arm1, qdot_arm1=(0.0, 0.0)):
+    from smors_drake.model.reduced import ReducedState
+
+    q = np.array(params.per_segment("rest_curvature_rad"), float)
+    q[:2] = q_arm1
+    nu = np.zeros(12)
+    nu[6:8] = qdot_arm1
+    return ReducedState(np.zeros(3), [1.0, 0.0, 0.0, 0.0], q, nu)
+
+
+def pcc_modes(params) -> tuple[np.ndarray, np.ndarray]:
+    """The PCC arm's two bending modes about its rest shape, hub clamped, no gravity: (frequencies [Hz], (2, 2)
+    shapes as columns (q_1, q_2), each scaled to its largest component +1). The arm block of the reduced model's
+    B_q and K: the other arms and the hub do not move (the hub is clamped)."""
+    from scipy.linalg import eigh
+
+    from smors_drake.model.reduced import ReducedPccModel
+
+    model = ReducedPccModel(params, gravity_mps2=0.0)
+    model.set_state(_level_state(params, params.per_segment("rest_curvature_rad")[:2]))
+    M = model.mass_matrix()[6:8, 6:8]
+    K = np.diag(params.per_segment("bending_stiffness_Nm_per_rad")[:2])
+    w2, V = eigh(K, M)
+    V = V / V[np.abs(V).argmax(axis=0), [0, 1]]
+    return np.sqrt(w2) / (2 * math.pi), V
+
+
+def _sinusoid_fit(t, Y, freqs):
+    """Least squares of the columns of Y (len(t), m) on a constant and cos/sin at ``freqs``, the frequencies
+    refined by Gauss-Newton (scipy least_squares): (frequencies, complex amplitudes (len(freqs), m))."""
+    from scipy.optimize import least_squares
+
+    def basis(f):
+        w = 2 * math.pi * np.asarray(f)[None, :] * t[:, None]
+        return np.hstack([np.ones((len(t), 1)), np.cos(w), np.sin(w)])
+
+    def residual(f):
+        A = basis(f)
+        coef, *_ = np.linalg.lstsq(A, Y, rcond=None)
+        return (A @ coef - Y).ravel()
+
+    scale = np.abs(Y).max()
+    fit = least_squares(lambda f: residual(f) / scale, np.asarray(freqs, float), x_scale=0.01, xtol=1e-12)
+    A = basis(fit.x)
+    coef, *_ = np.linalg.lstsq(A, Y, rcond=None)
+    k = len(freqs)
+    return fit.x, coef[1:1 + k] - 1j * coef[1 + k:]
+
+
+def spectrum_peaks(t, y, n_peaks, f_min=1.0):
+    """The ``n_peaks`` largest peaks of the Blackman-windowed, 8x zero-padded spectrum of y (len(t), m), summed
+    over its columns, above ``f_min`` [Hz], in ascending frequency. A peak is the largest value within +-4 / T of
+    itself (T the record's span): the window's main lobe is +-3 / T wide, and its side lobes (-58 dB) then never
+    count as peaks of their own."""
+    y = y - y.mean(axis=0)
+    n = 8 * len(t)
+    spec = (np.abs(np.fft.rfft(y * np.blackman(len(t))[:, None], n=n, axis=0)) ** 2).sum(axis=1)
+    f = np.fft.rfftfreq(n, t[1] - t[0])
+    half = int(np.ceil(4.0 / (t[-1] - t[0]) / (f[1] - f[0])))
+    peaks = [i for i in range(half, len(f) - half) if f[i] > f_min and spec[i] == spec[i - half:i + half + 1].max()]
+    peaks = sorted(peaks, key=lambda i: -spec[i])[:n_peaks]
+    return np.sort(f[peaks])
+
+
+def rod_modes(params, elements_per_10cm: int, duration_s: float = 2.0, tip_speed_mps: float = 0.01,
+              n_fit: int = 4) -> dict:
+    """The rod's first two in-plane bending modes about its rest shape, root clamped, no gravity, undamped.
+
+    The rod starts in its rest shape with its tip (the last two nodes) moving at ``tip_speed_mps`` along the
+    arc's normal: a tap at the tip (a small impulse, ~0.1 mm amplitude: linear), which excites every in-plane
+    mode. The recorded curvature of each cell is fitted by sinusoids at the ``n_fit`` largest spectral peaks
+    (refined by least squares): the lowest two are the bending modes (the rod's axial modes, its EA = 4 EI / r^2,
+    lie above 150 Hz). A mode's shape is the fitted amplitudes of the two segments' bend angles (as PCC's
+    (q_1, q_2)), and its curvature along the arc.
+    """
+    spec = arm_spec(params, elements_per_10cm)
+    dt = stable_dt(spec, 0.5)
+    pos, directors = arc_shape(spec, spec.rest_kappa_per_m)
+    phi_e = element_angles(directors)
+    phi_nodes = np.concatenate([phi_e[:1], 0.5 * (phi_e[1:] + phi_e[:-1]), phi_e[-1:]])
+    s = (np.arange(spec.n_elements + 1) >= spec.n_elements - 1).astype(float)
+    v = tip_speed_mps * s * np.stack([np.sin(phi_nodes), np.zeros_like(s), np.cos(phi_nodes)])
+    run = simulate(spec, duration_s, dt, initial_kappa_per_m=spec.rest_kappa_per_m, initial_velocity=v,
+                   record_every=max(1, round(2.5e-4 / dt)))
+    bends = np.array([segment_bends(spec, a) for a in run.angles])
+    cells = np.diff(run.angles, axis=1) / spec.dl  # (len(t), n) curvature of each cell
+    peaks = spectrum_peaks(run.t, cells, n_fit)
+    freqs, amp = _sinusoid_fit(run.t, np.hstack([bends, cells]), peaks)
+    order = np.argsort(freqs)
+    freqs, amp = freqs[order], amp[order]
+    shapes, kappa = [], []
+    for k in range(2):
+        a = amp[k] * np.exp(-1j * np.angle(amp[k][np.abs(amp[k][:2]).argmax()]))  # the larger segment real > 0
+        shape = a[:2].real / np.abs(a[:2]).max()
+        shapes.append(shape)
+        kappa.append(a[2:].real / np.abs(a[:2]).max())
+    return {"n_cells": spec.n_cells, "frequencies_Hz": freqs[:2].tolist(), "all_fitted_Hz": freqs.tolist(),
+            "shapes": np.array(shapes).T, "kappa_shapes_per_m": np.array(kappa).T,
+            "cell_centres_m": (np.arange(spec.n_cells) + 0.5) * spec.dl, "wall_s": run.wall_s,
+            "imaginary_part_max": float(max(np.abs((amp[k][:2] * np.exp(-1j * np.angle(amp[k][np.abs(
+                amp[k][:2]).argmax()]))).imag).max() / np.abs(amp[k][:2]).max() for k in range(2)))}
+
+
+def modal_assurance(a, b) -> float:
+    """MAC = (a . b)^2 / (|a|^2 |b|^2): 1 for parallel shapes."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float((a @ b) ** 2 / ((a @ a) * (b @ b)))
+
+
+def pcc_transient(params, t_s, force_A, g: float, q_start, rtol: float = 1e-9) -> dict:
+    """Arm 1 of the reduced PCC model, hub clamped level, under gravity g and a tip force history ``force_A(t)``
+    (3-vector in A), undamped (the rod has no material damping; both are the same elastic arm): the arm rows of
+    B_q q'' = -C_q nu - g_q - K (q - q0) + J_tip^T F with the hub's velocities zero (a clamped hub). Returns the
+    curvatures and the tip at the times ``t_s``."""
+    from scipy.integrate import solve_ivp
+
+    from smors_drake.model.reduced import ReducedPccModel
+
+    model = ReducedPccModel(params, gravity_mps2=g)
+
+    def rhs(t, x):
+        model.set_state(_level_state(params, x[:2], x[2:]))
+        h = (model.coriolis() + model.gravity() + model.elastic())[6:8]
+        f = model.end_effector_jacobian()[0:3, 6:8].T @ np.asarray(force_A(t), float)  # level hub: A = W
+        return np.concatenate([x[2:], np.linalg.solve(model.mass_matrix()[6:8, 6:8], f - h)])
+
+    dt = float(np.min(np.diff(t_s)))
+    sol = solve_ivp(rhs, (t_s[0], t_s[-1]), np.concatenate([q_start, [0.0, 0.0]]), t_eval=t_s, rtol=rtol,
+                    atol=1e-10, max_step=dt, method="DOP853")
+    if not sol.success:
+        raise RuntimeError(f"the PCC transient failed: {sol.message}")
+    tips = np.array([pcc_tip(params, *q)[0] for q in sol.y[:2].T])
+    return {"q": sol.y[:2].T, "tip": tips}
+
+
+def landing_case(params, elements_per_10cm: int, t_s, force_A_of_t, g: float, settle_s: float = 0.3) -> dict:
+    """A landing with the hub clamped level: both models start in their static equilibrium under gravity g and
+    take the same tip force history (a real landing's, ``force_A_of_t``, 3-vector in A); undamped (``pcc_transient``).
+    Returns the time, the force, both models' segment bends and tips."""
+    spec = arm_spec(params, elements_per_10cm)
+    q_start = pcc_static(params, 0.0, g)
+    n1 = round(params.segments[0].length_m / spec.dl)
+    start = np.where(np.arange(spec.n_cells) < n1, q_start[0] / params.segments[0].length_m,
+                     q_start[1] / params.segments[1].length_m)
+    dt = stable_dt(spec, 0.5)
+    grav = gravity_in_arm_frame(0.0, g)
+    settled = simulate(spec, settle_s, dt, gravity=grav, damping_per_s=damping_for_statics(spec),
+                       initial_kappa_per_m=start)
+    t0, t1 = float(t_s[0]), float(t_s[-1])
+    every = max(1, round(float(np.min(np.diff(t_s))) / dt))
+    run = simulate(spec, t1 - t0, dt, gravity=grav, tip_force=lambda t: force_A_of_t(t + t0),
+                   initial_directors_position=(settled.position, settled.directors), record_every=every)
+    t_rod = run.t + t0
+    pcc = pcc_transient(params, t_rod, force_A_of_t, g, q_start)
+    return {"n_cells": spec.n_cells, "t": t_rod, "force": np.array([force_A_of_t(t) for t in t_rod]),
+            "rod_bends": np.array([segment_bends(spec, a) for a in run.angles]), "rod_tip": run.tip,
+            "pcc_bends": pcc["q"], "pcc_tip": pcc["tip"], "wall_s": run.wall_s}
+
+
+# ----------------------------------------------------------------------------- more segments
+def pcc_chain_static(params, lengths_m, pitch_rad: float = 0.0, g: float = STANDARD_GRAVITY_MPS2, tip_force_A=None,
+                     tendon_Nm: float = 0.0) -> dict:
+    """A planar PCC arm of any number of segments of ``lengths_m`` (summing to the arm's length, with a boundary
+    at the rotor's s = L_1), of the same material: each segment's k = EI / L_seg, rest bend kappa0 L_seg, mass
+    rho A L_seg at its chord midpoint (as the PCC plant puts it), the rotor at its s = L_1 boundary, the tip pad
+    at the end; the tendon a couple at the tip (tau on every segment's bend). Its static equilibrium by
+    minimising the potential energy. Written apart from the reduced model: for two segments it must give
+    ``pcc_static`` (the test holds them equal), a hand sum of the same masses."""
+    from scipy.optimize import minimize
+
+    s1, s2 = params.segments
+    L1, L = s1.length_m, s1.length_m + s2.length_m
+    ends = np.cumsum(lengths_m)
+    if not (math.isclose(ends[-1], L) and np.any(np.isclose(ends, L1))):
+        raise ValueError(f"segments {lengths_m} must sum to {L} m and end one at the rotor, s = {L1} m")
+    first = ends <= L1 + 1e-12
+    seg = [s1 if f else s2 for f in first]
+    EI = np.array([s.bending_stiffness_Nm_per_rad * s.length_m for s in seg])
+    k = EI / np.asarray(lengths_m)
+    q0 = np.array([s.rest_curvature_rad / s.length_m * Ls for s, Ls in zip(seg, lengths_m, strict=True)])
+    m = np.array([s.mass_kg / s.length_m * Ls for s, Ls in zip(seg, lengths_m, strict=True)])
+    rotor_at = int(np.flatnonzero(np.isclose(ends, L1))[0])
+    grav = gravity_in_arm_frame(pitch_rad, g)[[0, 2]]
+    F = np.zeros(2) if tip_force_A is None else np.asarray(tip_force_A, float)[[0, 2]]
+
+    def points(q):
+        """(chord midpoints, segment ends) in (x, z) of A."""
+        phi, p, mids, ends_p = 0.0, np.zeros(2), [], []
+        for qi, Li in zip(q, lengths_m, strict=True):
+            c = Li * (np.sinc(qi / (2 * math.pi)))  # chord L sinc(q/2), numpy's sinc(x) = sin(pi x)/(pi x)
+            d = np.array([math.cos(phi + qi / 2), -math.sin(phi + qi / 2)])
+            mids.append(p + 0.5 * c * d)
+            p = p + c * d
+            ends_p.append(p)
+            phi += qi
+        return np.array(mids), np.array(ends_p)
+
+    def energy(q):
+        mids, ends_p = points(q)
+        U = 0.5 * np.sum(k * (q - q0) ** 2) - tendon_Nm * np.sum(q)
+        U -= m @ (mids @ grav) + params.rotor.mass_kg * ends_p[rotor_at] @ grav
+        U -= params.soft_arm.tip_mass_kg * ends_p[-1] @ grav + F @ ends_p[-1]
+        return U
+
+    q = minimize(energy, q0 + tendon_Nm / k, method="BFGS", options={"gtol": 1e-10}).x
+    h = 1e-6  # judged by the residual generalised force, not by BFGS's own flag (it stops on lost precision)
+    residual = max(abs(energy(q + h * e) - energy(q - h * e)) / (2 * h) for e in np.eye(len(q)))
+    _, ends_p = points(q)
+    return {"q_rad": q, "tip_xz_m": ends_p[-1], "tip_angle_rad": float(np.sum(q)), "converged": residual < 1e-7,
+            "residual_Nm": float(residual),
+            "rest_tip_xz_m": points(q0)[1][-1], "rest_tip_angle_rad": float(np.sum(q0))}

@@ -64,3 +64,68 @@ def test_gravity_on_the_level_hub_pcc_against_the_rod():
     assert pcc["tip_displacement_m"] < rod["tip_displacement_m"]
     assert err["tip_rotation"] < 0.1
     assert math.isclose(case["pcc"]["q1_rad"] + case["pcc"]["q2_rad"], math.radians(pcc["tip_angle_deg"]))
+
+
+def test_the_pcc_chain_of_two_segments_is_the_reduced_models_statics():
+    # pcc_chain_static is written apart from the reduced model (its own hand sum of the segment masses at their
+    # chord midpoints, the rotor and the tip pad): for the model's two segments it must give pcc_static.
+    for pitch, force, tau in ((0.0, None, 0.0), (0.5, [0.0, 0.0, 20.0], 0.0), (-0.3, None, 2.0)):
+        q = cr.pcc_static(PARAMS, pitch, tip_force_A=force, tendon_Nm=tau)
+        chain = cr.pcc_chain_static(PARAMS, [S1.length_m, S2.length_m], pitch, tip_force_A=force, tendon_Nm=tau)
+        assert chain["converged"]
+        np.testing.assert_allclose(chain["q_rad"], q, atol=1e-6)
+    with pytest.raises(ValueError, match="rotor"):
+        cr.pcc_chain_static(PARAMS, [0.175, 0.175])  # no segment ends at the rotor
+
+
+def test_the_tendon_couple_curls_the_rod_as_pcc_predicts():
+    # A tip couple keeps the bending moment tau along the whole arm: each segment's bend grows by tau / k_i, which
+    # PCC represents exactly up to gravity (measured 0.5% on the tip displacement at 35 cells).
+    rest = cr.rod_rest_tip(PARAMS, 4)
+    case = cr.gravity_case(PARAMS, 0.0, 4, rod_rest=rest, tendon_Nm=2.0, duration_s=0.5)
+    pcc, rod = case["pcc"], case["continuum"]
+    assert rod["tip_rotation_deg"] > 30.0  # curled downwards (a sign error would straighten it)
+    assert rod["q1_rad"] == pytest.approx(pcc["q1_rad"], abs=0.01) and rod["q2_rad"] == pytest.approx(
+        pcc["q2_rad"], abs=0.01)
+    assert case["relative_error"]["tip_displacement"] < 0.02
+
+
+def test_the_sinusoid_fit_recovers_known_frequencies():
+    t = np.arange(0.0, 1.0, 2.5e-4)
+    y = np.column_stack([np.cos(2 * np.pi * 6.9 * t) + 0.05 * np.sin(2 * np.pi * 33.1 * t),
+                         0.1 * np.cos(2 * np.pi * 6.9 * t) - 0.2 * np.sin(2 * np.pi * 33.1 * t)])
+    peaks = cr.spectrum_peaks(t, y, 2)
+    np.testing.assert_allclose(peaks, [6.9, 33.1], atol=0.5)  # the spectrum's grid: 1 / (8 T)
+    freqs, amp = cr._sinusoid_fit(t, y, peaks)
+    np.testing.assert_allclose(freqs, [6.9, 33.1], rtol=1e-6)
+    np.testing.assert_allclose(amp[:, 1], [0.1, 0.2j], atol=1e-6)
+
+
+def test_the_modes_of_pcc_against_the_rod():
+    # The script's 35 cells: rod 6.94 / 33.0 Hz, PCC 7.39 / 57.4 Hz. Here 14 cells (6.91 / 32.3 Hz).
+    f_pcc, v_pcc = cr.pcc_modes(PARAMS)
+    rod = cr.rod_modes(PARAMS, 4, duration_s=1.0)
+    f_rod = rod["frequencies_Hz"]
+    assert f_rod[0] == pytest.approx(6.94, rel=0.01) and f_rod[1] == pytest.approx(33.0, rel=0.03)
+    # PCC constrains the arm to two shapes, so (like a Ritz model) its frequencies lie above the continuum's
+    assert f_pcc[0] > f_rod[0] and f_pcc[1] > f_rod[1]
+    assert cr.modal_assurance(v_pcc[:, 0], rod["shapes"][:, 0]) > 0.99
+    assert rod["imaginary_part_max"] < 1e-3  # a real normal mode: both segments in phase
+
+
+def test_a_landing_pulse_on_both_arms():
+    # Both models start in their own static equilibrium: with no force they stay there, so what moves them is
+    # the force (a half-sine pulse of 30 N over 40 ms, like the jump's landing).
+    t = np.arange(0.0, 0.12, 5e-4)
+
+    def pulse(tt):
+        return np.array([0.0, 0.0, 30.0 * math.sin(math.pi * tt / 0.04) if 0.0 <= tt <= 0.04 else 0.0])
+
+    quiet = cr.landing_case(PARAMS, 4, t[:40], lambda tt: np.zeros(3), 9.81)
+    assert np.abs(quiet["rod_tip"] - quiet["rod_tip"][0]).max() < 2e-4
+    assert np.abs(quiet["pcc_tip"] - quiet["pcc_tip"][0]).max() < 1e-9
+    land = cr.landing_case(PARAMS, 4, t, pulse, 9.81)
+    d_rod = np.linalg.norm(land["rod_tip"] - land["rod_tip"][0], axis=1).max()
+    d_pcc = np.linalg.norm(land["pcc_tip"] - land["pcc_tip"][0], axis=1).max()
+    assert d_rod > 0.05  # the pulse lifts the tip by centimetres
+    assert d_pcc == pytest.approx(d_rod, rel=0.1)
