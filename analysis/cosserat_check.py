@@ -1,18 +1,24 @@
-"""The PCC arm against a continuum (Cosserat) rod of the same parameters (issue #25, first part).
+"""The PCC arm against a continuum (Cosserat) rod of the same parameters (issue #25).
 
-    python analysis/cosserat_check.py --out DIR [--elements-per-10cm 10] [--vehicle FILE]
+    python analysis/cosserat_check.py --out DIR [--elements-per-10cm 10] [--jump SCENARIO] [--vehicle FILE]
+                                      [--landing-log LOG]
 
 Needs PyElastica (the ``bench`` extra: ``pip install -e ".[bench]"``). The rod, its mapping from the vehicle's
-parameters and the PCC side are in ``analysis/cosserat_rod.py``. Writes DIR/summary.json and DIR/*.png:
+parameters and the PCC side are in ``analysis/cosserat_rod.py``. The arm compared is soft arm 1 of the jump's
+vehicle (``diagrams/jump.yaml``'s own vehicle file, or ``--vehicle``); the script runs that jump (~2 s) for
+its landings, unless ``--landing-log`` gives a run's log.npz. Writes DIR/summary.json and DIR/*.png:
 
 * ``closed_form_checks``: the rod itself against closed forms before any comparison: a uniform straight
   cantilever (the arm's EI, line density, length) under a small tip load against P L^3 / (3 EI), and its first
   bending mode against (1.875^2 / (2 pi)) sqrt(EI / (rho A L^4)); each at n and 2n cells;
 * ``discretisation_change``: every compared quantity's relative change when the cells are doubled;
-* ``cases``: the static arm under gravity (hub clamped at pitches -90..90 deg), the unloaded rest shape, and a
-  sweep of vertical tip forces up to the largest of the default jump's landings (hub level, with gravity),
-  PCC against the rod: tip position (per arm length), tip angle, and the tip's displacement and rotation from
-  the rest shape (per the rod's).
+* ``cases`` (each ``name``, ``pcc``, ``continuum``, ``relative_error``): the unloaded rest shape; the static arm
+  under gravity (hub clamped at pitches -90..90 deg); a sweep of vertical tip forces up to the largest of the
+  jump's landings and of tendon torques to their limit (hub level, with gravity); the hover trim's own rotor
+  thrust (out of the arm's plane); the first two bending modes (frequency and shape); the jump's largest landing
+  as a tip force history on the clamped arm;
+* ``breakdown``: the load beyond which an error of PCC exceeds 5%; ``segments``: PCC arms of 3, 4 and 7
+  segments on the static cases; ``unsettled_cases``: loads under which the rod did not settle (left out).
 
 Exit status 0, or 3 when a closed-form check or the discretisation fails its bound (2% and 1%).
 """
@@ -31,7 +37,7 @@ if not __package__:  # run as a file: the repository root on the path, for analy
     sys.path[0] = str(Path(__file__).resolve().parents[1])
 
 from analysis import cosserat_rod as cr  # noqa: E402
-from smors_drake.params import STANDARD_GRAVITY_MPS2, load_vehicle  # noqa: E402
+from smors_drake.params import STANDARD_GRAVITY_MPS2  # noqa: E402
 
 PITCHES_DEG = (0.0, 30.0, -30.0, 90.0, -90.0)  # hub pitch R_y: > 0 tips arm 1's root down, 90 hangs it
 CHECK_CELLS = 20  # the closed-form checks' cells (and twice that for their discretisation change)
@@ -62,14 +68,16 @@ def _case_name(pitch):
     return f"gravity, hub pitched {pitch:+g} deg ({'root down' if pitch > 0 else 'root up'})"
 
 
-def landing_from_jump(vehicle=None, log_path=None) -> dict:
-    """The largest landing of the jump (``diagrams/jump.yaml``, run here on ``vehicle`` unless ``log_path`` names
-    a run's log.npz): the soft arm whose tip took the largest force, that landing's force on it in its arm frame A
-    (R_WA = R_WB R_z(arm yaw): the hub's attitude taken out), from 20 ms before its contact to 150 ms after."""
+def landing_from_jump(vehicle=None, log_path=None, jump=JUMP_SCENARIO) -> dict:
+    """The largest landing of the jump scenario ``jump`` (run here, on ``vehicle`` if given, unless ``log_path``
+    names a run's log.npz): the soft arm whose tip took the largest force, that landing's force on it in its arm
+    frame A (R_WA = R_WB R_z(arm yaw): the hub's attitude taken out), from 20 ms before its contact to 150 ms
+    after."""
     from smors_drake import build_diagram, load_scenario, simulate_scenario
     from smors_drake.pcc import arm_yaw
 
-    loaded = load_scenario(JUMP_SCENARIO, overrides=[f"vehicle_file={Path(vehicle).resolve()}"] if vehicle else None)
+    jump = Path(jump)
+    loaded = load_scenario(jump, overrides=[f"vehicle_file={Path(vehicle).resolve()}"] if vehicle else None)
     if log_path is None:
         result = simulate_scenario(loaded, build_diagram(loaded))
         names = list(result.built.handles.plant.GetStateNames(False))
@@ -95,15 +103,11 @@ def landing_from_jump(vehicle=None, log_path=None) -> dict:
         R_WB = Quaternion(quat[j] / np.linalg.norm(quat[j])).rotation()
         F_A[j] = (R_WB @ R_BA).T @ F_W[j, k]
     window = (float(t[i0]) - 0.02, float(t[i1]) + 0.15)
-    return {"scenario": str(JUMP_SCENARIO.relative_to(JUMP_SCENARIO.parents[1])), "status": status,
+    return {"scenario": str(jump), "vehicle_file": str(loaded.scenario.vehicle_file), "status": status,
             "params": loaded.params, "soft_arm": 2 * k + 1, "gravity_mps2": loaded.scenario.plant.gravity_mps2,
             "peak_force_N": float(mag[i_peak, k]), "peak_force_A_N": F_A[i_peak].tolist(),
             "peak_time_s": float(t[i_peak]), "contact_s": [float(t[i0]), float(t[i1])], "window_s": list(window),
             "t": t, "F_A": F_A}
-
-
-def _same_arm(a, b) -> bool:
-    return (a.soft_arm == b.soft_arm and a.segments == b.segments and a.rotor.mass_kg == b.rotor.mass_kg)
 
 
 def _breakdown(cases, key, err_key, bound=BREAKDOWN_ERROR) -> dict:
@@ -126,20 +130,18 @@ def _split_lengths(params, split):
     return [f * s1.length_m for f in split[0]] + [f * s2.length_m for f in split[1]]
 
 
-def run(out: Path, per10: int, vehicle=None, landing_log=None) -> int:
+def run(out: Path, per10: int, vehicle=None, landing_log=None, jump=JUMP_SCENARIO) -> int:
     import elastica  # noqa: F401  (fails early without the bench extra)
 
     t_start = time.perf_counter()
-    params = load_vehicle(vehicle)
+    # The arm compared is that of the jump's vehicle (its own vehicle_file, or --vehicle in its place).
+    landing = landing_from_jump(vehicle, landing_log, jump)
+    params = landing.pop("params")
     s1, s2 = params.segments
     L = s1.length_m + s2.length_m
     EI, rho_a = s1.bending_stiffness_Nm_per_rad * s1.length_m, s1.mass_kg / s1.length_m
     r = params.soft_arm.beam_radius_m
 
-    landing = landing_from_jump(vehicle, landing_log)
-    if not _same_arm(landing.pop("params"), params):
-        raise SystemExit(f"cosserat_check: the jump's vehicle ({landing['scenario']}) has another arm than the "
-                         "compared vehicle; give --vehicle")
     f_land = landing["peak_force_N"]
 
     checks, change = {}, {}
@@ -167,6 +169,7 @@ def run(out: Path, per10: int, vehicle=None, landing_log=None) -> int:
     specs += [(0.0, g0, f"tendon {fr * tau_max:+.3g} N m, gravity, hub level", None, fr * tau_max)
               for fr in TENDON_FRACTIONS]
     rests = {n: cr.rod_rest_tip(params, n) for n in (per10, 2 * per10)}
+    unsettled = []
     for pitch, g, name, f_up, tau in specs:
         force = None if f_up is None else [0.0, 0.0, f_up]
         duration = 0.3 if (f_up is None and not tau) else 0.5
@@ -174,6 +177,12 @@ def run(out: Path, per10: int, vehicle=None, landing_log=None) -> int:
                                          tip_force_A=force, tendon_Nm=tau, duration_s=duration)
                         for n in (per10, 2 * per10))
         key = name.split(" (")[0]
+        if not (coarse["continuum"]["settled"] and fine["continuum"]["settled"]):
+            # The rod did not settle at one of the two cell counts (``cosserat_rod.settled``): no comparison.
+            unsettled.append({"name": name, "pcc": coarse["pcc"], "continuum": {
+                n["continuum"]["n_cells"]: {k: n["continuum"][k] for k in ("residual_speed_mps", "max_axial_strain")}
+                for n in (coarse, fine)}})
+            continue
         change[f"{key}: tip position per arm length"] = float(
             np.linalg.norm(np.subtract([coarse["continuum"]["tip_x_m"], coarse["continuum"]["tip_z_m"]],
                                        [fine["continuum"]["tip_x_m"], fine["continuum"]["tip_z_m"]])) / L)
@@ -192,6 +201,17 @@ def run(out: Path, per10: int, vehicle=None, landing_log=None) -> int:
             tendon_shapes.append((tau, coarse["pcc_shape"], coarse["rod_shape"]))
         else:
             shapes.append((name, pitch, coarse["pcc_shape"], coarse["rod_shape"]))
+
+    # Hover: the rotor's own thrust (tilted out of the arm's plane), its drag torque and the tendon's hover torque.
+    hov = [cr.hover_case(params, n) for n in (per10, 2 * per10)]
+    for key in ("rotor_out_of_plane_m", "tip_out_of_plane_m"):
+        change[f"hover: {key}"] = _rel(hov[0]["continuum"][key], hov[1]["continuum"][key])
+    change["hover: thrust axis angle to PCC's"] = _rel(hov[0]["relative_error"]["thrust_axis_angle_deg"],
+                                                      hov[1]["relative_error"]["thrust_axis_angle_deg"])
+    cases.append({"name": f"hover trim, hub level: rotor thrust {hov[0]['pcc']['thrust_N']:.3g} N tilted "
+                          f"{math.degrees(params.rotor.tilt_rad):.0f} deg, tendon {hov[0]['pcc']['tendon_Nm']:.3g} "
+                          "N m, gravity", "kind": "hover", **{k: hov[0][k] for k in ("pcc", "continuum",
+                                                                                     "relative_error")}})
 
     # The first two bending modes about the rest shape (no gravity, hub clamped).
     f_pcc, v_pcc = cr.pcc_modes(params)
@@ -241,7 +261,7 @@ def run(out: Path, per10: int, vehicle=None, landing_log=None) -> int:
                       f"{BREAKDOWN_ERROR:.0%}"] = _breakdown(part, "tendon_Nm", e)
     summary = {
         "pyelastica_version": importlib.metadata.version("pyelastica"),
-        "vehicle": str(vehicle) if vehicle else "default",
+        "vehicle": landing["vehicle_file"],
         "cells": {"closed_form_checks": [CHECK_CELLS, 2 * CHECK_CELLS],
                   "cases": [cases[0]["continuum"]["n_cells"], 2 * cases[0]["continuum"]["n_cells"]],
                   "landing": [land[0]["n_cells"], land[1]["n_cells"]]},
@@ -253,12 +273,14 @@ def run(out: Path, per10: int, vehicle=None, landing_log=None) -> int:
         "discretisation_change_max": max(change.values()),
         "cases": cases,
         "breakdown": breakdown,
+        "unsettled_cases": unsettled,
         "segments": splits,
         "failures": failures,
         "wall_s": time.perf_counter() - t_start,
     }
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json) + "\n")
+    (out / "summary.md").write_text(markdown_table(summary))
     _figures(out, shapes, fm[0], params)
     _error_figure(out, [c for c in cases if c["kind"] == "static" and not c["tip_force_up_N"] and not c["tendon_Nm"]])
     _sweep_figure(out, force_cases, sweep_shapes, "tip_force_up_N", "tip force up [N] (with gravity, hub level)",
@@ -526,6 +548,65 @@ def _segments_figure(out, splits, landing_force_N):
     plt.close(fig)
 
 
+def _pct(x):
+    return "" if x is None else f"{100 * x:.2g}%" if abs(x) < 0.1 else f"{100 * x:.1f}%"
+
+
+def markdown_table(summary) -> str:
+    """The comparison as Markdown tables (DIR/summary.md): what the documentation shows, as measured."""
+    out = [f"PCC against the Cosserat rod: {summary['vehicle']}, {summary['cells']['cases'][0]} cells "
+           f"(landing {summary['cells']['landing'][0]}); largest discretisation change "
+           f"{_pct(summary['discretisation_change_max'])}.", "",
+           "| case | tip error / arm length | tip displacement PCC / rod [mm] | error | tip rotation PCC / rod [deg] "
+           "| error |", "| --- | --- | --- | --- | --- | --- |"]
+    for c in summary["cases"]:
+        if c["kind"] != "static":
+            continue
+        e, p, r = c["relative_error"], c["pcc"], c["continuum"]
+        if not c["gravity_mps2"]:
+            out.append(f"| {c['name']} | {_pct(e['tip_position_per_arm_length'])} | | | tip angle "
+                       f"{p['tip_angle_deg']:.3f} / {r['tip_angle_deg']:.3f} | {e['tip_angle']:.1g} |")
+            continue
+        out.append(f"| {c['name']} | {_pct(e['tip_position_per_arm_length'])} | {1e3 * p['tip_displacement_m']:.3g} / "
+                   f"{1e3 * r['tip_displacement_m']:.3g} | {_pct(e['tip_displacement'])} | "
+                   f"{p['tip_rotation_deg']:.3g} / {r['tip_rotation_deg']:.3g} | {_pct(e['tip_rotation'])} |")
+    out += ["", "| dynamic case | PCC | rod | error |", "| --- | --- | --- | --- |"]
+    for c in summary["cases"]:
+        e, p, r = c["relative_error"], c["pcc"], c["continuum"]
+        if c["kind"] == "mode":
+            out.append(f"| {c['name']} | {p['frequency_Hz']:.2f} Hz, shape (q1, q2) ({p['shape_q1_q2'][0]:.2f}, "
+                       f"{p['shape_q1_q2'][1]:.2f}) | {r['frequency_Hz']:.2f} Hz, ({r['shape_q1_q2'][0]:.2f}, "
+                       f"{r['shape_q1_q2'][1]:.2f}) | frequency {e['frequency']:+.1%}, MAC {e['shape_MAC']:.3f} |")
+        elif c["kind"] == "landing":
+            out.append(f"| {c['name']} | peak tip displacement {1e3 * p['peak_tip_displacement_m']:.1f} mm, peak "
+                       f"bend changes {p['peak_q1_change_rad']:.3f} / {p['peak_q2_change_rad']:.3f} rad | "
+                       f"{1e3 * r['peak_tip_displacement_m']:.1f} mm, {r['peak_q1_change_rad']:.3f} / "
+                       f"{r['peak_q2_change_rad']:.3f} rad | {_pct(e['peak_tip_displacement_m'])}, "
+                       f"{_pct(e['peak_q1_change_rad'])} / {_pct(e['peak_q2_change_rad'])}; RMS tip difference "
+                       f"{_pct(e['tip_rms_difference_per_peak_displacement'])} of the peak |")
+        elif c["kind"] == "hover":
+            out.append(f"| {c['name']} | rotor and tip in the arm's plane, q1 {p['q1_rad']:.4f} rad | rotor "
+                       f"{1e3 * r['rotor_out_of_plane_m']:.1f} mm, tip {1e3 * r['tip_out_of_plane_m']:.1f} mm out of "
+                       f"it, q1 {r['q1_rad']:.4f} rad | thrust axis {e['thrust_axis_angle_deg']:.2f} deg apart; "
+                       f"rotor position {_pct(e['rotor_position_per_L1'])} of L_1, tip "
+                       f"{_pct(e['tip_position_per_arm_length'])} of L |")
+    out += ["", "| PCC segments per arm | coordinates per arm | worst tip error / arm length | worst tip "
+                "displacement error | at the landing's tip force: tip error / L, displacement error |",
+            "| --- | --- | --- | --- | --- |"]
+    for label, sp in summary["segments"].items():
+        rows = sp["cases"]
+        land = [r for r in rows if r["case"].startswith("tip force")][-1]
+        out.append(f"| {label} | {sp['coordinates_per_arm']} | "
+                   f"{_pct(max(r['tip_position_per_arm_length'] for r in rows))} | "
+                   f"{_pct(max(r['tip_displacement'] for r in rows))} | {_pct(land['tip_position_per_arm_length'])}, "
+                   f"{_pct(land['tip_displacement'])} |")
+    for u in summary["unsettled_cases"]:
+        speeds = ", ".join(f"{v['residual_speed_mps']:.2g}" for v in u["continuum"].values())
+        out += ["", f"The rod did not settle: {u['name']} (node speeds {speeds} m/s at "
+                    f"{', '.join(map(str, u['continuum']))} cells; left out)."]
+    return "\n".join(out) + "\n"
+
+
 def _print(summary):
     for k in ("tip_load", "first_mode"):
         for run in summary["closed_form_checks"][k]["runs"]:
@@ -539,6 +620,11 @@ def _print(summary):
         if c["kind"] == "mode":
             print(f"{c['name'][:44]:<45} {p['frequency_Hz']:.2f} vs {r['frequency_Hz']:.2f} Hz "
                   f"({e['frequency']:+.1%}), shape MAC {e['shape_MAC']:.3f}")
+            continue
+        if c["kind"] == "hover":
+            print(f"{c['name'][:44]:<45} rod's rotor {1e3 * r['rotor_out_of_plane_m']:.1f} mm and tip "
+                  f"{1e3 * r['tip_out_of_plane_m']:.1f} mm out of the arm's plane (PCC: 0); thrust axis "
+                  f"{e['thrust_axis_angle_deg']:.2f} deg from PCC's; q1 {p['q1_rad']:.4f} vs {r['q1_rad']:.4f} rad")
             continue
         if c["kind"] == "landing":
             print(f"{c['name'][:44]:<45} peak tip displacement {1e3 * p['peak_tip_displacement_m']:.1f} vs "
@@ -562,6 +648,10 @@ def _print(summary):
         worst = max(sp["cases"], key=lambda r: r["tip_displacement"])
         print(f"{label:<24} worst tip displacement error {worst['tip_displacement']:.1%} ({worst['case'][:30]}), "
               f"worst tip position {max(r['tip_position_per_arm_length'] for r in sp['cases']):.2%} of L")
+    for u in summary["unsettled_cases"]:
+        speeds = ", ".join(f"{v['residual_speed_mps']:.3g}" for v in u["continuum"].values())
+        print(f"{u['name']}: the rod did not settle (residual speeds {speeds} m/s at "
+              f"{', '.join(map(str, u['continuum']))} cells): left out of the comparison")
     for f in summary["failures"]:
         print("FAILED:", f)
     print(f"wall {summary['wall_s']:.0f} s")
@@ -571,11 +661,13 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--elements-per-10cm", type=int, default=10, help="the arm's cells per 0.1 m (default 10)")
-    ap.add_argument("--vehicle", help="a vehicle file (default: the packaged default vehicle)")
+    ap.add_argument("--vehicle", help="a vehicle file in place of the jump's own (default: the jump scenario's)")
+    ap.add_argument("--jump", default=str(JUMP_SCENARIO), help="the jump scenario whose landing and vehicle are "
+                                                               "compared (default: diagrams/jump.yaml)")
     ap.add_argument("--landing-log", help="a jump run's log.npz to take the landing from (default: run the jump "
                                           "here, ~60 s)")
     a = ap.parse_args(argv)
-    return run(a.out, a.elements_per_10cm, a.vehicle, a.landing_log)
+    return run(a.out, a.elements_per_10cm, a.vehicle, a.landing_log, a.jump)
 
 
 if __name__ == "__main__":

@@ -137,9 +137,10 @@ def arc_shape(spec: RodSpec, kappa_per_m: np.ndarray):
     return pos, directors
 
 
-def build_rod(spec: RodSpec, initial_kappa_per_m=None):
+def build_rod(spec: RodSpec, initial_kappa_per_m=None, tendon_Nm: float = 0.0):
     """The PyElastica CosseratRod of ``spec`` (RodSpec: the half elements beyond root and tip), in the shape of
-    ``initial_kappa_per_m`` (default: straight)."""
+    ``initial_kappa_per_m`` (default: straight); a tendon torque ``tendon_Nm`` shifts the rest curvature by
+    tau / EI (``simulate``)."""
     import elastica as ea
 
     area = math.pi * spec.radius_m**2
@@ -157,7 +158,7 @@ def build_rod(spec: RodSpec, initial_kappa_per_m=None):
     rod.bend_matrix[0, 0, :] = spec.EI_Nm2
     rod.bend_matrix[1, 1, :] = spec.EI_Nm2
     rod.rest_kappa[:] = 0.0
-    rod.rest_kappa[1, :] = BEND_SIGN * spec.rest_kappa_per_m
+    rod.rest_kappa[1, :] = BEND_SIGN * (spec.rest_kappa_per_m + tendon_Nm / spec.EI_Nm2)
     rod.rest_sigma[:] = 0.0
     # Node masses: node j (1..n) carries cell j - 1, at its centre. The last cell is split between the last two
     # nodes (the end node needs a mass; this moves the arm's first mass moment by ~(dl / L)^2), and the clamped
@@ -192,7 +193,8 @@ class RodRun:
 
 def simulate(spec: RodSpec, duration_s: float, dt_s: float, gravity=None, tip_force=None,
              damping_per_s: float = 0.0, initial_kappa_per_m=None, initial_velocity=None,
-             record_every: int = 0, tip_torque_Nm=None, initial_directors_position=None) -> RodRun:
+             record_every: int = 0, tendon_Nm: float = 0.0, initial_directors_position=None,
+             rotor_thrust=None) -> RodRun:
     """Integrate the clamped rod (PositionVerlet).
 
     ``damping_per_s``: AnalyticalLinearDamper's uniform constant gamma (v' = -gamma v on every node and element
@@ -201,12 +203,19 @@ def simulate(spec: RodSpec, duration_s: float, dt_s: float, gravity=None, tip_fo
     ``initial_velocity``: (3, n+2) node velocities at t = 0 (an impulse). The tip is s = L, the midpoint of the
     last element (RodSpec), and a tip force acts there (half on each of its nodes). ``tip_force`` is a 3-vector
     in A or a function of time returning one (a landing's force history).
-    ``tip_torque_Nm``: a couple about +y of A on the last element, in the q > 0 sense (it curls the arm
-    downwards), constant or a function of time: the tendon. The PCC model's tendon torque tau is the generalised
-    force tau on both curvatures of its arm (``ReducedPccModel.input_matrix``), which is exactly the virtual work
-    tau d(q_1 + q_2) of a couple tau at the tip: a tendon anchored at the tip, its moment tau along the whole arm
-    (its axial compression left out, as PCC's inextensible arm does).
+    ``tendon_Nm``: the tendon's torque tau (q > 0 sense: it curls the arm downwards), constant. The PCC model's
+    tendon torque is the generalised force tau on both curvatures of its arm (``ReducedPccModel.input_matrix``),
+    the virtual work tau d(q_1 + q_2) of a couple tau at the tip: a tendon anchored at the tip, its moment tau
+    along the whole arm (its axial compression left out, as PCC's inextensible arm does). In the rod that moment
+    is carried by every cell's bending moment EI (kappa - kappa0) = tau + (the other loads' moment), the same as
+    a rest curvature kappa0 + tau / EI with no couple: ``build_rod`` shifts the rest curvature so. (A couple on
+    the last element instead, the same statics, blew up at 86 cells on diagrams/vehicles/second.yaml: node
+    speeds 1e4 m/s within 0.2 s at any time step; the shifted rest curvature settles there.)
     ``initial_directors_position``: (position, directors) to start from (a settled equilibrium).
+    ``rotor_thrust``: (thrust [N], tilt alpha [rad], drag torque ratio signed by the spin [m]) of the rotor on the
+    element whose midpoint is the rotor (s = L_1): a follower thrust along the propeller axis, which turns with that
+    element as PCC's R_y(q_1) R_x(-alpha) e_z does with the rotor body (in the element's material frame
+    (d1, d2, d3) = (normal, -y, tangent) the axis is (cos alpha, -sin alpha, 0)), and its drag torque about it.
     """
     import time
 
@@ -227,27 +236,33 @@ def simulate(spec: RodSpec, duration_s: float, dt_s: float, gravity=None, tip_fo
         def apply_forces(self, system, time=0.0):
             system.external_forces[:, -2:] += 0.5 * np.asarray(self.force(time), float)[:, None]
 
-    class _TipCouple(ea.NoForces):
-        """A couple about +y of A on the last element. PyElastica's external torques are in the material frame:
-        for the planar rod d2 = -y (DIRECTION, NORMAL), so +y is component 1 with the sign BEND_SIGN."""
-
-        def __init__(self, torque):
+    class _RotorThrust(ea.NoForces):
+        def __init__(self, element, thrust):
             super().__init__()
-            self.torque = torque if callable(torque) else (lambda t, m=float(torque): m)
+            f, alpha, drag = thrust
+            self.k = element
+            self.axis_material = np.array([math.cos(alpha), -math.sin(alpha), 0.0])
+            self.f, self.drag = f, drag
+
+        def apply_forces(self, system, time=0.0):
+            Q = system.director_collection[:, :, self.k]  # rows d1, d2, d3 in A
+            F = self.f * (Q.T @ self.axis_material)
+            system.external_forces[:, self.k:self.k + 2] += 0.5 * F[:, None]
 
         def apply_torques(self, system, time=0.0):
-            system.external_torques[1, -1] += BEND_SIGN * float(self.torque(time))
+            system.external_torques[:, self.k] += self.drag * self.f * self.axis_material
 
     sim = _Sim()
-    rod = build_rod(spec, initial_kappa_per_m)
+    rod = build_rod(spec, initial_kappa_per_m, tendon_Nm)
     sim.append(rod)
     sim.constrain(rod).using(ea.OneEndFixedBC, constrained_position_idx=(0,), constrained_director_idx=(0,))
     if gravity is not None:
         sim.add_forcing_to(rod).using(ea.GravityForces, acc_gravity=np.asarray(gravity, float))
     if tip_force is not None:
         sim.add_forcing_to(rod).using(_TipForce, force=tip_force)
-    if tip_torque_Nm is not None:
-        sim.add_forcing_to(rod).using(_TipCouple, torque=tip_torque_Nm)
+    if rotor_thrust is not None:
+        sim.add_forcing_to(rod).using(_RotorThrust, element=round(min(spec.point_masses) / spec.dl),
+                                      thrust=rotor_thrust)
     if damping_per_s > 0:
         sim.dampen(rod).using(ea.AnalyticalLinearDamper, uniform_damping_constant=damping_per_s, time_step=dt_s)
     sim.finalize()
@@ -409,6 +424,20 @@ def pcc_arm_points(params, q1: float, q2: float, n: int = 40) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- the checks and the cases
+SETTLED_SPEED_MPS = 1e-3  # m/s: a settled rod's largest node speed (the static cases end at ~1e-5)
+SETTLED_STRAIN = 1e-2  # the largest axial strain of a sound run (~1e-3 under the largest tip force)
+
+
+def settled(run: RodRun) -> bool:
+    """Whether a damped run reached a static equilibrium: nearly at rest and nearly inextensible. Measured, a run
+    can fail so: on diagrams/vehicles/second.yaml (segments of EI 2.52 and 1.8 N m^2) a tip force of 20 N and
+    more settles at 43 cells and blows up at 86 (node speeds 7-9e3 m/s, at any time step, with the EI graded over
+    the junction's cells too), while the same arm with equal EI (k_2 = 16.8) settles at 86. A numerical defect
+    of the rod with a step in EI under large bending, not a property of the arm: such a case is reported and
+    left out, never compared."""
+    return bool(run.max_speed < SETTLED_SPEED_MPS and run.max_axial_strain < SETTLED_STRAIN)
+
+
 def damping_for_statics(spec: RodSpec) -> float:
     """gamma = 2 omega_1 of the uniform beam with the spec's mean EI and line density (its point masses left out):
     about critical damping of the first mode, the slowest to settle. The arm's own first mode, with its rotor and
@@ -482,7 +511,7 @@ def gravity_case(params, pitch_rad: float, elements_per_10cm: int, duration_s: f
     start = np.where(np.arange(spec.n_cells) < round(s1.length_m / spec.dl), q1 / s1.length_m, q2 / s2.length_m)
     run = simulate(spec, duration_s, stable_dt(spec, 0.5), gravity=gravity_in_arm_frame(pitch_rad, g),
                    tip_force=tip_force_A, damping_per_s=damping_for_statics(spec), initial_kappa_per_m=start,
-                   tip_torque_Nm=tendon_Nm or None)
+                   tendon_Nm=tendon_Nm)
     p_rod, phi_rod = run.tip[-1], tip_angle(run)
     p_pcc_rest, phi_pcc_rest = pcc_tip(params, s1.rest_curvature_rad, s2.rest_curvature_rad)
     p_rod_rest, phi_rod_rest = rod_rest_tip(params, elements_per_10cm) if rod_rest is None else rod_rest
@@ -499,7 +528,7 @@ def gravity_case(params, pitch_rad: float, elements_per_10cm: int, duration_s: f
                       "tip_angle_deg": math.degrees(phi_rod), "tip_displacement_m": float(np.linalg.norm(disp_rod)),
                       "tip_displacement_xz_m": [float(disp_rod[0]), float(disp_rod[2])],
                       "tip_rotation_deg": math.degrees(rot_rod), "max_axial_strain": run.max_axial_strain,
-                      "residual_speed_mps": run.max_speed, "wall_s": run.wall_s},
+                      "residual_speed_mps": run.max_speed, "wall_s": run.wall_s, "settled": settled(run)},
         "relative_error": {
             "tip_position_per_arm_length": float(np.linalg.norm(p_pcc - p_rod)) / L,
             "tip_angle": abs(phi_pcc - phi_rod) / abs(phi_rod),
@@ -724,3 +753,52 @@ def pcc_chain_static(params, lengths_m, pitch_rad: float = 0.0, g: float = STAND
     return {"q_rad": q, "tip_xz_m": ends_p[-1], "tip_angle_rad": float(np.sum(q)), "converged": residual < 1e-7,
             "residual_Nm": float(residual),
             "rest_tip_xz_m": points(q0)[1][-1], "rest_tip_angle_rad": float(np.sum(q0))}
+
+
+# ----------------------------------------------------------------------------- hover: the rotor's own thrust
+def hover_case(params, elements_per_10cm: int, g: float = STANDARD_GRAVITY_MPS2, duration_s: float = 0.5) -> dict:
+    """Arm 1 in the hover trim (``smors_drake.model.trim``, hub level, tips at their rest depth): its rotor's
+    thrust f_1 along the tilted propeller axis and its drag torque at s = L_1, its tendon's hover torque tau_1 at
+    the tip, gravity. PCC's arm 1 is the trim's (its arm rows of h = G u hold by the trim). The rod takes the same
+    loads (a follower thrust: ``simulate``'s ``rotor_thrust``) and settles. The thrust's part along y of A,
+    f sin(alpha) (out of the arm's bending plane), bends and twists the rod sideways; PCC's arm is rigid out of
+    its plane. Compared: the rotor's position and its thrust axis (what the controller's allocation relies on),
+    and the tip."""
+    from smors_drake import pcc
+    from smors_drake.model.trim import solve_hover_trim
+
+    trim = solve_hover_trim(params, np.zeros(3), [1.0, 0.0, 0.0, 0.0], gravity_mps2=g)
+    q1, q2 = (float(v) for v in trim.state.q_arms[:2])
+    f1, tau1 = float(trim.u[0]), float(trim.u[6])
+    alpha = params.rotor.tilt_rad
+    drag = pcc.propeller_spin_sign(1) * params.rotor.drag_torque_ratio_m
+    s1 = params.segments[0]
+    T1 = pcc.segment_transform(q1, s1.length_m)
+    p_rotor_pcc = np.asarray(pcc.planar_position_to_arm(T1), float)
+    axis_pcc = pcc.rot_y(q1) @ pcc.rot_x(-alpha) @ np.array([0.0, 0.0, 1.0])
+    p_tip_pcc = pcc_tip(params, q1, q2)[0]
+
+    spec = arm_spec(params, elements_per_10cm)
+    n1 = round(s1.length_m / spec.dl)
+    start = np.where(np.arange(spec.n_cells) < n1, q1 / s1.length_m, q2 / params.segments[1].length_m)
+    run = simulate(spec, duration_s, stable_dt(spec, 0.5), gravity=gravity_in_arm_frame(0.0, g),
+                   damping_per_s=damping_for_statics(spec), initial_kappa_per_m=start, tendon_Nm=tau1,
+                   rotor_thrust=(f1, alpha, drag))
+    p_rotor_rod = 0.5 * (run.position[:, n1] + run.position[:, n1 + 1])
+    axis_rod = run.directors[:, :, n1].T @ np.array([math.cos(alpha), -math.sin(alpha), 0.0])
+    L = spec.length_m
+    bends = segment_bends(spec, run.angles[-1])
+    axis_angle = math.degrees(math.acos(min(1.0, float(axis_pcc @ axis_rod))))
+    return {
+        "pcc": {"q1_rad": q1, "q2_rad": q2, "thrust_N": f1, "tendon_Nm": tau1, "rotor_m": p_rotor_pcc.tolist(),
+                "tip_m": p_tip_pcc.tolist(), "thrust_axis": axis_pcc.tolist()},
+        "continuum": {"n_cells": spec.n_cells, "q1_rad": bends[0], "q2_rad": bends[1],
+                      "rotor_m": p_rotor_rod.tolist(), "tip_m": run.tip[-1].tolist(),
+                      "thrust_axis": axis_rod.tolist(), "rotor_out_of_plane_m": float(p_rotor_rod[1]),
+                      "tip_out_of_plane_m": float(run.tip[-1][1]), "residual_speed_mps": run.max_speed,
+                      "wall_s": run.wall_s},
+        "relative_error": {"rotor_position_per_L1": float(np.linalg.norm(p_rotor_pcc - p_rotor_rod)) / s1.length_m,
+                           "tip_position_per_arm_length": float(np.linalg.norm(p_tip_pcc - run.tip[-1])) / L,
+                           "thrust_axis_angle_deg": axis_angle,
+                           "q1": abs(q1 - bends[0]) / abs(bends[0])},
+    }

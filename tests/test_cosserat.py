@@ -78,9 +78,10 @@ def test_the_pcc_chain_of_two_segments_is_the_reduced_models_statics():
         cr.pcc_chain_static(PARAMS, [0.175, 0.175])  # no segment ends at the rotor
 
 
-def test_the_tendon_couple_curls_the_rod_as_pcc_predicts():
-    # A tip couple keeps the bending moment tau along the whole arm: each segment's bend grows by tau / k_i, which
-    # PCC represents exactly up to gravity (measured 0.5% on the tip displacement at 35 cells).
+def test_the_tendon_curls_the_rod_as_pcc_predicts():
+    # The tendon's moment tau along the whole arm (the rod's rest curvature shifted by tau / EI): each segment's
+    # bend grows by tau / k_i, which PCC represents exactly up to gravity (measured 0.5% on the tip displacement
+    # at 35 cells).
     rest = cr.rod_rest_tip(PARAMS, 4)
     case = cr.gravity_case(PARAMS, 0.0, 4, rod_rest=rest, tendon_Nm=2.0, duration_s=0.5)
     pcc, rod = case["pcc"], case["continuum"]
@@ -129,3 +130,17 @@ def test_a_landing_pulse_on_both_arms():
     d_pcc = np.linalg.norm(land["pcc_tip"] - land["pcc_tip"][0], axis=1).max()
     assert d_rod > 0.05  # the pulse lifts the tip by centimetres
     assert d_pcc == pytest.approx(d_rod, rel=0.1)
+
+
+def test_hover_thrust_bends_the_rod_out_of_the_plane_pcc_keeps():
+    # The tilted thrust's part along y of A, f sin(alpha), at s = L_1: a straight cantilever of length L_1 would
+    # move by F_y L_1^3 / (3 EI) there (5.4 mm for the default arm); the pre-curved arm also twists under it
+    # (measured 6.3 mm at 14 and at 35 cells). In its plane the rod keeps PCC's curvature within 0.2%.
+    case = cr.hover_case(PARAMS, 4)
+    pcc, rod, err = case["pcc"], case["continuum"], case["relative_error"]
+    f_y = pcc["thrust_N"] * math.sin(PARAMS.rotor.tilt_rad)
+    straight = f_y * S1.length_m**3 / (3 * EI)
+    assert pcc["rotor_m"][1] == 0.0  # PCC is planar
+    assert straight < rod["rotor_out_of_plane_m"] < 1.3 * straight
+    assert rod["q1_rad"] == pytest.approx(pcc["q1_rad"], rel=0.01)
+    assert 1.0 < err["thrust_axis_angle_deg"] < 2.5
