@@ -16,9 +16,11 @@ The mapping from the vehicle's parameters (``smors_drake.params.load_vehicle()``
   density and EI are both exactly those of the arm;
 * Young's modulus E = EI / I with EI = k_i L_i and I = pi r^4 / 4;
 * density rho = (m_i / L_i) / a^2 (the segment's line density over the meshed area);
-* Poisson's ratio NU = 0.3 (module constant; Euler-Bernoulli EI does not depend on it, linear tetrahedra lock as
-  it nears 0.5, and the clamped root face that cannot contract laterally stiffens the beam a little more the
-  larger it is; ``closed_form_checks`` reports the sensitivity);
+* Poisson's ratio NU = 0 (module constant). Euler-Bernoulli's EI does not depend on it, and at 0 the 3-D beam is
+  closest to the 1-D rod: no anticlastic bending, no stiffening at the clamped root face that cannot contract, and
+  no Poisson locking of the linear tetrahedra (measured on the 70 x 4 x 4 mesh: -16.8% at 0, -20.4% at 0.3,
+  -39.5% at 0.45 against the closed form). With nu = 0 the bent beam does not vary across its width, so two
+  mirrored cells across (``n_width``) suffice and the refinement goes along the arc and through the depth;
 * rest shape: the mesh *is* the rest shape, built along the PCC rest arcs (curvature q0_i / L_i per segment);
 * root clamped: Drake's wall boundary condition (zero displacement, a Dirichlet condition on the FEM nodes) on
   every vertex of the root face x = 0;
@@ -31,6 +33,16 @@ The mapping from the vehicle's parameters (``smors_drake.params.load_vehicle()``
 Drake's DeformableModel holds one material (E, nu, rho) per deformable body. Both segments of the default vehicle
 have EI = 1.2 N m^2 and 0.3 kg/m; a vehicle whose segments differ is refused (two deformable bodies cannot be
 joined to each other in Drake 1.51, only to rigid bodies).
+
+Measured (pydrake 1.51.1, 2 shared cores), the uniform cantilever of the arm (L = 0.35 m, EI = 1.2 N m^2,
+0.3 kg/m) under its own weight against w L^4 / (8 EI) = 4.600 mm, cells along x depth x width:
+70 x 8 x 2: -9.79% (Drake 6 s); 140 x 16 x 2: -2.44% (11 s); 280 x 16 x 2: -0.98% (29 s); and by
+``linear_static_tip`` on the same meshes (Drake's settled tip equals it to <= 1e-4 wherever both ran):
+280 x 32: -0.41%, 560 x 16: -0.61%, 560 x 32: -0.03%. Linear tetrahedra are too stiff in bending until the cells
+are small along the arc *and* through the depth. The default arm under gravity, hub level, tip displacement from
+the rest shape: 6.51 mm (20 cells / 10 cm x 8 deep), 7.04 mm (40 x 16, Drake 70 s), 7.15 mm (80 x 16, Drake
+163 s), and by the direct solve 7.19 mm (80 x 32), 7.18 mm (160 x 16), 7.22 mm (160 x 32); the Cosserat rod
+(cosserat_rod.gravity_case, 10 cells / 10 cm) gives 7.145 mm and PCC 6.579 mm.
 
 Drake's registration takes a Shape, not a VolumeMesh: the tetrahedral mesh is generated here and handed to Drake
 as the contents of a legacy-ASCII .vtk file in memory (``Mesh(InMemoryMesh(MemoryFile(..., ".vtk", ...)))``), which
@@ -272,8 +284,8 @@ def build(spec: BeamSpec, gravity_A=(0.0, 0.0, -STANDARD_GRAVITY_MPS2), time_ste
 
 def settle(spec: BeamSpec, gravity_A=(0.0, 0.0, -STANDARD_GRAVITY_MPS2), time_step_s: float | None = None,
            damping_per_s: float | None = None, material: str = "linear", nu: float = NU,
-           max_time_s: float = 20.0, tol_m: float = 5e-7) -> FemResult:
-    """Advance the clamped beam under gravity until its tip moves less than ``tol_m`` in one step.
+           max_time_s: float = 20.0, tol_mps: float = 2.5e-6) -> FemResult:
+    """Advance the clamped beam under gravity until its tip's mean speed over one step is below ``tol_mps``.
 
     ``time_step_s``: by default 0.02 s for a bare beam and 0.2 s when point masses hang on it. The settled state is
     only a static equilibrium for the bare beam: with a rigid body held by SAP's fixed constraint, Drake 1.51 settles
@@ -302,7 +314,7 @@ def settle(spec: BeamSpec, gravity_A=(0.0, 0.0, -STANDARD_GRAVITY_MPS2), time_st
         now = tip()
         change = float(np.linalg.norm(now - prev))
         prev = now
-        if change < tol_m and steps > 5:
+        if change < tol_mps * time_step_s and steps > 5:
             break
     t = sim.get_context().get_time()
     return FemResult(tip_m=prev, rest_tip_m=verts[tip_face].mean(axis=0), n_vertices=len(verts),
@@ -315,8 +327,8 @@ def linear_static_tip(spec: BeamSpec, gravity_A=(0.0, 0.0, -STANDARD_GRAVITY_MPS
     """An independent check of Drake's settled answer, not a reference of its own: the tip-face centroid's
     displacement (3,) [m] of the *same* mesh and material in small-strain linear elasticity, solved directly
     (K u = f, scipy) with the same clamp, under the beam's own weight (a linear tetrahedron's weight split equally
-    over its four vertices, exactly as its consistent load) and ``tip_force_N`` spread equally over the tip face's
-    vertices (the point masses are not included: their weight is a tip force here)."""
+    over its four vertices, exactly as its consistent load), each point mass's weight and ``tip_force_N`` spread
+    equally over the vertices of their cross-sections (Drake holds each section rigid instead: a local difference)."""
     import scipy.sparse as sparse
     import scipy.sparse.linalg as sparse_linalg
 
@@ -345,8 +357,12 @@ def linear_static_tip(spec: BeamSpec, gravity_A=(0.0, 0.0, -STANDARD_GRAVITY_MPS
     f = np.zeros(n)
     np.add.at(f, dofs, np.tile(np.asarray(gravity_A, float), 4)[None, :] * (spec.density_kg_m3 * vol / 4.0)[:, None])
     tip_face = np.flatnonzero(arc == spec.n_along)
-    for v in tip_face:
-        f[3 * v:3 * v + 3] += np.asarray(tip_force_N, float) / len(tip_face)
+    loads = [(spec.n_along, np.asarray(tip_force_N, float))]
+    loads += [(round(s_m / spec.dl), mass * np.asarray(gravity_A, float)) for s_m, mass in spec.point_masses.items()]
+    for k, force in loads:
+        section = np.flatnonzero(arc == k)
+        for v in section:
+            f[3 * v:3 * v + 3] += force / len(section)
     K = sparse.csr_matrix((Ke.ravel(), (rows.ravel(), cols.ravel())), shape=(n, n))
     free = np.repeat(verts[:, 0] >= 0.25 * spec.dl, 3)  # the clamp of ``build``
     u = np.zeros(n)

@@ -39,7 +39,7 @@ def test_the_mesh_is_positive_symmetric_and_carries_the_arm_mapping():
 
 
 def test_clamped_cantilever_under_its_own_weight_matches_the_closed_form():
-    # 140 cells along x 16 through the depth x 2 across: measured -2.2% against w L^4 / (8 EI) in ~5 s (linear
+    # 140 cells along x 16 through the depth x 2 across: measured -2.44% against w L^4 / (8 EI) in ~11 s (linear
     # tetrahedra are too stiff in bending until fine: -9.8% at 70 x 8); Drake's settled state equals a direct
     # static solve of the same mesh to 1e-4.
     spec = fr.uniform_cantilever(PARAMS, 140, 16)
