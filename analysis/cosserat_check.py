@@ -103,7 +103,9 @@ def landing_from_jump(vehicle=None, log_path=None, jump=JUMP_SCENARIO) -> dict:
         R_WB = Quaternion(quat[j] / np.linalg.norm(quat[j])).rotation()
         F_A[j] = (R_WB @ R_BA).T @ F_W[j, k]
     window = (float(t[i0]) - 0.02, float(t[i1]) + 0.15)
-    return {"scenario": str(jump), "vehicle_file": str(loaded.scenario.vehicle_file), "status": status,
+    repo = JUMP_SCENARIO.parents[1]
+    name = jump.resolve().relative_to(repo) if jump.resolve().is_relative_to(repo) else jump
+    return {"scenario": str(name), "vehicle_file": str(loaded.scenario.vehicle_file), "status": status,
             "params": loaded.params, "soft_arm": 2 * k + 1, "gravity_mps2": loaded.scenario.plant.gravity_mps2,
             "peak_force_N": float(mag[i_peak, k]), "peak_force_A_N": F_A[i_peak].tolist(),
             "peak_time_s": float(t[i_peak]), "contact_s": [float(t[i0]), float(t[i1])], "window_s": list(window),
@@ -591,7 +593,7 @@ def markdown_table(summary) -> str:
                        f"rotor position {_pct(e['rotor_position_per_L1'])} of L_1, tip "
                        f"{_pct(e['tip_position_per_arm_length'])} of L |")
     out += ["", "| PCC segments per arm | coordinates per arm | worst tip error / arm length | worst tip "
-                "displacement error | at the landing's tip force: tip error / L, displacement error |",
+                "displacement error | at the largest tip force compared: tip error / L, displacement error |",
             "| --- | --- | --- | --- | --- |"]
     for label, sp in summary["segments"].items():
         rows = sp["cases"]

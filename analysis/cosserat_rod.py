@@ -382,21 +382,26 @@ def pcc_static(params, pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2, model
         model = ReducedPccModel(params, gravity_mps2=g)
     quat = [math.cos(pitch_rad / 2), 0.0, math.sin(pitch_rad / 2), 0.0]
 
-    def arm_forces(q):
+    force = np.zeros(3) if tip_force_A is None else np.asarray(tip_force_A, float)
+
+    def arm_forces(q, scale):
         model.set_state(ReducedState(np.zeros(3), quat, q))
         f = (model.gravity() + model.elastic())[6:]
-        if tip_force_A is not None:
-            f[:2] -= pcc_tip_jacobian(params, q[0], q[1]).T @ np.asarray(tip_force_A, float)
-        f[:2] -= tendon_Nm
+        f[:2] -= scale * (pcc_tip_jacobian(params, q[0], q[1]).T @ force + tendon_Nm)
         return f
 
+    # Continuation in the load (in 1 / 20 steps from the unloaded arm): a large tip force turns the arm through
+    # its straight shape, which a single solve from the rest shape can miss (the paper design's soft segment 1).
+    q = np.array(params.per_segment("rest_curvature_rad"), float)
+    steps = 20 if (np.any(force) or tendon_Nm) else 1
     with warnings.catch_warnings():  # fsolve warns when xtol is beyond reach; the residual below judges
         warnings.simplefilter("ignore", RuntimeWarning)
-        q = fsolve(arm_forces, np.array(params.per_segment("rest_curvature_rad")), xtol=1e-12)
-    residual = float(np.abs(arm_forces(q)).max())
+        for scale in np.linspace(1.0 / steps, 1.0, steps):
+            q = fsolve(arm_forces, q, args=(scale,), xtol=1e-12)
+    residual = float(np.abs(arm_forces(q, 1.0)).max())
     if residual > 1e-9:
-        raise RuntimeError(f"no PCC static equilibrium at pitch {math.degrees(pitch_rad):g} deg "
-                           f"(residual {residual:.3g} N m)")
+        raise RuntimeError(f"no PCC static equilibrium at pitch {math.degrees(pitch_rad):g} deg, tip force "
+                           f"{force.tolist()} N, tendon {tendon_Nm:g} N m (residual {residual:.3g} N m)")
     return q[:2]
 
 
@@ -426,6 +431,7 @@ def pcc_arm_points(params, q1: float, q2: float, n: int = 40) -> np.ndarray:
 # ----------------------------------------------------------------------------- the checks and the cases
 SETTLED_SPEED_MPS = 1e-3  # m/s: a settled rod's largest node speed (the static cases end at ~1e-5)
 SETTLED_STRAIN = 1e-2  # the largest axial strain of a sound run (~1e-3 under the largest tip force)
+RETRY_SPEED_MPS = 0.1  # m/s: a run slower than this but not settled is creeping, and is settled further
 
 
 def settled(run: RodRun) -> bool:
@@ -509,9 +515,17 @@ def gravity_case(params, pitch_rad: float, elements_per_10cm: int, duration_s: f
     p_pcc, phi_pcc = pcc_tip(params, q1, q2)
     spec = arm_spec(params, elements_per_10cm)
     start = np.where(np.arange(spec.n_cells) < round(s1.length_m / spec.dl), q1 / s1.length_m, q2 / s2.length_m)
-    run = simulate(spec, duration_s, stable_dt(spec, 0.5), gravity=gravity_in_arm_frame(pitch_rad, g),
-                   tip_force=tip_force_A, damping_per_s=damping_for_statics(spec), initial_kappa_per_m=start,
-                   tendon_Nm=tendon_Nm)
+    kw = {"gravity": gravity_in_arm_frame(pitch_rad, g), "tip_force": tip_force_A, "tendon_Nm": tendon_Nm,
+          "damping_per_s": damping_for_statics(spec)}
+    run = simulate(spec, duration_s, stable_dt(spec, 0.5), initial_kappa_per_m=start, **kw)
+    # Still creeping (a soft arm far from PCC's shape settles slower than the damping's design assumes: the paper
+    # design's 10 N case at 2.5e-3 m/s after 0.5 s): go on from where it is, up to three more times. A run that
+    # blew up (``settled``) is not retried.
+    for _ in range(3):
+        if settled(run) or run.max_speed > RETRY_SPEED_MPS:
+            break
+        run = simulate(spec, duration_s, stable_dt(spec, 0.5), initial_directors_position=(run.position,
+                                                                                            run.directors), **kw)
     p_rod, phi_rod = run.tip[-1], tip_angle(run)
     p_pcc_rest, phi_pcc_rest = pcc_tip(params, s1.rest_curvature_rad, s2.rest_curvature_rad)
     p_rod_rest, phi_rod_rest = rod_rest_tip(params, elements_per_10cm) if rod_rest is None else rod_rest
