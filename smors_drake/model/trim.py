@@ -39,13 +39,18 @@ def rest_tip_depths(params: VehicleParams) -> np.ndarray:
 
 
 def solve_hover_trim(params: VehicleParams, p_WB, quat_WB, tip_depth_m=None, model: ReducedPccModel | None = None,
-                     tol: float = 1e-12, gravity_mps2: float | None = None) -> Trim:
-    """Arm curvatures q and inputs u with h(q) = G(q) u at rest and the tips at ``tip_depth_m``.
+                     tol: float = 1e-12, gravity_mps2: float | None = None, external_force=None,
+                     start: Trim | None = None, enforce_limits: bool = True) -> Trim:
+    """Arm curvatures q and inputs u with h(q) = G(q) u + Q_ext at rest and the tips at ``tip_depth_m``.
 
     15 unknowns (6 curvatures, 9 inputs), 15 equations (12 equations of motion
     with nu = nu' = 0, 3 tip depths); default tip depths: those of the rest shape.
     Gravity: that of ``model``, else ``gravity_mps2`` (default: standard gravity).
-    Solved by Levenberg-Marquardt from the rest shape and the static hover thrust.
+    ``external_force``: None, or a callable of the model (its state set) returning the 12 generalized
+    forces Q_ext [N, N m] of loads on the vehicle (e.g. ``model.end_effector_jacobian().T @ f_tips``: a held
+    object's weight at the tips). Solved by Levenberg-Marquardt from ``start`` (a ``Trim``, e.g. on the
+    branch wanted where one tip depth has two shapes), else from the rest shape and the static hover thrust.
+    ``enforce_limits=False`` returns a trim beyond the thrust and tendon limits (for maps that judge them).
     """
     if model is None:
         model = ReducedPccModel(params, gravity_mps2=STANDARD_GRAVITY_MPS2 if gravity_mps2 is None else gravity_mps2)
@@ -54,13 +59,16 @@ def solve_hover_trim(params: VehicleParams, p_WB, quat_WB, tip_depth_m=None, mod
     q0 = np.array(params.per_segment("rest_curvature_rad"))
     target = rest_tip_depths(params) if tip_depth_m is None else np.asarray(tip_depth_m, float)
     f_hover = params.total_mass_kg() * model.gravity_mps2 / (6 * np.cos(params.rotor.tilt_rad))
-    x0 = np.concatenate([q0, np.full(6, f_hover), np.zeros(3)])
+    x0 = np.concatenate([q0, np.full(6, f_hover), np.zeros(3)]) if start is None else np.concatenate(
+        [np.asarray(start.state.q_arms, float), np.asarray(start.u, float)])
     scale = np.concatenate([np.full(N_BODY, 1.0), np.full(6, 1.0), np.full(3, 10.0)])
 
     def residual(x):
         model.set_state(ReducedState(p_WB, quat_WB, x[:6]))
         h = model.gravity() + model.elastic()
         eom = h - model.input_matrix() @ x[6:]
+        if external_force is not None:
+            eom = eom - external_force(model)
         return np.concatenate([eom, tip_depths(params, x[:6]) - target]) * scale
 
     sol = least_squares(residual, x0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
@@ -74,6 +82,8 @@ def solve_hover_trim(params: VehicleParams, p_WB, quat_WB, tip_depth_m=None, mod
                              f"(the rest shape's: [{', '.join(f'{d:.3f}' for d in rest_tip_depths(params))}] m): "
                              f"the arms cannot hold that shape in the air (residual {res:.3g})")
     u = sol.x[6:]
+    if not enforce_limits:
+        return Trim(ReducedState(p_WB, quat_WB, sol.x[:6]), u, target, res)
     r, tau_max = params.rotor, params.soft_arm.tendon_torque_max_Nm
     if u[:6].min() < r.thrust_min_N - 1e-9 or u[:6].max() > r.thrust_max_N + 1e-9:
         raise TrimInfeasible(f"hover needs rotor thrusts of {u[:6].min():.3g}-{u[:6].max():.3g} N, outside "
