@@ -97,3 +97,53 @@ def caging_figure(geom, grid: dict, path, recommended: dict | None, shown: dict 
         ax1.set_axis_off()
         ax1.text(0.5, 0.5, "no sphere is caged on this map", ha="center", transform=ax1.transAxes)
     save_figure(fig, path)
+
+
+def loaded_caging_figure(path, panels: list[dict]) -> None:
+    """The loaded caging map (``evaluation.loaded_caging``), one row per vehicle. Left: over the sphere radius
+    and the hover tendon torque (no object, the hover curve's parameter), the spheres caged on the hover shape
+    (grey) and those held with the object's weight inside every limit (coloured by the tip-depth target), with
+    the tendon limit, the tip-depth fold and the thrust limit of the hover curve. Right: the side view of the
+    held grasp. Each panel: {"name", "geom", "weightless", "loaded", "rec" (``recommend_grasp`` or None),
+    "rest" (its ``CageResult`` under load, or None)}."""
+    fig, axes = plt.subplots(len(panels), 2, figsize=(13, 5.2 * len(panels)), constrained_layout=True,
+                             squeeze=False)
+    for (ax, ax1), panel in zip(axes, panels, strict=True):
+        geom, w0, wl, rec = panel["geom"], panel["weightless"], panel["loaded"], panel["rec"]
+        R_mm, tau = 1e3 * w0["radius_m"], w0["tau_Nm"]
+        curve = w0["curve"]
+        ax.pcolormesh(R_mm, tau, np.where(w0["caged_hover"], 1.0, np.nan), shading="nearest", cmap="Greys",
+                      vmin=0.0, vmax=2.0)
+        depth = np.where(wl["held"], curve["tip_depth_m"][:, None] * 1e3 + 0 * R_mm[None], np.nan)
+        im = ax.pcolormesh(R_mm, tau, depth, shading="nearest", cmap="viridis")
+        fig.colorbar(im, ax=ax, label="tip-depth target of the held trims [mm]")
+        ax.plot([], [], "s", color="0.5", label="caged on the hover shape, no weight")
+        ax.axhline(geom.tendon_torque_max_Nm, color="tab:red", lw=1.2,
+                   label=f"tendon limit {geom.tendon_torque_max_Nm:g} N m")
+        fold = int(np.argmax(curve["tip_depth_m"]))
+        ax.axhline(tau[fold], color="k", ls="--", lw=1.2,
+                   label=f"tip-depth fold: w = {1e3 * curve['tip_depth_m'][fold]:.0f} mm at {tau[fold]:.2f} N m")
+        over = np.flatnonzero(curve["thrusts_N"].max(axis=1) > panel["thrust_max_N"])
+        if len(over):
+            ax.axhline(tau[over[0]], color="tab:purple", ls=":", lw=1.5,
+                       label=f"hover (no object) above the thrust limit from {tau[over[0]]:.2f} N m")
+        if rec is not None:
+            ax.plot(1e3 * rec["radius_m"], rec["hover_tau_Nm"], "*", color="white", mec="k", ms=14,
+                    label=f"recommended: R = {1e3 * rec['radius_m']:.0f} mm, {rec['mass_kg']:.2f} kg, "
+                          f"w = {1e3 * rec['tip_depth_target_m']:.0f} mm")
+        ax.set_xlabel("sphere radius R [mm]")
+        ax.set_ylabel("hover tendon torque, no object [N m]")
+        ax.set_title(f"{panel['name']}: spheres held in hover with {wl['mass_kg']:.2f} kg on the arms "
+                     f"(tip depth held)", fontsize=9)
+        ax.set_ylim(tau[0] - 0.1, tau[-1] + 0.35 * (tau[-1] - tau[0]))
+        ax.legend(loc="upper right", fontsize=7)
+        ax.grid(alpha=0.3)
+        if rec is not None and panel["rest"] is not None:
+            _side_view(ax1, geom, {"rest": panel["rest"]},
+                       f"held: tendon {rec['held_tau_Nm']:.2f} N m, thrusts up to {max(rec['thrusts_N']):.2f} N, "
+                       f"object centre {1e3 * rec['object_depth_m']:.0f} mm below O_B")
+        else:
+            ax1.set_axis_off()
+            ax1.text(0.5, 0.5, f"{panel['name']}: no sphere of {wl['mass_kg']:.2f} kg is held in hover\n"
+                               "within the limits", ha="center", transform=ax1.transAxes)
+    save_figure(fig, path)
