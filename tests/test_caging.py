@@ -126,3 +126,99 @@ def test_the_figure_passes_the_layout_check(default, tmp_path, monkeypatch):
     rec = recommend_object(g, grid, -3.0, 9.0)
     caging_figure(g, grid, tmp_path / "caging_map.png", None, rec, hover_tau_Nm=5.5)
     assert (tmp_path / "caging_map.png").stat().st_size > 10_000
+
+
+# ---------------------------------------------------------------- the loaded map (hover trim, object weight)
+GRASP = Path(__file__).resolve().parents[1] / "diagrams" / "vehicles" / "grasp.yaml"
+
+
+def _loaded():
+    from smors_drake.evaluation import loaded_caging
+
+    return loaded_caging
+
+
+def test_the_hover_shape_without_thrust_or_weight_is_the_unloaded_one(default):
+    """With no gravity the hover trim needs no thrust, and its shape is the unloaded map's q0 + tau / k."""
+    lc = _loaded()
+    params, _, g = default
+    weightless = ReducedPccModel(params, gravity_mps2=0.0)
+    for tau in (-2.0, 0.0, 3.0, 5.2):
+        trim = lc.hover_equilibrium(weightless, tau)
+        np.testing.assert_allclose(trim.u[:6], 0.0, atol=1e-9)
+        np.testing.assert_allclose(trim.state.q_arms[:2], curvatures_for_tau(g, tau), atol=1e-10)
+        np.testing.assert_allclose(trim.state.q_arms, list(curvatures_for_tau(g, tau)) * 3, atol=1e-10)
+
+
+def test_the_contact_force_at_the_tip_is_the_end_effector_jacobians(default):
+    """The planar contact Jacobian at the tip, with the hub level, is ``ReducedPccModel.end_effector_jacobian``."""
+    lc = _loaded()
+    _, model, g = default
+    q = np.array([1.2, 1.3, 1.1, 1.4, 1.25, 1.35])
+    model.set_state(lc._state(q))
+    F = np.array([0.7, -1.1])
+    f = np.concatenate([F[0] * np.array([math.cos(a), math.sin(a), 0.0]) + [0.0, 0.0, F[1]]
+                        for a in (0.0, 2 * math.pi / 3, 4 * math.pi / 3)])
+    np.testing.assert_allclose(lc.contact_generalized_force(g, q, 2, 1.0, F), model.end_effector_jacobian().T @ f,
+                               atol=1e-8)
+
+
+def test_the_tip_depth_folds_where_the_arms_start_to_cage(default):
+    """Along the default vehicle's hover curve the tips first go down, then up: the fold (the tip-depth task
+    singular) lies between 4 and 5 N m, and the sphere the unloaded map recommends is caged beyond it only."""
+    lc = _loaded()
+    _, model, g = default
+    curve = lc.hover_curve(model, np.arange(3.5, 6.01, 0.25))
+    fold = curve["tau_Nm"][np.argmax(curve["tip_depth_m"])]
+    assert 4.0 < fold < 5.0
+    assert curve["dw_dtau_m_per_Nm"][0] > 0 > curve["dw_dtau_m_per_Nm"][-1]
+    caged = [lc.judge(g, model.params, t, 0.1225).cage.caged for t in curve["trims"]]
+    assert any(caged) and all(tau > fold for tau, c in zip(curve["tau_Nm"], caged, strict=True) if c)
+
+
+def test_the_weight_opens_the_arms_and_adds_thrust(default):
+    """A 0.1 kg sphere on the tip pads of the default arms (5.5 N m, hover, tendon held): q_1 falls, the tips
+    move out, and the thrusts carry the extra m g (vertical thrust components; the rotors' tilt is fixed)."""
+    lc = _loaded()
+    _, model, g = default
+    start = lc.hover_equilibrium(model, 5.5)
+    assert start.u[:6].max() < 9.0
+    held = lc.held_trim(model, g, start, 0.12, 0.1, hold="tendon")
+    assert held.trim is not None and held.iterations >= 1
+    dq1 = held.trim.state.q_arms[0] - start.state.q_arms[0]
+    assert dq1 < -0.01  # a sign bug (the weight pulling the arms shut) fails here
+    tip0 = arm_arcs(g, *start.state.q_arms[:2])[2]
+    tip1 = arm_arcs(g, *held.trim.state.q_arms[:2])[2]
+    assert tip1[0] > tip0[0] + 1e-3
+    model.set_state(held.trim.state)
+    G = model.input_matrix()
+    lift = G[2, :6] @ held.trim.u[:6]
+    model.set_state(start.state)
+    assert lift - model.input_matrix()[2, :6] @ start.u[:6] > 0.3 * 0.1 * 9.81
+
+
+# The grasp analysis/caging_map.py --loaded recommends (analysis/README.md): R, mass, hover tendon torque.
+RECOMMENDED = {"radius_m": 0.11, "mass_kg": 0.327, "hover_tau_Nm": 4.75}
+
+
+def test_the_grasp_vehicle_holds_the_recommended_object_and_the_default_does_not(default):
+    """On the grasp vehicle the recommended sphere, with its weight and the tip depth held, is caged in hover
+    inside every limit (thrust, tendon, full actuation) on the tip-depth curve's far branch; on the default
+    vehicle (3 N m) the same sphere is held at no hover torque."""
+    lc = _loaded()
+    params = load_vehicle(GRASP)
+    model = ReducedPccModel(params)
+    g = ArmGeometry.from_params(params, full_actuation_q1(model))
+    R, m = RECOMMENDED["radius_m"], RECOMMENDED["mass_kg"]
+    start = lc.hover_equilibrium(model, RECOMMENDED["hover_tau_Nm"])
+    point = lc.held_trim(model, g, start, R, m)
+    assert point.held, point.reason
+    assert point.cage.contact_part == "tip pad" and point.cage.contact_below_equator_rad > math.radians(30)
+    np.testing.assert_allclose(point.trim.tip_depth_m, start.tip_depth_m, atol=1e-9)  # the arm task holds it
+    assert params.rotor.thrust_min_N < point.trim.u[:6].min() and point.trim.u[:6].max() < params.rotor.thrust_max_N
+    assert abs(point.trim.u[6]) < params.soft_arm.tendon_torque_max_Nm
+    assert point.cage.rotor_clearance_m > 0.05 and point.cage.hub_clearance_m > 0.05
+    assert not lc.held_trim(model, g, start, R, 2.5 * m).held  # the mass has a margin, not an infinite one
+    _, default_model, dg = default
+    curve = lc.hover_curve(default_model, np.arange(0.0, 6.01, 0.5))
+    assert not any(lc.held_trim(default_model, dg, t, R, m).held for t in curve["trims"])
