@@ -115,8 +115,9 @@ def loaded_caging_figure(path, panels: list[dict]) -> None:
         ax.pcolormesh(R_mm, tau, np.where(w0["caged_hover"], 1.0, np.nan), shading="nearest", cmap="Greys",
                       vmin=0.0, vmax=2.0)
         depth = np.where(wl["held"], curve["tip_depth_m"][:, None] * 1e3 + 0 * R_mm[None], np.nan)
-        im = ax.pcolormesh(R_mm, tau, depth, shading="nearest", cmap="viridis")
-        fig.colorbar(im, ax=ax, label="tip-depth target of the held trims [mm]")
+        if wl["held"].any():
+            im = ax.pcolormesh(R_mm, tau, depth, shading="nearest", cmap="viridis")
+            fig.colorbar(im, ax=ax, label="tip-depth target of the held trims [mm]")
         ax.plot([], [], "s", color="0.5", label="caged on the hover shape, no weight")
         ax.axhline(geom.tendon_torque_max_Nm, color="tab:red", lw=1.2,
                    label=f"tendon limit {geom.tendon_torque_max_Nm:g} N m")
@@ -129,7 +130,8 @@ def loaded_caging_figure(path, panels: list[dict]) -> None:
                        label=f"hover (no object) above the thrust limit from {tau[over[0]]:.2f} N m")
         if rec is not None:
             ax.plot(1e3 * rec["radius_m"], rec["hover_tau_Nm"], "*", color="white", mec="k", ms=14,
-                    label=f"recommended: R = {1e3 * rec['radius_m']:.0f} mm, {rec['mass_kg']:.2f} kg, "
+                    label=f"recommended: R = {1e3 * rec['radius_m']:.0f} mm, {rec['mass_kg']:.2f} kg (half the "
+                          f"{rec['largest_held_mass_kg']:.2f} kg held there), "
                           f"w = {1e3 * rec['tip_depth_target_m']:.0f} mm")
         ax.set_xlabel("sphere radius R [mm]")
         ax.set_ylabel("hover tendon torque, no object [N m]")
