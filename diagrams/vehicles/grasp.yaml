@@ -3,7 +3,9 @@
 # weight on the arms (R = 110 mm, 0.33 kg, margins there). Each change alone holds no 0.2 kg sphere:
 # with the 3 N m winch these legs cage only near the tip-depth fold, where no trim holds the load; the
 # default legs with a 6 N m winch let the weight push the sphere through the tips or need more than the
-# 9 N thrust limit. Only these keys differ from smors_drake/data/default_vehicle.yaml.
+# 9 N thrust limit. Fly it with the impedance arm (controller.gains.arm_control: impedance): with the
+# paper's PFL tip-depth task its hover is unstable (max Re 948.5 1/s; analysis/README.md, the loaded map).
+# Only these keys differ from smors_drake/data/default_vehicle.yaml.
 soft_arm:
   segment2:
     # m, L_2: 0.25 (0.15 on the default). The tips reach 0.32 m below the roots instead of 0.24, so the

@@ -49,7 +49,8 @@ from smors_drake.pcc import RIGID_ARMS, SOFT_ARMS, rigid_arm_pose, soft_arm_pose
 __all__ = ["ArmGeometry", "CageProfile", "CageResult", "curvatures_for_tau", "tau_for_segment1_curvature",
            "arm_arcs", "arm_centreline", "arm_clearance", "rotor_clearance", "cage_profile", "cage",
            "band_at_tau", "caging_map", "recommend_object", "full_actuation_q1", "closing_rotor_clearance",
-           "hover_thrusts", "hover_limit_tau", "loaded_curvatures", "first_caging_torque", "caging_study"]
+           "hover_thrusts", "hover_limit_tau", "loaded_curvatures", "first_caging_torque", "caging_study",
+           "true_runs", "widest_run"]
 
 ARM_PARTS = ("segment 1", "segment 2", "tip pad", "hub", "rotor disc")
 DEPTH_STEP_M = 2.5e-4  # m, the depth grid of a profile; the resting depth is then refined by Brent's method
@@ -328,19 +329,39 @@ def band_at_tau(geom: ArmGeometry, profile: CageProfile, radii, caged=None) -> l
                 hi = mid
         return lo if c_lo else hi
 
-    out, k = [], 0
-    while k < len(radii):
-        if not caged[k]:
-            k += 1
-            continue
-        start = k
-        while k + 1 < len(radii) and caged[k + 1]:
-            k += 1
+    out = []
+    for start, k in true_runs(caged):
         lo = edge(radii[start - 1], radii[start]) if start > 0 else radii[start]
         hi = edge(radii[k], radii[k + 1]) if k + 1 < len(radii) else radii[k]
         out.append((float(lo), float(hi)))
-        k += 1
     return out
+
+
+def widest_run(mask, taus) -> tuple[int, int, int] | None:
+    """(column, first row, last row) of the widest run of True down a column of ``mask`` (n_tau, n_R), its width
+    measured in ``taus`` (the first of equal widths); None if ``mask`` has no True."""
+    best = None
+    for b in range(mask.shape[1]):
+        for start, stop in true_runs(mask[:, b]):
+            width = taus[stop] - taus[start]
+            if best is None or width > best[0] + 1e-12:
+                best = (width, b, start, stop)
+    return None if best is None else best[1:]
+
+
+def true_runs(mask) -> list[tuple[int, int]]:
+    """(first, last) index of each run of True in ``mask``, in order."""
+    runs, k = [], 0
+    while k < len(mask):
+        if not mask[k]:
+            k += 1
+            continue
+        start = k
+        while k + 1 < len(mask) and mask[k + 1]:
+            k += 1
+        runs.append((start, k))
+        k += 1
+    return runs
 
 
 def caging_map(geom: ArmGeometry, taus, radii) -> dict:
@@ -376,24 +397,10 @@ def recommend_object(geom: ArmGeometry, grid: dict, tau_lo: float, tau_hi: float
     """
     taus, radii, caged = grid["tau_Nm"], grid["radius_m"], grid["caged"]
     inside = (taus >= tau_lo) & (taus <= tau_hi)
-    best = None
-    for b in range(len(radii)):
-        column = caged[:, b] & inside
-        k = 0
-        while k < len(taus):  # each run of caging torques
-            if not column[k]:
-                k += 1
-                continue
-            start = k
-            while k + 1 < len(taus) and column[k + 1]:
-                k += 1
-            width = taus[k] - taus[start]
-            if best is None or width > best[0] + 1e-12:
-                best = (width, b, start, k)
-            k += 1
+    best = widest_run(caged & inside[:, None], taus)
     if best is None:
         return None
-    _, b, start, stop = best
+    b, start, stop = best
     R = float(radii[b])
 
     def caged_at(tau):

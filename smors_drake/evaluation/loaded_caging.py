@@ -49,6 +49,7 @@ from smors_drake.evaluation.caging import (
     cage_profile,
     full_actuation_q1,
     rotor_clearance,
+    widest_run,
 )
 from smors_drake.model.reduced import N_BODY, ReducedPccModel, ReducedState
 from smors_drake.model.trim import Trim, TrimInfeasible, solve_hover_trim, tip_depths
@@ -296,19 +297,6 @@ def largest_held_mass(model, geom, start: Trim, radius_m: float, m_hi: float = 5
     return lo
 
 
-def _runs(column):
-    """(start, stop) index pairs of the runs of True in a boolean vector."""
-    out, k = [], 0
-    while k < len(column):
-        if column[k]:
-            start = k
-            while k + 1 < len(column) and column[k + 1]:
-                k += 1
-            out.append((start, k))
-        k += 1
-    return out
-
-
 def recommend_grasp(model, geom, grid: dict, load_factor: float = 2.0) -> dict | None:
     """The grasp the map recommends: the radius with the widest run of hover tendon torques where it is
     held (``grid["held"]``, at the grid's mass), held at the run's middle grid torque; there its trim (tip
@@ -317,15 +305,10 @@ def recommend_grasp(model, geom, grid: dict, load_factor: float = 2.0) -> dict |
     while the arms close along the hover curve) and the mass: the largest held mass there divided by
     ``load_factor`` (2: the lift and carry may accelerate the object by up to 1 g). None if nothing is held."""
     held, taus, radii = grid["held"], grid["tau_Nm"], grid["radius_m"]
-    best = None
-    for b in range(len(radii)):
-        for start, stop in _runs(held[:, b]):
-            width = taus[stop] - taus[start]
-            if best is None or width > best[0] + 1e-12:
-                best = (width, b, start, stop)
+    best = widest_run(held, taus)
     if best is None:
         return None
-    _, b, start, stop = best
+    b, start, stop = best
     R, a = float(radii[b]), (start + stop) // 2
     curve = grid["curve"]
     trim0 = curve["trims"][a]
