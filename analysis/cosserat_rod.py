@@ -121,6 +121,12 @@ def gravity_in_arm_frame(pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2) -> 
     return R_WB.T @ np.array([0.0, 0.0, -g])
 
 
+def pcc_cell_curvatures(params, spec: RodSpec, q1: float, q2: float) -> np.ndarray:
+    """The rod's cell curvatures (n) of the PCC arm with bends (q_1, q_2): q_i / L_i on segment i's cells."""
+    s1, s2 = params.segments
+    return np.where(np.arange(spec.n_cells) < round(s1.length_m / spec.dl), q1 / s1.length_m, q2 / s2.length_m)
+
+
 def arc_shape(spec: RodSpec, kappa_per_m: np.ndarray):
     """Node positions (3, n+2) and element directors (3, 3, n+1) of the planar rod with cell curvatures
     ``kappa_per_m`` (downwards positive): the clamped first element along x with its midpoint at the origin,
@@ -359,21 +365,14 @@ def zero_crossing_frequency(t: np.ndarray, y: np.ndarray) -> float:
 
 
 # ----------------------------------------------------------------------------- the PCC side
-def pcc_tip_jacobian(params, q1: float, q2: float, h: float = 1e-6) -> np.ndarray:
-    """d p_tip / d(q_1, q_2) (3 x 2) in A [m/rad], central differences of the closed-form tip."""
-    cols = [(pcc_tip(params, q1 + h * e[0], q2 + h * e[1])[0] - pcc_tip(params, q1 - h * e[0], q2 - h * e[1])[0])
-            / (2 * h) for e in ((1.0, 0.0), (0.0, 1.0))]
-    return np.column_stack(cols)
-
-
 def pcc_static(params, pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2, model=None, tip_force_A=None,
                tendon_Nm: float = 0.0) -> np.ndarray:
     """Curvatures (q_1, q_2) [rad] of soft arm 1 in the reduced PCC model's static equilibrium under gravity with
     the hub clamped at R_WB = R_y(pitch): the arm rows of g_q(q) + K (q - q0) = J_tip^T F = 0 (the hub rows are
     the holding reaction). g_q is the model's own, so its masses are where the PCC plant puts them: each segment's
     mass at its chord midpoint, the rotor at the end of segment 1, the tip pad at the end of segment 2.
-    ``tip_force_A``: a force [N] on arm 1's tip, in A (J_tip^T F its generalised force); ``tendon_Nm``: arm 1's
-    tendon torque (the generalised force tau on q_1 and q_2, the model's input matrix)."""
+    ``tip_force_A``: a force [N] on arm 1's tip, in A (J_tip^T F its generalised force, J_tip the model's);
+    ``tendon_Nm``: arm 1's tendon torque (the generalised force tau on q_1 and q_2, the model's input matrix)."""
     from scipy.optimize import fsolve
 
     from smors_drake.model.reduced import ReducedPccModel, ReducedState
@@ -387,7 +386,8 @@ def pcc_static(params, pitch_rad: float, g: float = STANDARD_GRAVITY_MPS2, model
     def arm_forces(q, scale):
         model.set_state(ReducedState(np.zeros(3), quat, q))
         f = (model.gravity() + model.elastic())[6:]
-        f[:2] -= scale * (pcc_tip_jacobian(params, q[0], q[1]).T @ force + tendon_Nm)
+        J_A = model.state.R_WB.T @ model.end_effector_jacobian()[0:3, 6:8]  # arm 1's tip; A = B (arm yaw 0)
+        f[:2] -= scale * (J_A.T @ force + tendon_Nm)
         return f
 
     # Continuation in the load (in 1 / 20 steps from the unloaded arm): a large tip force turns the arm through
@@ -514,7 +514,7 @@ def gravity_case(params, pitch_rad: float, elements_per_10cm: int, duration_s: f
         q1, q2 = pcc_static(params, pitch_rad, g, model, tip_force_A, tendon_Nm)
     p_pcc, phi_pcc = pcc_tip(params, q1, q2)
     spec = arm_spec(params, elements_per_10cm)
-    start = np.where(np.arange(spec.n_cells) < round(s1.length_m / spec.dl), q1 / s1.length_m, q2 / s2.length_m)
+    start = pcc_cell_curvatures(params, spec, q1, q2)
     kw = {"gravity": gravity_in_arm_frame(pitch_rad, g), "tip_force": tip_force_A, "tendon_Nm": tendon_Nm,
           "damping_per_s": damping_for_statics(spec)}
     run = simulate(spec, duration_s, stable_dt(spec, 0.5), initial_kappa_per_m=start, **kw)
@@ -646,17 +646,17 @@ def rod_modes(params, elements_per_10cm: int, duration_s: float = 2.0, tip_speed
     freqs, amp = _sinusoid_fit(run.t, np.hstack([bends, cells]), peaks)
     order = np.argsort(freqs)
     freqs, amp = freqs[order], amp[order]
-    shapes, kappa = [], []
+    shapes, kappa, imaginary = [], [], []
     for k in range(2):
         a = amp[k] * np.exp(-1j * np.angle(amp[k][np.abs(amp[k][:2]).argmax()]))  # the larger segment real > 0
-        shape = a[:2].real / np.abs(a[:2]).max()
-        shapes.append(shape)
-        kappa.append(a[2:].real / np.abs(a[:2]).max())
+        scale = np.abs(a[:2]).max()
+        shapes.append(a[:2].real / scale)
+        kappa.append(a[2:].real / scale)
+        imaginary.append(np.abs(a[:2].imag).max() / scale)
     return {"n_cells": spec.n_cells, "frequencies_Hz": freqs[:2].tolist(), "all_fitted_Hz": freqs.tolist(),
             "shapes": np.array(shapes).T, "kappa_shapes_per_m": np.array(kappa).T,
             "cell_centres_m": (np.arange(spec.n_cells) + 0.5) * spec.dl, "wall_s": run.wall_s,
-            "imaginary_part_max": float(max(np.abs((amp[k][:2] * np.exp(-1j * np.angle(amp[k][np.abs(
-                amp[k][:2]).argmax()]))).imag).max() / np.abs(amp[k][:2]).max() for k in range(2)))}
+            "imaginary_part_max": float(max(imaginary))}
 
 
 def modal_assurance(a, b) -> float:
@@ -697,9 +697,7 @@ def landing_case(params, elements_per_10cm: int, t_s, force_A_of_t, g: float, se
     Returns the time, the force, both models' segment bends and tips."""
     spec = arm_spec(params, elements_per_10cm)
     q_start = pcc_static(params, 0.0, g)
-    n1 = round(params.segments[0].length_m / spec.dl)
-    start = np.where(np.arange(spec.n_cells) < n1, q_start[0] / params.segments[0].length_m,
-                     q_start[1] / params.segments[1].length_m)
+    start = pcc_cell_curvatures(params, spec, *q_start)
     dt = stable_dt(spec, 0.5)
     grav = gravity_in_arm_frame(0.0, g)
     settled = simulate(spec, settle_s, dt, gravity=grav, damping_per_s=damping_for_statics(spec),
@@ -794,7 +792,7 @@ def hover_case(params, elements_per_10cm: int, g: float = STANDARD_GRAVITY_MPS2,
 
     spec = arm_spec(params, elements_per_10cm)
     n1 = round(s1.length_m / spec.dl)
-    start = np.where(np.arange(spec.n_cells) < n1, q1 / s1.length_m, q2 / params.segments[1].length_m)
+    start = pcc_cell_curvatures(params, spec, q1, q2)
     run = simulate(spec, duration_s, stable_dt(spec, 0.5), gravity=gravity_in_arm_frame(0.0, g),
                    damping_per_s=damping_for_statics(spec), initial_kappa_per_m=start, tendon_Nm=tau1,
                    rotor_thrust=(f1, alpha, drag))
