@@ -12,9 +12,10 @@ EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
 EXIT_LOST_TRACKING = 4
 EXIT_GROUND_STRIKE = 5
+EXIT_DROPPED = 6  # a grasp (reference: !PickAndPlace) did not hold its object through the carry
 EXIT_INTERRUPTED = 130
 EXIT_CODES = {"ok": 0, "diverged": EXIT_DIVERGED, "lost_tracking": EXIT_LOST_TRACKING,
-              "ground_strike": EXIT_GROUND_STRIKE, "interrupted": EXIT_INTERRUPTED}
+              "ground_strike": EXIT_GROUND_STRIKE, "interrupted": EXIT_INTERRUPTED, "dropped": EXIT_DROPPED}
 
 
 # Top-level keys only a scenario file has (a study and a sweep name theirs through base_scenario)
@@ -292,6 +293,7 @@ EXIT_HELP = """exit codes:
   3    the run diverged (non-finite state or solver failure), or a sweep point failed to run
   4    lost tracking: the run met its position or attitude error limit (limits:)
   5    ground strike: the hub or a rotor disc touched the ground
+  6    dropped: a grasp (reference: !PickAndPlace) did not hold its object from the hold to the end of the carry
   130  interrupted (Ctrl-C); what was finished is kept"""
 
 

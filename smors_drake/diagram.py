@@ -5,7 +5,7 @@ Every diagram has the plant and a logger of its state. The scenario's variant pa
 
     plant.kind.add_to_builder             -> a PlantPart: state, tip contact and the inputs of the plant
                                              (!MultibodyChain: the MultibodyPlant + SceneGraph; !ReducedCoordinates)
-    reference.add_to_builder              -> the 33-vector reference port
+    reference.add_to_builder              -> the 36-vector reference port
     controller.add_to_builder(reference)  -> the 9-vector command port, or None (passive)
 
 and a commanded vehicle gets its actuators, whose applied signals the plant part takes:

@@ -14,9 +14,12 @@ import numpy as np
 class Layout:
     """A flat vector made of named fields of fixed sizes."""
 
-    def __init__(self, name: str, fields):
+    def __init__(self, name: str, fields, zero_default=()):
         self.name = name
         self.fields = tuple((str(n), int(k)) for n, k in fields)
+        # fields ``pack`` fills with zeros when not given (a field added later: what was written before it
+        # still packs, to the same meaning)
+        self.zero_default = frozenset(zero_default)
         self._start, start = {}, 0
         for field_name, size in self.fields:
             self._start[field_name] = start
@@ -38,14 +41,15 @@ class Layout:
         return tuple(name if size == 1 else f"{name}[{k}]" for name, size in self.fields for k in range(size))
 
     def pack(self, **values) -> np.ndarray:
-        """The vector from every field's value (scalars or arrays of the field's size)."""
-        missing = set(self._start) - set(values)
+        """The vector from every field's value (scalars or arrays of the field's size; ``zero_default``
+        fields may be left out)."""
+        missing = set(self._start) - set(values) - self.zero_default
         extra = set(values) - set(self._start)
         if missing or extra:
             raise ValueError(f"{self.name}: missing fields {sorted(missing)}, unknown fields {sorted(extra)}")
         out = np.empty(self.size)
         for name, size in self.fields:
-            v = np.ravel(np.asarray(values[name], dtype=float))
+            v = np.ravel(np.asarray(values.get(name, np.zeros(size)), dtype=float))
             if v.size != size:
                 raise ValueError(f"{self.name}.{name}: expected {size} values, got {v.size}")
             out[self.slice(name)] = v
@@ -62,13 +66,14 @@ class Layout:
 REDUCED_STATE = Layout("reduced_state", (
     ("p_WB", 3), ("quat_WB", 4), ("q_arms", 6), ("v_WB", 3), ("w_B", 3), ("qdot_arms", 6)))
 
-# The controller's reference (33): p_d (m, W), v_d (m/s, W), a_d (m/s^2, W), R_d (row-major
+# The controller's reference (36): p_d (m, W), v_d (m/s, W), a_d (m/s^2, W), R_d (row-major
 # rotation world <- desired), w_d (rad/s, desired body frame), wdot_d (rad/s^2), and the arm
 # end-effector targets: the tip depth of each soft arm below its root in its bending plane
-# (the "second component" of eq. endeffpos) and its first two derivatives (m, m/s, m/s^2).
+# (the "second component" of eq. endeffpos) and its first two derivatives (m, m/s, m/s^2), and a
+# tendon torque added to each impedance arm's (N m; zero but in a grasp: control.gains, arm_control).
 REFERENCE = Layout("reference", (
     ("p_d", 3), ("v_d", 3), ("a_d", 3), ("R_d", 9), ("w_d", 3), ("wdot_d", 3),
-    ("w_end_d", 3), ("w_end_dot_d", 3), ("w_end_ddot_d", 3)))
+    ("w_end_d", 3), ("w_end_dot_d", 3), ("w_end_ddot_d", 3), ("tendon_ff", 3)), zero_default=("tendon_ff",))
 
 # The compiled law's configuration: gains, feedforward, limits, QP weights and modes.
 CONTROL_CONFIG = Layout("control_config", (

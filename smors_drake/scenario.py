@@ -26,6 +26,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 import smors_drake.variants  # noqa: F401 (registers the built-in kinds: they live below this loader)
 from smors_drake.evaluation.series import RunLimits
+from smors_drake.model.grasp_object import GraspObject
 from smors_drake.model.plant import ARM_MODELS, DEFAULT_TIME_STEP_S, ChainSettings
 from smors_drake.params import STANDARD_GRAVITY_MPS2, VehicleParams, load_vehicle
 from smors_drake.systems.disturbance import WindGust
@@ -142,6 +143,8 @@ class Scenario:
     limits: RunLimits = dataclasses.field(default_factory=RunLimits)  # when the run has failed
     # A 1 - cosine gust on the hub (systems.disturbance); zero duration or force: none.
     wind_gust: WindGust = dataclasses.field(default_factory=WindGust)
+    # A free object on the ground for the arms to grasp (model.grasp_object); shape "none": no object.
+    object: GraspObject = dataclasses.field(default_factory=GraspObject)
     # What drives the vehicle: a registered controller kind (tag), e.g. !PaperController {...};
     # !Passive {} for none. Required in a scenario file.
     controller: typing.Any = None
@@ -259,6 +262,9 @@ def validate_scenario(loaded: LoadedScenario, filename: str) -> None:
         c.require(omega * step <= STEP_STABILITY, "plant.time_step_s", p.time_step_s,
                   f"<= {limit:.3g} s for this vehicle: its stiffest bending mode ({omega:.0f} rad/s) "
                   f"needs omega h <= {STEP_STABILITY} (the plant's springs are explicit: omega h > 2 is unstable)")
+    if s.object.present:
+        c.require(s.object.static_friction >= s.object.dynamic_friction, "object.static_friction",
+                  s.object.static_friction, f">= object.dynamic_friction = {s.object.dynamic_friction} (Coulomb)")
     p.kind.validate(c, "plant.kind", loaded)  # what the kind does not model
     c.require(s.controller is not None, "controller", s.controller,
               "a controller kind: " + ", ".join(f"!{k.__name__}" for k in CONTROLLERS))

@@ -191,7 +191,7 @@ def _run(loaded: LoadedScenario, built: BuiltDiagram, progress, interrupt: threa
         if not final:
             t = t_next
     times = np.concatenate([k["times"] for k in kept]) if kept else np.zeros(0)
-    states = np.concatenate([k["states"] for k in kept]) if kept else np.zeros((0, plant.num_multibody_states()))
+    states = np.concatenate([k["states"] for k in kept]) if kept else np.zeros((0, built.handles.nx))
     signals = {name: np.concatenate([k[name] for k in kept]) for name in built.loggers} if kept else {}
     if kept:  # the last sample of the run is always in the written logs
         last_t, last_x, last_sig = kept[-1]["__last__"]

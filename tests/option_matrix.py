@@ -30,6 +30,7 @@ BASES = {
     "closed": ("step.yaml", 0.3),  # 0.5 m and 20 deg steps from hover, pseudo-inverse, 2 ms
     "passive": ("drop.yaml", 0.3),  # the passive drop: the tips land at about 0.21 s
     "jump": ("jump_efficient.yaml", 0.8),  # the gait: release, landing, push-off; 0.5 ms, bounded QP, reduced plant
+    "grasp": ("grasp.yaml", 0.1),  # the pick and place's start: the ball on the ground, the MultibodyPlant at 2 ms
 }
 # The variant parts whose kind a case may swap in: a field of a plant kind other than the base's runs on
 # that base with the kind swapped in first (e.g. the MultibodyPlant's contact model on the gait's base).
@@ -53,7 +54,8 @@ PLACES = (
     ("controller.allocation", ("closed", "jump")),
     ("controller.gains.arm_control", ("closed", "jump")),
     ("controller.", ("closed",)),
-    ("reference.", ("closed", "jump")),  # a reference variant's fields: only where the base uses it
+    ("reference.", ("closed", "jump", "grasp")),  # a reference variant's fields: only where the base uses it
+    ("object.", ("grasp",)),
     ("", ("closed", "passive")),
 )
 
@@ -93,6 +95,8 @@ CONTEXT = {
     ("vehicle.rotor.thrust_min_N", "hi"): {"vehicle.rotor.thrust_max_N": 200.0},
     ("vehicle.rotor.thrust_max_N", "lo"): {"vehicle.rotor.thrust_min_N": 0.0},
     ("vehicle.contact.static_friction", "lo"): {"vehicle.contact.dynamic_friction": 0.0},
+    ("object.static_friction", "lo"): {"object.dynamic_friction": 0.0},
+    ("object.dynamic_friction", "hi"): {"object.static_friction": 2.0},
     ("vehicle.contact.dynamic_friction", "hi"): {"vehicle.contact.static_friction": 2.0},
     ("plant.gravity_mps2", "lo", "closed"): {"vehicle.rotor.thrust_min_N": 0.0},  # weightless: no idle thrust
     # The step far from the origin (float precision at 1 km).
@@ -149,6 +153,12 @@ EXPECTED: dict[str, tuple[str, str]] = (
               "vehicle.rotor.propeller_radius_m=hi@closed", "vehicle.rotor.propeller_radius_m=hi@passive")
     | _expect("refused:needs tendon torques", "0.01 N m cannot hold the arms",
               "vehicle.soft_arm.tendon_torque_max_Nm=lo@closed")
+    | _expect("refused:an object (sphere)", "the pick and place needs its object", "object.shape=none@grasp")
+    | _expect("refused:a radius the closed arms cage", "a 10 mm ball falls through the closed tips, a 1 m one does "
+              "not fit", "object.radius_m=lo@grasp", "object.radius_m=hi@grasp",
+              "reference.close_tendon_Nm=lo@grasp")
+    | _expect("refused:the heaviest ball", "50 kg is beyond the grasp vehicle's thrust", "object.mass_kg=hi@grasp")
+    | _expect("refused:<= the tendon limit", "100 N m is beyond the 6 N m winch", "reference.close_tendon_Nm=hi@grasp")
     | _expect("lost_tracking", "50 m/s leaves the 1 m limit within 20 ms", "initial.hub_velocity_mps=lo@closed",
               "initial.hub_velocity_mps=hi@closed")
     | _expect("lost_tracking", "100 rad/s turns the hub beyond 45 deg within 5 ms",

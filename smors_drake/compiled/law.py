@@ -26,6 +26,7 @@ _P_D, _V_D, _A_D = REFERENCE.start("p_d"), REFERENCE.start("v_d"), REFERENCE.sta
 _R_D, _W_D, _WDOT_D = REFERENCE.start("R_d"), REFERENCE.start("w_d"), REFERENCE.start("wdot_d")
 _WE_D, _WE_DOT_D = REFERENCE.start("w_end_d"), REFERENCE.start("w_end_dot_d")
 _WE_DDOT_D = REFERENCE.start("w_end_ddot_d")
+_TENDON_FF = REFERENCE.start("tendon_ff")
 _KP, _KV, _KR, _KW = (CONTROL_CONFIG.start(k) for k in ("k_p", "k_v", "k_R", "k_w"))
 _KP_ARM, _KD_ARM = CONTROL_CONFIG.start("k_p_arm"), CONTROL_CONFIG.start("k_d_arm")
 _K_IMP, _D_IMP = CONTROL_CONFIG.start("k_imp_arm"), CONTROL_CONFIG.start("d_imp_arm")
@@ -198,7 +199,7 @@ def allocation(ints, floats, config, x, ref, phase):
     tau = np.zeros(3)
     if config[_IMPEDANCE] != 0.0:
         for k in range(3):
-            t = config[_TENDON_HOVER + k] + config[_K_IMP] * (ref[_WE_D + k] - w[k]) \
+            t = config[_TENDON_HOVER + k] + ref[_TENDON_FF + k] + config[_K_IMP] * (ref[_WE_D + k] - w[k]) \
                 + config[_D_IMP] * (ref[_WE_DOT_D + k] - w_dot[k])
             tau[k] = min(max(t, u_min[6 + k]), u_max[6 + k])
         rhs = np.ascontiguousarray(G[:, 6:]) @ tau - h

@@ -273,6 +273,6 @@ def augmented_plant_state(index, lengths, x):
 def plant_state_index(handles) -> np.ndarray:
     """[nq, nv, floating position start, its velocity start, the (6, 4) position and (6, 4) velocity
     indices of [theta_1, d_2, d_3, theta_4] per segment] of a PCC MultibodyPlant (int64)."""
-    plant, fj = handles.plant, handles.floating_joint
-    return np.concatenate([[plant.num_positions(), plant.num_velocities(), fj.position_start(), fj.velocity_start()],
+    fj = handles.floating_joint
+    return np.concatenate([[handles.nq, handles.nv, fj.position_start(), fj.velocity_start()],
                            np.ravel(handles.segment_q_indices), np.ravel(handles.segment_v_indices)]).astype(np.int64)

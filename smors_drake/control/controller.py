@@ -22,7 +22,7 @@ def SmorsController_(T):
             plant_state (nq + nv, the PCC plant's [q; v]: m, rad, quaternion, m/s, rad/s), when
                 constructed with ``plant_state_layout``: converted inside the compiled law
                 (saves a system and a port evaluation per step).
-            reference (33, layout.REFERENCE: m, m/s, m/s^2, rad/s, rad/s^2; optional):
+            reference (36, layout.REFERENCE: m, m/s, m/s^2, rad/s, rad/s^2; optional):
                 unconnected = hold the reference given at construction.
             contact_phase (1, dimensionless s in [0, 1]; optional): blends in the contact law
                 (``gains.ContactLaw``); unconnected = 0, the flight (paper's) law.

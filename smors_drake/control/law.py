@@ -141,7 +141,7 @@ class SmorsControlLaw:
         """Impedance arms: (A_b, c_b, nu_body, tau): the body accelerations are A_b f + c_b."""
         B, h, G, w, J_w, _ = self._model_terms(state)
         g = self.gains
-        tau = self.tendon_hover + g.k_imp_arm_Nm_per_m * (ref.w_end_d - w) + g.d_imp_arm_Nms_per_m * (
+        tau = self.tendon_hover + ref.tendon_ff + g.k_imp_arm_Nm_per_m * (ref.w_end_d - w) + g.d_imp_arm_Nms_per_m * (
             ref.w_end_dot_d - J_w @ state.nu)
         tau = np.clip(tau, self.u_min[6:], self.u_max[6:])
         nu_body = self.task_accelerations(state, ref, w, J_w @ state.nu, phase)[:N_BODY]
@@ -178,7 +178,7 @@ class SmorsControlLaw:
         return u
 
     def evaluate(self, x: np.ndarray, ref: np.ndarray, layout=None, phase: float = 0.0) -> np.ndarray:
-        """The same law on flat vectors (reduced state 25, reference 33, contact phase), compiled: the hot path.
+        """The same law on flat vectors (reduced state 25, reference 36, contact phase), compiled: the hot path.
 
         With ``layout`` (``systems.state.plant_state_layout``) x is the plant state instead,
         converted to the reduced state inside the same compiled call.

@@ -1,10 +1,11 @@
 """References for the controller: one sample of the reference vector and constant sources.
 
-The reference vector has the layout ``layout.REFERENCE`` (33): p_d, v_d, a_d
+The reference vector has the layout ``layout.REFERENCE`` (36): p_d, v_d, a_d
 (m, m/s, m/s^2, world), R_d (row-major rotation world <- desired), w_d and wdot_d (rad/s,
-rad/s^2, desired body frame) and the soft-arm tip-depth targets w_end_d, w_end_dot_d,
+rad/s^2, desired body frame), the soft-arm tip-depth targets w_end_d, w_end_dot_d,
 w_end_ddot_d (m, m/s, m/s^2; the depth of each tip below its arm root, the "second
-component" of eq. endeffpos).
+component" of eq. endeffpos) and tendon_ff (N m), a tendon torque the impedance arms add to
+their hover feedforward (a grasp's squeeze; zero in every other reference).
 """
 
 import dataclasses
@@ -32,6 +33,7 @@ class Reference:
     w_end_d: np.ndarray
     w_end_dot_d: np.ndarray
     w_end_ddot_d: np.ndarray
+    tendon_ff: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
 
     @staticmethod
     def from_vector(x) -> "Reference":
@@ -51,7 +53,7 @@ def setpoint(p_d, R_d, w_end_d) -> Reference:
 
 
 def add_setpoint_source(builder, reference: Reference, name: str = "setpoint_reference"):
-    """A ``ConstantVectorSource`` of ``reference`` (33) in ``builder``."""
+    """A ``ConstantVectorSource`` of ``reference`` (36) in ``builder``."""
     source = builder.AddNamedSystem(name, ConstantVectorSource(reference.to_vector()))
     return source
 

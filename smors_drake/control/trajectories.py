@@ -201,7 +201,7 @@ def level_in_contact_weight(z, zd, zdd, radius, band):
 
 
 def bouncing_ball_reference(ball: DeformableBall, p0, duration: float, tip_depth, sample_dt: float = 1e-3):
-    """A ``PiecewisePolynomial`` (first-order hold) of the 33-vector reference.
+    """A ``PiecewisePolynomial`` (first-order hold) of the 36-vector reference.
 
     p_d = p0 + [v t, 0, z(t) - z0]; R_d follows v_d (paper; a proper rotation), its transpose with
     ``attitude = "velocity_transposed"``, or with ``attitude = "velocity_level_in_contact"`` its pitch times

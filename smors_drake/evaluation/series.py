@@ -19,7 +19,7 @@ from smors_drake.model.kinematics import clearances, rotor_force_W, world_points
 from smors_drake.so3 import rotation_angle_deg
 from smors_drake.yaml_io import spec
 
-STATUSES = ("ok", "lost_tracking", "ground_strike", "diverged", "interrupted")
+STATUSES = ("ok", "lost_tracking", "ground_strike", "diverged", "interrupted", "dropped")  # dropped: a grasp's
 FAILURE_STATUSES = STATUSES[1:]
 
 
@@ -68,7 +68,7 @@ def step_series(loaded, built, times: np.ndarray, states: np.ndarray, signals: d
     params = loaded.true_params  # what happened: the simulated vehicle
     points = world_points(handles, states)
     cl = clearances(handles.params, points)
-    nq = handles.plant.num_positions()
+    nq = handles.nq
     fv = handles.floating_joint.velocity_start()
     out = {"time_s": times, "hub_position_m": points["p_WB"], "hub_velocity_mps": states[:, nq + fv + 3:nq + fv + 6],
            "hub_clearance_m": cl["hub"], "rotor_clearance_m": cl["rotors"].min(axis=1),
@@ -96,6 +96,8 @@ def step_series(loaded, built, times: np.ndarray, states: np.ndarray, signals: d
         out["tendon_torque_abs_max_Nm"] = np.abs(u[:, 6:]).max(axis=1)
     if "contact_force" in signals:
         out["ground_force_N"] = signals["contact_force"][:, ground_force_indices(handles)]
+        if "object_contact" in signals:  # a grasped object's push on the vehicle is not the ground's
+            out["ground_force_N"] = out["ground_force_N"] + signals["object_contact"][:, 0:3]
     elif "tip_contact" in signals:  # the reduced-coordinate plant: the sum of its tip forces
         out["ground_force_N"] = signals["tip_contact"][:, :9].reshape(-1, 3, 3).sum(axis=1)
     if "contact_phase" in signals:

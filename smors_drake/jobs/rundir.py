@@ -191,7 +191,7 @@ def write_state_log(out: Path, result) -> None:
     """``log.npz``: times [s], plant states, the state names (Drake's, units in ``state_units``) and
     the logged signals at the written logs' period; ``step_*`` the per-plant-step series."""
     plant = result.built.handles.plant
-    names = np.array(plant.GetStateNames(False))
+    names = np.array(plant.GetStateNames(result.built.handles.model_instance, False))
     units = np.array([_unit(n) for n in names])
     signals = {f"signal_{k}": v for k, v in result.signals.items()}
     steps = {f"step_{k}": v for k, v in result.series.items()}  # every plant step (evaluation.series)
@@ -212,7 +212,7 @@ def _unit(name: str) -> str:
 def write_csv_log(out: Path, result) -> None:
     """``log.csv``: time, plant state and logged signals, with a header of names [units]."""
     plant = result.built.handles.plant
-    names = [f"{n} [{_unit(n)}]" for n in plant.GetStateNames(False)]
+    names = [f"{n} [{_unit(n)}]" for n in plant.GetStateNames(result.built.handles.model_instance, False)]
     columns = [result.times[:, None], result.states]
     header = ["time [s]"] + names
     units = {"control": ["N"] * 6 + ["N m"] * 3, "thrust": ["N"] * 6, "tip_contact": ["N"] * 9 + ["m"] * 9}

@@ -42,8 +42,7 @@ def add_chord_reference(builder, handles: SmorsPlantHandles):
     Returns the reaction system.
     """
     plant = handles.plant
-    n = plant.num_multibody_states()
-    nq = plant.num_positions()
+    n, nq = handles.nx, handles.nq  # the vehicle's state (its instance)
     h = plant.time_step()
     x = [Variable(f"x{k}") for k in range(n)]
     n_act = plant.num_actuators(handles.model_instance)
@@ -63,13 +62,13 @@ def add_chord_reference(builder, handles: SmorsPlantHandles):
         vel.append(half_L * pcc.sinc_d1(theta_next) * theta_dot)
         reaction[s.v_indices[0]] = -slope * lam[instance_actuators.index(int(act.index()))]
     reference = builder.AddNamedSystem("pcc_chord_reference", SymbolicVectorSystem(input=x, output=pos + vel))
-    builder.Connect(plant.get_state_output_port(), reference.get_input_port())
+    builder.Connect(handles.state_output_port, reference.get_input_port())
     builder.Connect(reference.get_output_port(), plant.get_desired_state_input_port(handles.model_instance))
 
     delay = builder.AddNamedSystem("pcc_chord_force_delay", DiscreteTimeDelay(plant.time_step(), 1, n_act))
     builder.Connect(plant.get_net_actuation_output_port(handles.model_instance), delay.get_input_port())
     mux = builder.AddSystem(Multiplexer([n, n_act]))
-    builder.Connect(plant.get_state_output_port(), mux.get_input_port(0))
+    builder.Connect(handles.state_output_port, mux.get_input_port(0))
     builder.Connect(delay.get_output_port(), mux.get_input_port(1))
     react = builder.AddNamedSystem("pcc_chord_reaction", SymbolicVectorSystem(input=x + lam, output=reaction))
     builder.Connect(mux.get_output_port(), react.get_input_port())

@@ -151,10 +151,32 @@ class SmorsPlantHandles:
     segment_v_indices: np.ndarray = None
     segment_lengths: np.ndarray = None
     settings: PlantSettings = None
+    # The free object of a grasp scenario (``model.grasp_object``): its body and model instance, or None.
+    object_body: object = None
+    object_instance: object = None
 
     @property
     def is_soft(self) -> bool:
         return self.arm_model == "pcc"
+
+    # The vehicle's own state [q; v] (its model instance): the whole plant's when there is no object. Its
+    # coordinates lead the plant's (checked in ``finalize``), so a joint's position_start() indexes both.
+    @property
+    def nq(self) -> int:
+        return self.plant.num_positions(self.model_instance)
+
+    @property
+    def nv(self) -> int:
+        return self.plant.num_velocities(self.model_instance)
+
+    @property
+    def nx(self) -> int:
+        return self.nq + self.nv
+
+    @property
+    def state_output_port(self):
+        """The vehicle's state [q; v] (``nx``): what every consumer of "the plant state" reads."""
+        return self.plant.get_state_output_port(self.model_instance)
 
 
 def _hub_spatial_inertia(params: VehicleParams) -> SpatialInertia:
@@ -317,6 +339,12 @@ def finalize(handles: SmorsPlantHandles) -> SmorsPlantHandles:
         handles.segment_q_indices = np.array([s.q_indices for s in handles.segments])
         handles.segment_v_indices = np.array([s.v_indices for s in handles.segments])
         handles.segment_lengths = np.array([s.length_m for s in handles.segments])
+    # The vehicle's coordinates lead the plant's (an object added after it comes last), so its instance
+    # state and the whole plant's share indices; a Drake that ordered them otherwise would fail here.
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices(handles.model_instance)]
+    if any(jt.position_start() + jt.num_positions() > handles.nq or jt.velocity_start() + jt.num_velocities()
+           > handles.nv for jt in joints):
+        raise RuntimeError("the vehicle's coordinates are not the plant's leading ones")
     return handles
 
 
@@ -342,8 +370,8 @@ def make_plant_config(settings: PlantSettings) -> MultibodyPlantConfig:
 
 
 def build_plant(builder, params: VehicleParams, arm_model: str = "pcc", settings: PlantSettings | None = None,
-                ground: bool = True, chord_visuals: bool = True, body_ground_contact: bool = True
-                ) -> SmorsPlantHandles:
+                ground: bool = True, chord_visuals: bool = True, body_ground_contact: bool = True,
+                grasp_object=None) -> SmorsPlantHandles:
     """Add plant + SceneGraph with one finalized SMORS vehicle (and its geometry) to ``builder``.
 
     ``builder`` None: the plant and its SceneGraph stand alone, in no diagram (the reduced-coordinate
@@ -353,6 +381,9 @@ def build_plant(builder, params: VehicleParams, arm_model: str = "pcc", settings
     coupler constraints and PD actuators are SAP constraints; call
     ``model.manifold.add_chord_reference`` to connect the chord PD reference and its reaction.
     ``body_ground_contact`` False: only the tips touch the ground (``ChainSettings.body_ground_contact``).
+    ``grasp_object``: a ``model.grasp_object.GraspObject`` to add as a free body in its own model instance
+    (after the vehicle, so the vehicle's coordinates stay the leading ones), with the soft segments'
+    collision capsules it needs (``model.grasp_object``).
     """
     from smors_drake.model.geometry import add_ground, exclude_body_ground_contact, register_vehicle_geometry
 
@@ -377,7 +408,16 @@ def build_plant(builder, params: VehicleParams, arm_model: str = "pcc", settings
     handles.scene_graph = scene_graph
     handles.settings = settings
     register_vehicle_geometry(handles, chord_visuals)
+    if grasp_object is not None:
+        from smors_drake.model.grasp_object import add_grasp_object, register_segment_collision
+
+        add_grasp_object(handles, grasp_object)
+        register_segment_collision(handles)
     finalize(handles)
     if ground and not body_ground_contact:
         exclude_body_ground_contact(handles)
+    if grasp_object is not None:
+        from smors_drake.model.grasp_object import exclude_segment_ground_contact
+
+        exclude_segment_ground_contact(handles)
     return handles

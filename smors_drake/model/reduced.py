@@ -117,8 +117,7 @@ class ReducedState:
 
 def augmented_positions(handles: SmorsPlantHandles, state: ReducedState) -> np.ndarray:
     """Plant positions xi = m(q) for a reduced configuration (any SMORS PCC plant)."""
-    plant = handles.plant
-    q = np.zeros(plant.num_positions(), dtype=_dtype(state.quat_WB, state.q_arms, state.p_WB))
+    q = np.zeros(handles.nq, dtype=_dtype(state.quat_WB, state.q_arms, state.p_WB))
     fq = handles.floating_joint.position_start()
     q[fq : fq + 4] = state.quat_WB / np.sqrt(state.quat_WB @ state.quat_WB)
     q[fq + 4 : fq + 7] = state.p_WB
@@ -128,8 +127,7 @@ def augmented_positions(handles: SmorsPlantHandles, state: ReducedState) -> np.n
 
 def velocity_map(handles: SmorsPlantHandles, state: ReducedState):
     """(J, Jdot_nu): plant velocities v = J nu and the bias Jdot nu (30 and 30 x 12)."""
-    plant = handles.plant
-    nv = plant.num_velocities()
+    nv = handles.nv
     dt = _dtype(state.quat_WB, state.q_arms, state.nu)
     J = np.zeros((nv, N_REDUCED), dtype=dt)
     Jdot_nu = np.zeros(nv, dtype=dt)

@@ -160,8 +160,9 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     """Record the logged states at ``fps`` in Meshcat and save ``meshcat.StaticHtml()``.
 
     Drawn beside the vehicle: the reference path (blue) and a blue marker at the reference point (for
-    the bouncing ball the ball itself, translucent), the hub's own path (grey), and the ground's force
-    on each soft-arm tip (red arrows, ``FORCE_SCALE_M_PER_N``). A run that moves farther than
+    the bouncing ball the ball itself, translucent), the hub's own path (grey), the ground's force
+    on each soft-arm tip (red arrows, ``FORCE_SCALE_M_PER_N``) and a grasp's object (green) at its
+    logged pose. A run that moves farther than
     ``FOLLOW_SPAN_M`` is replayed with the view following the hub: the world (everything under
     /drake) is shifted back by the hub's horizontal displacement while the camera stays, so the
     vehicle stays framed and the ground and the paths move. Meshcat serves on localhost only; the
@@ -175,8 +176,10 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     builder = DiagramBuilder()
     soft = loaded.scenario.arm_model == "pcc"
     params = loaded.true_params
+    obj = loaded.scenario.object
     handles = build_plant(builder, params, loaded.scenario.arm_model, settings=loaded.scenario.plant.settings(),
-                          chord_visuals=not soft)
+                          chord_visuals=not soft, grasp_object=obj if obj.present else None)
+    object_states = result.signals.get("object_state") if handles.object_body is not None else None
     meshcat = _quiet_meshcat()
     vis_params = MeshcatVisualizerParams()
     vis_params.role = Role.kIllustration
@@ -185,13 +188,16 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     context = diagram.CreateDefaultContext()
     plant_context = handles.plant.GetMyMutableContextFromRoot(context)
     vis_context = visualizer.GetMyContextFromRoot(context)
-    nq = handles.plant.num_positions()
+    nq = handles.nq
     fq = handles.floating_joint.position_start()
     t = result.times
     hub_path = result.states[:, fq + 4 : fq + 7] if len(result.states) else np.zeros((1, 3))
     follow = float(np.ptp(hub_path[:, 0]) + np.ptp(hub_path[:, 1])) > FOLLOW_SPAN_M
     start = hub_path[0]
     legend = [("#9a9a9a", "the vehicle: hub, rigid arms and rotor discs (its illustration geometry)")]
+    if object_states is not None:
+        legend.append(("#33a64d", f"the object: a ball of {1000 * obj.radius_m:.0f} mm radius and {obj.mass_kg:g} kg "
+                                  "(green), at its logged pose"))
     if follow:  # a 3/4 view 1.8 m from the vehicle, kept while the world moves under it
         meshcat.SetCameraPose(start + np.array([-1.0, -1.5, 0.8]), start + np.array([0.0, 0.0, -0.1]))
         meshcat.SetProperty("/Grid", "visible", False)  # the grid would stand still while the world moves
@@ -241,7 +247,9 @@ def write_replay(result, path, fps: float = 30.0) -> None:
     for t_frame in np.arange(0.0, t[-1] + 1e-9, 1.0 / fps):
         k = min(int(np.searchsorted(t, t_frame)), len(t) - 1)
         context.SetTime(float(t[k]))
-        handles.plant.SetPositions(plant_context, result.states[k, :nq])
+        handles.plant.SetPositions(plant_context, handles.model_instance, result.states[k, :nq])
+        if object_states is not None and len(object_states) > k:  # a grasp's object, at its logged pose
+            handles.plant.SetPositions(plant_context, handles.object_instance, object_states[k, :7])
         visualizer.ForcedPublish(vis_context)
         frame = recording.frame(float(t[k]))
         if follow:

@@ -101,9 +101,10 @@ class TipContactSensor(LeafSystem):
         output.SetFromVector([context.get_discrete_state(self._state).get_value()[-1]])
 
 
-def tip_contact_forces(contact_results, tip_geometries: dict) -> np.ndarray:
+def tip_contact_forces(contact_results, tip_geometries: dict, ignore=frozenset()) -> np.ndarray:
     """(18,) the ground's force on each soft-arm tip [N, in W] (9) and where it acts [m, in W] (9: the
-    force-weighted centroid of its contact patches; zero where the tip has none, as its force is)."""
+    force-weighted centroid of its contact patches; zero where the tip has none, as its force is).
+    Contacts with a geometry in ``ignore`` (a grasped object's) are not the ground's and are left out."""
     force, moment_arm, weight = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3)
 
     def add(tip, f, point):
@@ -116,6 +117,8 @@ def tip_contact_forces(contact_results, tip_geometries: dict) -> np.ndarray:
         info = contact_results.hydroelastic_contact_info(k)
         surface = info.contact_surface()
         f = info.F_Ac_W().translational()  # on the body of geometry M
+        if surface.id_M() in ignore or surface.id_N() in ignore:
+            continue
         if surface.id_M() in tip_geometries:
             add(tip_geometries[surface.id_M()], f, surface.centroid())
         elif surface.id_N() in tip_geometries:
@@ -124,6 +127,8 @@ def tip_contact_forces(contact_results, tip_geometries: dict) -> np.ndarray:
         info = contact_results.point_pair_contact_info(k)
         pair = info.point_pair()
         f = info.contact_force()  # on body B
+        if pair.id_A in ignore or pair.id_B in ignore:
+            continue
         if pair.id_B in tip_geometries:
             add(tip_geometries[pair.id_B], f, info.contact_point())
         elif pair.id_A in tip_geometries:
@@ -162,12 +167,75 @@ class TipContactForces(_TipContactSampler):
 
     def __init__(self, handles, period_s: float = 0.02):
         super().__init__(period_s)
+        from smors_drake.model.grasp_object import object_geometry_ids
+
         self._tips = tip_geometry_ids(handles)
+        self._object = frozenset(object_geometry_ids(handles))
         self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
         self.DeclareVectorOutputPort("tip_contact", 18, self._calc)
 
     def _calc(self, context, output):
-        output.SetFromVector(tip_contact_forces(self._results.Eval(context), self._tips))
+        output.SetFromVector(tip_contact_forces(self._results.Eval(context), self._tips, self._object))
+
+
+OBJECT_CONTACT_SIZE = 8
+
+
+def object_contact_forces(contact_results, object_ids, ground_ids, tip_ids) -> np.ndarray:
+    """(8,) on a grasped object [N, W]: the vehicle's force (3), the ground's (3), the number of the
+    vehicle's contact patches on it (1) and how many of them are tip pads' (1)."""
+    out = np.zeros(OBJECT_CONTACT_SIZE)
+
+    def add(other, f):
+        if other in ground_ids:
+            out[3:6] += f
+        else:
+            out[0:3] += f
+            out[6] += 1
+            out[7] += other in tip_ids
+
+    for k in range(contact_results.num_hydroelastic_contacts()):
+        info = contact_results.hydroelastic_contact_info(k)
+        surface = info.contact_surface()
+        f = info.F_Ac_W().translational()  # on the body of geometry M
+        if surface.id_M() in object_ids:
+            add(surface.id_N(), f)
+        elif surface.id_N() in object_ids:
+            add(surface.id_M(), -f)
+    for k in range(contact_results.num_point_pair_contacts()):
+        info = contact_results.point_pair_contact_info(k)
+        pair = info.point_pair()
+        f = info.contact_force()  # on body B
+        if pair.id_B in object_ids:
+            add(pair.id_A, f)
+        elif pair.id_A in object_ids:
+            add(pair.id_B, -f)
+    return out
+
+
+class ObjectContactForces(LeafSystem):
+    """The contact forces on a grasp scenario's object (``object_contact_forces``), from the plant's results.
+
+    Input ports:
+        contact_results (abstract, Drake ``ContactResults``).
+    Output ports:
+        object_contact (8): vehicle force on the object (N, W), ground force (N, W), vehicle patches, tip patches.
+    """
+
+    def __init__(self, handles):
+        super().__init__()
+        from smors_drake.model.grasp_object import object_geometry_ids
+
+        plant = handles.plant
+        self._object = frozenset(object_geometry_ids(handles))
+        self._ground = frozenset(plant.GetCollisionGeometriesForBody(plant.world_body()))
+        self._tips = frozenset(tip_geometry_ids(handles))
+        self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self.DeclareVectorOutputPort("object_contact", OBJECT_CONTACT_SIZE, self._calc)
+
+    def _calc(self, context, output):
+        output.SetFromVector(object_contact_forces(self._results.Eval(context), self._object, self._ground,
+                                                   self._tips))
 
 
 class TipContactSamples(_TipContactSampler):

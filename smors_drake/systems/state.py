@@ -17,8 +17,7 @@ def plant_state_layout(handles: SmorsPlantHandles) -> np.ndarray:
     """
     qi, vi = handles.segment_q_indices, handles.segment_v_indices
     fj = handles.floating_joint
-    plant = handles.plant
-    return np.concatenate([[plant.num_positions(), plant.num_velocities(), fj.position_start(), fj.velocity_start()],
+    return np.concatenate([[handles.nq, handles.nv, fj.position_start(), fj.velocity_start()],
                            qi[:, 0], qi[:, 3], vi[:, 0], vi[:, 3]]).astype(np.int64)
 
 
@@ -43,10 +42,9 @@ def add_reduced_state(builder, handles: SmorsPlantHandles):
 
     Output: ``reduced_from_plant`` of the input (``layout.REDUCED_STATE``, 25).
     """
-    plant = handles.plant
-    x = [Variable(f"x{k}") for k in range(plant.num_multibody_states())]
+    x = [Variable(f"x{k}") for k in range(handles.nx)]
     with np.errstate(invalid="ignore"):  # numpy's object loops check FP flags that symbolic arithmetic sets
         out = reduced_from_plant(plant_state_layout(handles), np.array([Expression(v) for v in x], dtype=object))
     system = builder.AddNamedSystem("reduced_state", SymbolicVectorSystem(input=x, output=list(out)))
-    builder.Connect(plant.get_state_output_port(), system.get_input_port())
+    builder.Connect(handles.state_output_port, system.get_input_port())
     return system

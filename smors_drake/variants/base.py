@@ -58,7 +58,7 @@ class ControllerVariant(Variant, abc.ABC):
 
 
 class ReferenceVariant(Variant, abc.ABC):
-    """A reference kind: ``add_to_builder`` returns a port of the 33-vector ``layout.REFERENCE``."""
+    """A reference kind: ``add_to_builder`` returns a port of the 36-vector ``layout.REFERENCE``."""
 
     @abc.abstractmethod
     def initial_reference(self, ctx):
@@ -67,7 +67,7 @@ class ReferenceVariant(Variant, abc.ABC):
 
     @abc.abstractmethod
     def add_to_builder(self, builder, ctx):
-        """Add the reference to ``builder``; return its output port (the 33-vector ``layout.REFERENCE``)."""
+        """Add the reference to ``builder``; return its output port (the 36-vector ``layout.REFERENCE``)."""
 
     def replay_marker_radius_m(self) -> float:
         """Radius [m] of the sphere that marks the reference point in the replay."""

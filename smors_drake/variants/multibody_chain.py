@@ -30,7 +30,7 @@ class MultibodyChainPart(PlantPart):
         # reads it; its samples are the replay's force arrows)
         tips = builder.AddNamedSystem("tip_contact_forces", TipContactForces(handles))
         builder.Connect(plant.get_contact_results_output_port(), tips.get_input_port())
-        super().__init__(handles, plant, plant.get_state_output_port(), tips.GetOutputPort("tip_contact"),
+        super().__init__(handles, plant, handles.state_output_port, tips.GetOutputPort("tip_contact"),
                          has_manifold_residual=handles.is_soft)
         self._generalized_forces = []  # summed into applied_generalized_force, in this order
         self._spatial_forces = []  # lists of ExternallyAppliedSpatialForce, summed into applied_spatial_force
@@ -39,6 +39,14 @@ class MultibodyChainPart(PlantPart):
             self.systems["tip_contact_forces"] = tips
         # every plant step (the metrics' resolution; simulate.run thins the written logs to log_period_s)
         self.logged["contact_force"] = plant.get_generalized_contact_forces_output_port(handles.model_instance)
+        if handles.object_body is not None:  # the object's state and the contact forces on it
+            from smors_drake.systems.contact_sensor import ObjectContactForces
+
+            forces = builder.AddNamedSystem("object_contact_forces", ObjectContactForces(handles))
+            builder.Connect(plant.get_contact_results_output_port(), forces.get_input_port())
+            self.systems["object_contact_forces"] = forces
+            self.logged["object_state"] = plant.get_state_output_port(handles.object_instance)
+            self.logged["object_contact"] = forces.get_output_port()
 
     def connect_actuators(self, builder, thrust, tendon_torque):
         if thrust is None:
@@ -74,16 +82,16 @@ class MultibodyChainPart(PlantPart):
         plant = handles.plant
         pc = plant.GetMyMutableContextFromRoot(context)
         if handles.is_soft:  # on the PCC manifold
-            plant.SetPositions(pc, augmented_positions(handles, state))
+            plant.SetPositions(pc, handles.model_instance, augmented_positions(handles, state))
             J, _ = velocity_map(handles, state)
-            plant.SetVelocities(pc, J @ state.nu)
+            plant.SetVelocities(pc, handles.model_instance, J @ state.nu)
             return
         plant.SetFreeBodyPose(pc, handles.hub, RigidTransform(RotationMatrix(state.R_WB), state.p_WB))
-        v = np.zeros(plant.num_velocities())
+        v = np.zeros(handles.nv)
         fv = handles.floating_joint.velocity_start()
         v[fv : fv + 3] = state.R_WB @ state.nu[3:6]
         v[fv + 3 : fv + 6] = state.nu[0:3]
-        plant.SetVelocities(pc, v)
+        plant.SetVelocities(pc, handles.model_instance, v)
 
 
 @register_plant
@@ -101,5 +109,6 @@ class MultibodyChain(ChainSettings, PlantKind):
         # the hub's and discs' ground contact only where it could act before a run stops (ChainSettings)
         body_contact = self.body_ground_contact == "always" or not (s.limits.ground_strike and s.limits.stop)
         handles = build_plant(builder, loaded.true_params, s.arm_model, settings=s.plant.settings(),
-                              body_ground_contact=body_contact)
+                              body_ground_contact=body_contact,
+                              grasp_object=s.object if s.object.present else None)
         return MultibodyChainPart(builder, handles)

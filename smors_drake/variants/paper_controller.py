@@ -100,7 +100,7 @@ class PaperController(ControllerVariant):
             from smors_drake.systems.disturbance import StateEstimateNoise
 
             noise = builder.AddNamedSystem("state_estimate_noise", StateEstimateNoise(
-                plant.num_multibody_states(), plant_state_layout(ctx.handles), self.state_noise, self.period_s,
+                ctx.handles.nx, plant_state_layout(ctx.handles), self.state_noise, self.period_s,
                 ctx.time_step_s, ctx.loaded.scenario.random_seed))
             builder.Connect(state, noise.get_input_port())
             state = noise.get_output_port()

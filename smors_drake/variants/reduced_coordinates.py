@@ -77,6 +77,8 @@ class ReducedCoordinates(PlantKind):
         check.require(s.limits.ground_strike and s.limits.stop, "limits.stop", s.limits.stop,
                       f"true, with limits.ground_strike true, {why}: the hub and rotor discs are not in contact, so "
                       "a run must stop when they touch the ground")
+        check.require(not s.object.present, "object.shape", s.object.shape,
+                      f"none {why}: it has no object (grasp on plant.kind: !MultibodyChain {{}})")
 
     def add_to_builder(self, builder, loaded):
         s = loaded.scenario
