@@ -226,7 +226,8 @@ def test_a_second_grasp_vehicle_grasps_with_its_own_designed_grasp():
 
     m = run_metrics(run(loaded))
     assert m["status"] == "ok" and m["grasp_success"], m.get("error")
-    assert m["grasp_design"]["close_tendon_Nm"] != pytest.approx(5.17, abs=0.05)  # its own design
+    default = design_grasp(load_scenario(GRASP).params, 0.11, 0.33, 9.81)
+    assert abs(m["grasp_design"]["held_run_Nm"][1] - default.held_run_Nm[1]) > 0.1  # its own design
     assert m["object_lift_height_m"] >= 0.5 and m["object_slip_max_m"] < SLIP_BOUND_M
     assert m["object_place_error_m"] < PLACE_BOUND_M
 

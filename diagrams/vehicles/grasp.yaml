@@ -6,6 +6,13 @@
 # 9 N thrust limit. Fly it with the impedance arm (controller.gains.arm_control: impedance): with the
 # paper's PFL tip-depth task its hover is unstable (max Re 948.5 1/s; analysis/README.md, the loaded map).
 # Only these keys differ from smors_drake/data/default_vehicle.yaml.
+rotor:
+  # N: a 2306-size motor on the same 9 in propeller (9 N on the default). The closed arms tilt the soft arms'
+  # rotors (q_1 ~ 1.3 rad), so holding the 0.33 kg ball in hover needs 8.5 N of their 9: the grasp's Monte
+  # Carlo (diagrams/studies/grasp_robustness.yaml) lost 22 of 32 points to saturated thrust (lost tracking in
+  # the lift, or a rotor disc striking at its start); the three failed points rerun with 10 N all held.
+  # The caging maps of analysis/README.md were measured with 9 N.
+  thrust_max_N: 10.0
 soft_arm:
   segment2:
     # m, L_2: 0.25 (0.15 on the default). The tips reach 0.32 m below the roots instead of 0.24, so the

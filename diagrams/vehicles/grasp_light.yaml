@@ -1,5 +1,5 @@
 # A second grasp vehicle (issue #24), so the grasp is not tuned to one parameter set: the grasp vehicle
-# (vehicles/grasp.yaml) with a smaller battery, stronger motors and longer first segments. Fly it with
+# (vehicles/grasp.yaml) with a smaller battery, longer first segments and harder tips. Fly it with
 # `smors simulate diagrams/grasp.yaml --set vehicle_file=vehicles/grasp_light.yaml
 # --set reference.close_tendon_Nm=[] --set reference.object_depth_m=[]` (the grasp designed for it:
 # evaluation.grasp_design). Only these keys differ from smors_drake/data/default_vehicle.yaml.
@@ -7,9 +7,7 @@ hub:
   mass_kg: 1.0                        # kg, a 4S 2.2 Ah battery instead of 3 Ah (1.2 on the default)
   inertia_kgm2: [0.010, 0.010, 0.018]  # kg m^2, the default's scaled with the mass
 rotor:
-  # N, a 2306-size motor on the same 9 in propeller (9 N on the default): the closed arms tilt the soft
-  # arms' rotors, so a grasp is bounded by their thrust (the grasp vehicle holds 0.53 kg at most)
-  thrust_max_N: 10.0
+  thrust_max_N: 10.0                  # N, the grasp vehicle's motors (see vehicles/grasp.yaml)
 soft_arm:
   segment1:
     length_m: 0.22                     # m, L_1 (0.20 on the default)

@@ -2,7 +2,8 @@
 
 For a ball of radius R and mass m on the hub's axis, the arms closed at tendon torque tau hold it when the
 hover trim with its weight on the arms (``loaded_caging.held_trim``, the tendon torque held) cages it
-within the vehicle's limits. The torques that hold it form a run [tau_lo, tau_hi]; the grasp closes at its
+within the vehicle's limits. A hover is within the limits when each rotor keeps ``THRUST_RESERVE`` of its thrust
+for the controller. The torques that hold it form a run [tau_lo, tau_hi]; the grasp closes at its
 middle (the widest margin to both ends: the ball falls through below tau_lo, the hover needs more thrust
 than the rotors give, or the ball no longer fits, above tau_hi), and the ball's centre then rests
 ``object_depth_m`` below O_B. Nothing here knows the controller: it is the plan a pick-and-place reference
@@ -20,6 +21,11 @@ from smors_drake.model.reduced import ReducedPccModel
 from smors_drake.model.trim import TrimInfeasible
 
 COARSE_STEP_NM = 0.25  # N m, the scan of the tendon torques
+# The share of each rotor's thrust limit the held hover leaves to the controller (lifting, carrying, a ball off
+# the axis): held means within (1 - THRUST_RESERVE) of the limit. Measured: on the grasp vehicle with 9 N
+# motors the held hover needed 8.5 N (a 5.5% reserve) and the grasp's Monte Carlo lost 22 of 32 points to
+# saturated thrust; the three failed points rerun with 10 N (a 15% reserve) all held.
+THRUST_RESERVE = 0.1
 EDGE_TOL_NM = 0.05  # N m, each end of the held run refined to this (each step costs ~0.5 s)
 
 
@@ -85,7 +91,14 @@ def design_grasp(params, radius_m: float, mass_kg: float, gravity_mps2: float,
 _DESIGNS: dict = {}
 
 
+def with_reserve(params):
+    """``params`` with its rotors' thrust limit lowered by ``THRUST_RESERVE`` (what a held hover may use)."""
+    rotor = dataclasses.replace(params.rotor, thrust_max_N=params.rotor.thrust_max_N * (1.0 - THRUST_RESERVE))
+    return dataclasses.replace(params, rotor=rotor)
+
+
 def _compute(params, radius_m, mass_kg, gravity_mps2, close_tendon_Nm) -> GraspDesign:
+    params = with_reserve(params)
     model, geom = _setup(params, gravity_mps2)
     limit = params.soft_arm.tendon_torque_max_Nm
     out = GraspDesign(radius_m, mass_kg)
@@ -169,6 +182,7 @@ def _refuse(out, model, geom, taus, radius_m, mass_kg, params) -> GraspDesign:
         return out
     out.reason = "too heavy"
     out.refusal = ("object.mass_kg", mass_kg, f"<= {heaviest:.3f} kg, the heaviest ball of this radius the vehicle "
-                                              f"holds in hover {what} (at {where:g} N m; thrust limit "
-                                              f"{params.rotor.thrust_max_N:g} N)")
+                                              f"holds in hover {what} (at {where:g} N m, within "
+                                              f"{100 * (1 - THRUST_RESERVE):.0f}% of the thrust limit: "
+                                              f"{params.rotor.thrust_max_N:.3g} N)")
     return out
