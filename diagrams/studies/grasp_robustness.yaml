@@ -15,8 +15,8 @@ design: !MonteCarlo
   keys:
     # m: where the ball really lies, each axis; the cage's radius band is +-14 mm at the tips
     - {key: object.position_m, kind: uniform, lo: -0.06, hi: 0.06, per_element: true}
-    # kg: from half the nominal 0.33 kg to beyond the 0.371 kg the closed arms hold in the loaded hover at
-    # 5.17 N m (such a ball is refused before its run: the study counts it as refused)
+    # kg: from half the nominal 0.33 kg to near the 0.474 kg the closed arms hold in the loaded hover at
+    # 5.17 N m (a heavier ball would be refused before its run)
     - {key: object.mass_kg, kind: uniform, lo: 0.15, hi: 0.45}
     # the ball's surface: from near ice to rubber (Drake combines it with the tips' 0.8)
     - {key: object.dynamic_friction, kind: uniform, lo: 0.05, hi: 1.0, also_keys: [object.static_friction]}

@@ -8,9 +8,9 @@
 # Only these keys differ from smors_drake/data/default_vehicle.yaml.
 rotor:
   # N: a 2306-size motor on the same 9 in propeller (9 N on the default). The closed arms tilt the soft arms'
-  # rotors (q_1 ~ 1.3 rad), so holding the 0.33 kg ball in hover needs 8.5 N of their 9: the grasp's Monte
-  # Carlo (diagrams/studies/grasp_robustness.yaml) lost 22 of 32 points to saturated thrust (lost tracking in
-  # the lift, or a rotor disc striking at its start); the three failed points rerun with 10 N all held.
+  # rotors (q_1 ~ 1.3 rad), so holding the 0.33 kg ball in hover needs 8.5 N of their 9. With 9 N, 22 of the
+  # 32 points of the grasp's Monte Carlo (diagrams/studies/grasp_robustness.yaml) lost tracking or struck a
+  # rotor disc, their commands at a limit in 8-67% of their steps; three of them, rerun with 10 N, all held.
   # The caging maps of analysis/README.md were measured with 9 N.
   thrust_max_N: 10.0
 soft_arm:

@@ -23,8 +23,9 @@ from smors_drake.model.trim import TrimInfeasible
 COARSE_STEP_NM = 0.25  # N m, the scan of the tendon torques
 # The share of each rotor's thrust limit the held hover leaves to the controller (lifting, carrying, a ball off
 # the axis): held means within (1 - THRUST_RESERVE) of the limit. Measured: on the grasp vehicle with 9 N
-# motors the held hover needed 8.5 N (a 5.5% reserve) and the grasp's Monte Carlo lost 22 of 32 points to
-# saturated thrust; the three failed points rerun with 10 N (a 15% reserve) all held.
+# motors the held hover needed 8.5 N (a 5.5% reserve), and 22 of the grasp's 32 Monte Carlo points lost
+# tracking or struck a rotor, their commands at a limit in 8-67% of their steps; three of them, rerun with
+# 10 N (a 15% reserve), all held.
 THRUST_RESERVE = 0.1
 EDGE_TOL_NM = 0.05  # N m, each end of the held run refined to this (each step costs ~0.5 s)
 
